@@ -1,0 +1,1 @@
+"""The composition root: CLI, FastAPI service, persistence and the trace viewer."""

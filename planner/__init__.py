@@ -1,0 +1,1 @@
+"""Planning from the grounded state with unified-planning, and the replan loop."""

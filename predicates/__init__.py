@@ -1,0 +1,1 @@
+"""Grounding of sensor readings into symbolic facts with confidences."""

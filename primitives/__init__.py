@@ -1,0 +1,1 @@
+"""Robot skills behind the PDDL actions; they drive a ``RobotBackend`` and return outcomes."""

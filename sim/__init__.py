@@ -1,0 +1,1 @@
+"""PyBullet battery-pack world: scenes, threads, tools, sensors, scenarios and faults."""
