@@ -7,6 +7,8 @@
 ;
 ; Screws follow the nut-runner path:  locate -> mate -> insert -> (probe |
 ; fumble | search -> re-insert) -> unfasten -> deposit.
+; The tool works on one fastener at a time: mate/explore commit it, deposit
+; or retract free it, and only an idle tool may locate, push or be changed.
 ; Nuts follow the gripper path:       locate -> explore -> grasp -> unfasten
 ; -> deposit. Obstacles are cleared by push. A fastener that cannot be
 ; removed is handed over to a person (it then counts as done, never removed).
@@ -15,15 +17,21 @@
 ; re-grounds after every action and replans from what was observed.
 (define (domain unfasten-disassembly)
   (:requirements :strips :typing :negative-preconditions)
-  (:types
-    tool fastener obstacle - object
-    screw nut - fastener)
+  (:types tool fastener obstacle - object)
   (:constants nut-runner gripper - tool)
   (:predicates
+    ; ?f is a hex screw (bolt head up): the nut-runner path (pack drawing, static)
+    (is-screw ?f - fastener)
+    ; ?f is a hex nut on a stud: the gripper path (pack drawing, static)
+    (is-nut ?f - fastener)
     ; ?t is the end effector on the arm's flange (tool-changer sensor)
     (mounted ?t - tool)
     ; the mounted tool holds no loose fastener (socket load / gripper width)
     (hand-empty)
+    ; the mounted tool is committed to no fastener (free to move, locate, change)
+    (tool-idle)
+    ; the mounted tool is committed to ?f: aimed at, in contact with or gripping it
+    (committed ?f - fastener)
     ; ?f is off its thread and held in the mounted tool
     (holding ?f - fastener)
     ; ?f's pose is estimated with variance below threshold (camera + Kalman loop)
@@ -63,79 +71,89 @@
 
   (:action change-tool
     :parameters (?from - tool ?to - tool)
-    :precondition (and (mounted ?from) (not (mounted ?to)) (hand-empty))
+    :precondition (and (mounted ?from) (not (mounted ?to)) (hand-empty) (tool-idle))
     :effect (and (not (mounted ?from)) (mounted ?to)))
 
-  ; sensing: YOLO-style detection + RANSAC normal + Kalman loop (neurosymbolic §III.B)
+  ; sensing: detection + RANSAC normal + Kalman loop (neurosymbolic §III.B, vision §2)
   (:action locate
     :parameters (?f - fastener)
-    :precondition (and (not (located ?f)) (not (done ?f)) (not (needs-person ?f)))
+    :precondition (and (tool-idle) (not (located ?f)) (not (done ?f)) (not (needs-person ?f)))
     :effect (and (located ?f) (target-clear ?f)))
 
   (:action push
     :parameters (?o - obstacle ?f - fastener)
-    :precondition (and (hand-empty) (located ?f) (obstructs ?o ?f) (not (done ?f)))
+    :precondition (and (tool-idle) (hand-empty) (located ?f) (obstructs ?o ?f) (not (done ?f)))
     :effect (and (not (obstructs ?o ?f)) (target-clear ?f)))
 
   (:action mate
-    :parameters (?s - screw)
-    :precondition (and (mounted nut-runner) (hand-empty) (located ?s) (target-clear ?s)
-                       (not (aimed ?s)) (not (needs-person ?s)) (not (done ?s)))
-    :effect (aimed ?s))
+    :parameters (?s - fastener)
+    :precondition (and (is-screw ?s) (mounted nut-runner) (hand-empty) (tool-idle) (located ?s)
+                       (target-clear ?s) (not (needs-person ?s)) (not (done ?s)))
+    :effect (and (aimed ?s) (committed ?s) (not (tool-idle))))
 
   (:action insert
-    :parameters (?s - screw)
-    :precondition (and (mounted nut-runner) (aimed ?s) (not (engaged ?s)) (not (needs-person ?s)))
+    :parameters (?s - fastener)
+    :precondition (and (is-screw ?s) (committed ?s) (aimed ?s) (not (engaged ?s))
+                       (not (needs-person ?s)))
     :effect (and (engaged ?s) (clamped ?s) (secured ?s)))
 
   ; sensing: the active +-x/+-y probe decides the contact state when it is unknown
   (:action probe
-    :parameters (?s - screw)
-    :precondition (and (mounted nut-runner) (engaged ?s) (not (clamped ?s))
+    :parameters (?s - fastener)
+    :precondition (and (is-screw ?s) (committed ?s) (engaged ?s) (not (clamped ?s))
                        (not (part-clamped ?s)) (not (lost ?s)) (not (needs-person ?s)))
     :effect (and (clamped ?s) (secured ?s)))
 
   (:action fumble
-    :parameters (?s - screw)
-    :precondition (and (mounted nut-runner) (engaged ?s) (part-clamped ?s) (not (needs-person ?s)))
+    :parameters (?s - fastener)
+    :precondition (and (is-screw ?s) (committed ?s) (engaged ?s) (part-clamped ?s)
+                       (not (needs-person ?s)))
     :effect (and (not (part-clamped ?s)) (clamped ?s) (secured ?s)))
 
   (:action search
-    :parameters (?s - screw)
-    :precondition (and (mounted nut-runner) (engaged ?s) (lost ?s) (not (needs-person ?s)))
+    :parameters (?s - fastener)
+    :precondition (and (is-screw ?s) (committed ?s) (engaged ?s) (lost ?s) (not (needs-person ?s)))
     :effect (and (not (lost ?s)) (not (engaged ?s)) (repositioned ?s)))
 
   (:action re-insert
-    :parameters (?s - screw)
-    :precondition (and (mounted nut-runner) (repositioned ?s) (not (needs-person ?s)))
+    :parameters (?s - fastener)
+    :precondition (and (is-screw ?s) (committed ?s) (repositioned ?s) (not (needs-person ?s)))
     :effect (and (not (repositioned ?s)) (engaged ?s) (clamped ?s) (secured ?s)))
 
-  ; sensing: tactile exploration of the nut with the fingertips
+  ; sensing: tactile exploration of the nut with the fingertips (Algorithm 1)
   (:action explore
-    :parameters (?n - nut)
-    :precondition (and (mounted gripper) (hand-empty) (located ?n) (target-clear ?n)
-                       (not (explored ?n)) (not (needs-person ?n)) (not (done ?n)))
-    :effect (explored ?n))
+    :parameters (?n - fastener)
+    :precondition (and (is-nut ?n) (mounted gripper) (hand-empty) (tool-idle) (located ?n)
+                       (target-clear ?n) (not (needs-person ?n)) (not (done ?n)))
+    :effect (and (explored ?n) (committed ?n) (not (tool-idle))))
 
   (:action grasp
-    :parameters (?n - nut)
-    :precondition (and (mounted gripper) (hand-empty) (explored ?n) (not (grasped ?n))
+    :parameters (?n - fastener)
+    :precondition (and (is-nut ?n) (committed ?n) (explored ?n) (not (grasped ?n))
                        (not (needs-person ?n)))
     :effect (and (grasped ?n) (secured ?n)))
 
   (:action unfasten
     :parameters (?f - fastener)
-    :precondition (and (secured ?f) (hand-empty) (not (needs-person ?f)))
+    :precondition (and (committed ?f) (secured ?f) (hand-empty) (not (needs-person ?f)))
     :effect (and (unfastened ?f) (holding ?f) (not (hand-empty)) (not (secured ?f))
                  (not (clamped ?f)) (not (engaged ?f)) (not (grasped ?f)) (not (aimed ?f))))
 
   (:action deposit
     :parameters (?f - fastener)
-    :precondition (holding ?f)
-    :effect (and (not (holding ?f)) (hand-empty) (removed ?f) (done ?f)))
+    :precondition (and (holding ?f) (committed ?f))
+    :effect (and (not (holding ?f)) (hand-empty) (removed ?f) (done ?f)
+                 (not (committed ?f)) (tool-idle)))
+
+  ; back the tool off a fastener that needs a person, so that it can be handed over
+  (:action retract
+    :parameters (?f - fastener)
+    :precondition (and (committed ?f) (needs-person ?f) (hand-empty))
+    :effect (and (not (committed ?f)) (tool-idle) (not (aimed ?f)) (not (engaged ?f))
+                 (not (secured ?f)) (not (clamped ?f)) (not (part-clamped ?f)) (not (lost ?f))
+                 (not (repositioned ?f)) (not (grasped ?f))))
 
   (:action hand-over
     :parameters (?f - fastener)
-    :precondition (and (needs-person ?f) (not (done ?f)))
-    :effect (and (handed-over ?f) (done ?f) (not (aimed ?f)) (not (engaged ?f))
-                 (not (secured ?f)) (not (clamped ?f)) (not (grasped ?f)))))
+    :precondition (and (needs-person ?f) (not (committed ?f)) (not (done ?f)))
+    :effect (and (handed-over ?f) (done ?f))))
