@@ -1,0 +1,88 @@
+import numpy as np
+import pytest
+
+from primitives.contact_model import (
+    ContactThresholds,
+    ProbeEvidence,
+    ProbeModel,
+    after_fumble,
+    after_insert,
+    after_search,
+    clamp_coefficient,
+    contact_coefficient,
+    decide,
+    reposition,
+    window,
+)
+from primitives.observation import ContactState
+
+TH = ContactThresholds()
+
+
+def test_window_keeps_last_n() -> None:
+    assert window([1.0, 2.0, 3.0, 4.0], 2).tolist() == [3.0, 4.0]
+
+
+def test_contact_coefficient_is_sum_of_squared_normalised_residuals() -> None:
+    assert contact_coefficient([11.0, 9.0], 10.0, sigma=0.5) == pytest.approx(8.0)
+
+
+def test_clamp_coefficient_adds_both_axes() -> None:
+    assert clamp_coefficient([1.0], [2.0], 1.0, 2.0) == pytest.approx(2.0)
+
+
+def test_insert_transition_eq7() -> None:
+    n = TH.window
+    assert after_insert(TH.c_c * n + 1, 0.0, TH, n) is ContactState.INIT
+    assert after_insert(0.0, 0.0, TH, n) is ContactState.SUCCESS
+    assert after_insert(0.0, TH.c_s * n + 1, TH, n) is ContactState.PART
+
+
+def test_fumble_transition_eq10() -> None:
+    n = TH.window
+    assert after_fumble(-1.0, 0.0, TH, n) is ContactState.PART
+    assert after_fumble(-TH.drop - 1, 0.0, TH, n) is ContactState.SUCCESS
+    assert after_fumble(-TH.drop - 1, TH.c_s * n + 1, TH, n) is ContactState.LOST
+
+
+def test_search_transition_eq11() -> None:
+    n = TH.window
+    assert after_search(TH.rise - 1, 0.0, TH, n) is ContactState.LOST
+    assert after_search(TH.rise + 1, 0.0, TH, n) is ContactState.SUCCESS
+    assert after_search(TH.rise + 1, TH.c_s * n + 1, TH, n) is ContactState.PART
+
+
+def test_reposition_eq12_puts_screw_opposite_the_force() -> None:
+    sleeve = np.array([0.10, 0.20, 0.05])
+    # the head pushes the sleeve towards +x, so the head lies at -x
+    est = reposition(sleeve, np.array([5.0, 0.0, 0.0]), r_sleeve=0.012, r_screw=0.009)
+    assert est == pytest.approx([0.10 - 0.021, 0.20, 0.05])
+    assert reposition(sleeve, np.zeros(3), 0.01, 0.01) == pytest.approx(sleeve)
+
+
+MODEL = ProbeModel(socket_depth=0.005, protrusion=0.0064)
+
+
+@pytest.mark.parametrize(
+    ("evidence", "state"),
+    [
+        (ProbeEvidence(-0.005, (True, True, True, True), False), ContactState.SUCCESS),
+        (ProbeEvidence(0.0002, (False, False, True, False), True), ContactState.PART),
+        (ProbeEvidence(-0.0064, (False, False, False, True), False), ContactState.LOST),
+    ],
+)
+def test_probe_decides_state_with_normalised_probabilities(
+    evidence: ProbeEvidence, state: ContactState
+) -> None:
+    probs = MODEL.probabilities(evidence)
+    assert sum(probs.values()) == pytest.approx(1.0)
+    assert decide(probs) is state
+    assert probs[state] > 0.8
+
+
+def test_probe_blocking_separates_success_from_lost_at_equal_height() -> None:
+    model = ProbeModel(socket_depth=0.008, protrusion=0.006)  # socket deeper than the head: rim on cover
+    clamped = model.probabilities(ProbeEvidence(-0.006, (True, True, True, True), False))
+    free = model.probabilities(ProbeEvidence(-0.006, (False, False, False, False), False))
+    assert decide(clamped) is ContactState.SUCCESS
+    assert decide(free) is ContactState.LOST
