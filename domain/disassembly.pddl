@@ -94,7 +94,7 @@
   (:action insert
     :parameters (?s - fastener)
     :precondition (and (is-screw ?s) (committed ?s) (aimed ?s) (not (engaged ?s))
-                       (not (needs-person ?s)))
+                       (not (repositioned ?s)) (not (needs-person ?s)))
     :effect (and (engaged ?s) (clamped ?s) (secured ?s)))
 
   ; sensing: the active +-x/+-y probe decides the contact state when it is unknown

@@ -79,6 +79,7 @@ class ToolReading:
     mounted: ToolName
     holding: str | None = None
     holding_prob: float = 1.0
+    committed_to: str | None = None
 
 
 @dataclass(frozen=True)

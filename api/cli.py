@@ -1,0 +1,37 @@
+"""The ``unfasten`` command line: one typer app, sub-commands registered explicitly.
+
+Exit codes: 0 success, 1 the job ran but failed (unsolvable, handed over), 2 usage or input errors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import typer
+
+from api.commands import plan as plan_commands
+
+app = typer.Typer(
+    name="unfasten",
+    help="Neurosymbolic PDDL task planner that unfastens battery-pack screws and nuts.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+bench = typer.Typer(help="Benchmarks: speed and accuracy, printed as tables (or --json).", no_args_is_help=True)
+app.add_typer(bench, name="bench")
+
+Registrar = Callable[[typer.Typer, typer.Typer], None]
+
+# Each command module registers its commands on the app and the bench group; one line each.
+REGISTRARS: tuple[Registrar, ...] = (
+    plan_commands.register,
+)
+
+for _register in REGISTRARS:
+    _register(app, bench)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Run the CLI with ``argv`` (default: ``sys.argv[1:]``)."""
+    app(args=list(argv) if argv is not None else None, prog_name="unfasten")

@@ -1,0 +1,213 @@
+"""Engine registry and one call to solve: compile what the engine lacks, plan, validate.
+
+Names are unified-planning engine names; ``ENGINES`` is the one registry. A
+plan is returned only after unified-planning's sequential plan validator
+accepted it on the original (uncompiled) problem.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import threading
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+
+import unified_planning.shortcuts as ups
+from unified_planning.engines import CompilationKind, PlanGenerationResultStatus, ValidationResultStatus
+from unified_planning.engines.results import CompilerResult
+from unified_planning.model import Problem, ProblemKind
+from unified_planning.plans import ActionInstance, SequentialPlan
+
+from domain.errors import UnfastenError, UnknownNameError, UnsupportedPddlError, lookup
+from planner.strips_model import GroundAction
+
+ups.get_environment().credits_stream = None
+
+Status = PlanGenerationResultStatus
+SOLVED = frozenset({Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY})
+
+
+@dataclass(frozen=True)
+class EngineSpec:
+    """How to call one unified-planning engine."""
+
+    name: str
+    native_timeout: bool
+    description: str
+
+
+ENGINES: dict[str, EngineSpec] = {
+    "pyperplan": EngineSpec("pyperplan", False, "pyperplan (Python, in-process, STRIPS + typing)"),
+    "fast-downward": EngineSpec("fast-downward", True, "Fast Downward lama-first (subprocess)"),
+    "tamer": EngineSpec("tamer", False, "TAMER (C library, in-process)"),
+}
+DEFAULT_ENGINE = "pyperplan"
+
+# Feature test on a problem kind -> the compilation that removes it, in the order they must run.
+COMPILATIONS: tuple[tuple[str, Callable[[ProblemKind], bool], CompilationKind], ...] = (
+    ("equality", lambda k: k.has_equalities(), CompilationKind.GROUNDING),
+    (
+        "quantified conditions",
+        lambda k: k.has_existential_conditions() or k.has_universal_conditions(),
+        CompilationKind.QUANTIFIERS_REMOVING,
+    ),
+    ("conditional effects", lambda k: k.has_conditional_effects(), CompilationKind.CONDITIONAL_EFFECTS_REMOVING),
+    ("disjunctive conditions", lambda k: k.has_disjunctive_conditions(), CompilationKind.DISJUNCTIVE_CONDITIONS_REMOVING),
+    ("negative conditions", lambda k: k.has_negative_conditions(), CompilationKind.NEGATIVE_CONDITIONS_REMOVING),
+)
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    """The outcome of one planning call; ``plan`` is empty unless the status is solved."""
+
+    status: PlanGenerationResultStatus
+    plan: tuple[GroundAction, ...]
+    engine: str
+    seconds: float
+    compilations: tuple[str, ...] = ()
+    reason: str = ""
+
+    @property
+    def solved(self) -> bool:
+        """Return whether a validated plan was found."""
+        return self.status in SOLVED
+
+
+_ENGINE_LOCKS: dict[str, threading.Lock] = {name: threading.Lock() for name in ENGINES}
+
+
+def compile_for(problem: Problem, engine: str) -> tuple[Problem, list[CompilerResult]]:
+    """Apply the compilations ``engine`` needs for ``problem``; raise UnsupportedPddlError if none suffice."""
+    lookup(ENGINES, engine, "engine")
+    results: list[CompilerResult] = []
+    current = problem
+    with ups.OneshotPlanner(name=engine) as planner:
+        for label, present, kind in COMPILATIONS:
+            if planner.supports(current.kind):
+                break
+            if not present(current.kind):
+                continue
+            with ups.Compiler(problem_kind=current.kind, compilation_kind=kind) as compiler:
+                result = compiler.compile(current, kind)
+            results.append(result)
+            current = result.problem  # type: ignore[assignment]
+        if not planner.supports(current.kind):
+            missing = _unsupported_features(planner, current.kind)
+            raise UnsupportedPddlError(missing, f"engine {engine} cannot solve problems with {missing}")
+    return current, results
+
+
+def solve(problem: Problem, engine: str = DEFAULT_ENGINE, time_limit: float | None = None) -> SolveResult:
+    """Plan for ``problem`` with ``engine`` within ``time_limit`` seconds, validated before it is returned."""
+    spec = lookup(ENGINES, engine, "engine")
+    start = time.perf_counter()
+    compiled, chain = compile_for(problem, engine)
+    labels = tuple(str(r.engine_name) for r in chain)
+    if time_limit is not None and not spec.native_timeout:
+        status, raw = _solve_in_child(compiled, chain, engine, time_limit)
+    else:
+        status, raw = _solve_here(compiled, chain, engine, time_limit)
+    seconds = time.perf_counter() - start
+    if status not in SOLVED:
+        return SolveResult(status, (), engine, seconds, labels, _status_reason(status, time_limit))
+    plan = tuple(GroundAction(name, tuple(args)) for name, args in raw)
+    verdict = validate(problem, plan)
+    if verdict:
+        return SolveResult(Status.INTERNAL_ERROR, (), engine, seconds, labels, f"engine returned an invalid plan: {verdict}")
+    return SolveResult(status, plan, engine, time.perf_counter() - start, labels)
+
+
+def validate(problem: Problem, plan: Sequence[GroundAction]) -> str:
+    """Validate ``plan`` with unified-planning's sequential validator; return '' if valid, else why not."""
+    try:
+        up_plan = to_up_plan(problem, plan)
+    except (UnfastenError, KeyError, ValueError) as exc:
+        return f"plan does not fit the problem: {exc}"
+    with ups.PlanValidator(name="sequential_plan_validator") as validator:
+        result = validator.validate(problem, up_plan)
+    if result.status is ValidationResultStatus.VALID:
+        return ""
+    return str(result.reason or result.inapplicable_action or "invalid")
+
+
+def to_up_plan(problem: Problem, plan: Sequence[GroundAction]) -> SequentialPlan:
+    """Turn ground actions into a unified-planning plan over ``problem``'s objects."""
+    actions = {a.name: a for a in problem.actions}
+    instances = []
+    for step in plan:
+        action = actions.get(step.name)
+        if action is None:
+            raise UnknownNameError("action", step.name, actions)
+        instances.append(ActionInstance(action, tuple(problem.object(arg) for arg in step.args)))
+    return SequentialPlan(instances)
+
+
+RawPlan = list[tuple[str, list[str]]]
+
+
+def _solve_here(
+    compiled: Problem, chain: list[CompilerResult], engine: str, time_limit: float | None
+) -> tuple[PlanGenerationResultStatus, RawPlan]:
+    with _ENGINE_LOCKS[engine], warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # engines warn that they ignore output streams
+        with ups.OneshotPlanner(name=engine) as planner:
+            result = planner.solve(compiled, timeout=time_limit) if time_limit else planner.solve(compiled)
+    if result.status not in SOLVED or result.plan is None:
+        return result.status, []
+    plan = result.plan
+    for compiled_step in reversed(chain):
+        plan = plan.replace_action_instances(compiled_step.map_back_action_instance)
+    return result.status, [
+        (ai.action.name, [str(p.object().name) for p in ai.actual_parameters])
+        for ai in plan.actions  # type: ignore[attr-defined]
+    ]
+
+
+def _child(conn: Connection, compiled: Problem, chain: list[CompilerResult], engine: str) -> None:
+    try:
+        status, raw = _solve_here(compiled, chain, engine, None)
+        conn.send((status.name, raw))
+    except Exception as exc:  # noqa: BLE001 - reported to the parent as an internal error
+        conn.send(("INTERNAL_ERROR", [("error", [repr(exc)])]))
+    finally:
+        conn.close()
+
+
+def _solve_in_child(
+    compiled: Problem, chain: list[CompilerResult], engine: str, time_limit: float
+) -> tuple[PlanGenerationResultStatus, RawPlan]:
+    """Run an engine without native timeout in a forked process that is killed at the limit."""
+    ctx = multiprocessing.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(child, compiled, chain, engine), daemon=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # fork in a multi-threaded process
+        proc.start()
+    child.close()
+    try:
+        if not parent.poll(time_limit):
+            proc.kill()
+            return Status.TIMEOUT, []
+        status_name, raw = parent.recv()
+    finally:
+        proc.join(timeout=5)
+        parent.close()
+    return Status[status_name], raw
+
+
+def _status_reason(status: PlanGenerationResultStatus, time_limit: float | None) -> str:
+    if status is Status.TIMEOUT:
+        return f"no plan within the time limit of {time_limit} s"
+    if status in (Status.UNSOLVABLE_PROVEN, Status.UNSOLVABLE_INCOMPLETELY):
+        return "the goal is unreachable from this state"
+    return f"engine ended with {status.name}"
+
+
+def _unsupported_features(planner: object, kind: ProblemKind) -> str:
+    supported = planner.supported_kind()  # type: ignore[attr-defined]
+    extra = [f for f in kind.features if f not in supported.features]
+    return ", ".join(sorted(extra)) or "unknown features"

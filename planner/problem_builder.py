@@ -1,0 +1,85 @@
+"""Build unified-planning problems from a grounded state: the domain is read once.
+
+Unknown facts are closed to false, and the knowledge predicate of their
+sensing action is cleared too (``sensed_by``), so the planner plans a sensing
+action instead of acting on a guess.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from functools import cached_property
+
+from unified_planning.io import PDDLReader
+from unified_planning.model import FNode, Object, Problem
+
+import domain
+from domain.errors import lookup
+from planner.state import Fact, State
+from planner.strips_model import StripsModel
+
+
+class DomainModel:
+    """The parsed disassembly domain, its STRIPS view and a problem factory."""
+
+    def __init__(self, text: str | None = None) -> None:
+        self.text = text if text is not None else domain.domain_text()
+        self._reader = PDDLReader()
+        self.base: Problem = self._reader.parse_problem_string(self.text)
+
+    @cached_property
+    def strips(self) -> StripsModel:
+        """Return the set-based view of the domain's actions."""
+        return StripsModel(self.base)
+
+    @cached_property
+    def constants(self) -> frozenset[str]:
+        """Return the names of the domain's constants (the tools)."""
+        return frozenset(o.name for o in self.base.all_objects)
+
+    def build(
+        self,
+        facts: Iterable[Fact],
+        objects: Mapping[str, str],
+        goal: Iterable[Fact],
+        name: str = "pack",
+    ) -> Problem:
+        """Return a problem with ``objects`` (name -> type), true ``facts`` and conjunctive ``goal``."""
+        problem = self.base.clone()
+        problem.name = name
+        for obj, type_name in objects.items():
+            problem.add_object(Object(obj, problem.user_type(type_name)))
+        fluents = {f.name: f for f in problem.fluents}
+        known = {o.name: o for o in problem.all_objects}
+
+        def atom(fact: Fact) -> FNode:
+            fluent = lookup(fluents, fact.predicate, "predicate")
+            return fluent(*(lookup(known, a, "object") for a in fact.args))
+
+        for fact in facts:
+            problem.set_initial_value(atom(fact), True)
+        for fact in goal:
+            problem.add_goal(atom(fact))
+        return problem
+
+
+def initial_facts(state: State, sensed_by: Mapping[str, str]) -> frozenset[Fact]:
+    """Return the facts true in the planning problem: known-true facts minus unknown knowledge."""
+    facts = set(state.true_facts())
+    for unknown in state.unknown_facts():
+        knowledge = sensed_by.get(unknown.predicate)
+        if knowledge is not None:
+            facts.discard(Fact(knowledge, (unknown.args[-1],)))
+    return frozenset(facts)
+
+
+def pack_objects(state: State) -> dict[str, str]:
+    """Return the problem objects of a state: fasteners and obstacles with their PDDL types."""
+    objects = {fid: "fastener" for fid in state.fasteners}
+    objects.update({oid: "obstacle" for oid in state.obstacles})
+    return objects
+
+
+def done_goal(fasteners: Iterable[str]) -> tuple[Fact, ...]:
+    """Return the goal that every fastener is done (removed or handed over)."""
+    return tuple(Fact("done", (f,)) for f in fasteners)

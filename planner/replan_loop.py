@@ -1,0 +1,262 @@
+"""The loop: ground → plan → dispatch the first action → re-ground → compare → replan.
+
+Every iteration is one :class:`~planner.trace.TraceStep`. A fastener whose
+retry budget is spent, that loops, or that has no plan is marked as needing a
+person (with the reason); the planner then plans its retract and hand-over.
+It is never counted as removed: only the bin sensor's reading makes ``removed``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from domain.errors import BackendError
+from planner.engines import DEFAULT_ENGINE
+from planner.pack_planner import PackPlan, PackPlanner
+from planner.problem_builder import DomainModel
+from planner.retry_budget import BudgetLedger, RetryBudget
+from planner.state import Fact, State
+from planner.step_record import effect_checks, fact_beliefs, why_of
+from planner.strips_model import GroundAction
+from planner.trace import (
+    FastenerOutcome,
+    FastenerResult,
+    RunStatus,
+    TelemetryRef,
+    EffectCheck,
+    Trace,
+    TraceStep,
+    Why,
+)
+from primitives.executor import Executor
+from primitives.observation import Fault, Observation
+from primitives.outcome import Outcome, Telemetry
+
+Grounder = Callable[[Observation], State]
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """Frozen configuration of one run of the loop."""
+
+    engine: str = DEFAULT_ENGINE
+    time_limit: float | None = None
+    max_steps: int = 4000
+    budget: RetryBudget = field(default_factory=RetryBudget)
+    monolithic: bool = False
+    scenario: str = ""
+    seed: int = 0
+
+
+class RunObserver(Protocol):
+    """Receives each step as it is recorded (storage, progress bars, event streams)."""
+
+    def on_step(self, trace: Trace, step: TraceStep, telemetry: Telemetry) -> None:
+        """Handle one finished step."""
+        ...
+
+    def on_event(self, kind: str, payload: Mapping[str, object]) -> None:
+        """Handle an event: replan, fastener-outcome, run-finished."""
+        ...
+
+
+class ReplanLoop:
+    """Drive an executor until every fastener is removed or handed over."""
+
+    def __init__(
+        self,
+        executor: Executor,
+        grounder: Grounder,
+        sensed_by: Mapping[str, str],
+        config: LoopConfig | None = None,
+        model: DomainModel | None = None,
+        observer: RunObserver | None = None,
+        should_stop: Callable[[], bool] | None = None,
+    ) -> None:
+        self.executor = executor
+        self.ground = grounder
+        self.config = config or LoopConfig()
+        self.model = model or DomainModel()
+        self.planner = PackPlanner(
+            self.model, sensed_by, self.config.engine, self.config.time_limit, self.config.monolithic
+        )
+        self.observer = observer
+        self.should_stop = should_stop or (lambda: False)
+        self.ledger = BudgetLedger(self.config.budget)
+
+    def run(self) -> Trace:
+        """Run to completion (or the step limit, or a stop request) and return the trace."""
+        cfg = self.config
+        trace = Trace(scenario=cfg.scenario, seed=cfg.seed, engine=cfg.engine)
+        wall = time.perf_counter()
+        obs = self.executor.initial_observation()
+        previous: list[str] = []
+        cause = "initial plan"
+        finished: set[str] = set()
+        try:
+            while len(trace.steps) < cfg.max_steps:
+                if self.should_stop():
+                    trace.status, trace.message = RunStatus.INTERRUPTED, "cancelled"
+                    break
+                obs, cause, previous, done = self._iterate(trace, obs, previous, cause)
+                self._announce_outcomes(obs, finished)
+                if done:
+                    trace.status = RunStatus.COMPLETED
+                    break
+            else:
+                trace.status, trace.message = RunStatus.STEP_LIMIT, f"stopped after {cfg.max_steps} steps"
+        except BackendError as exc:
+            trace.status, trace.message = RunStatus.FAILED, f"backend failed: {exc}"
+        self._summarise(trace, obs, time.perf_counter() - wall)
+        self._emit("run-finished", {"status": trace.status.value, "removed": trace.removed,
+                                    "handed_over": trace.handed_over, "replans": trace.replans})
+        return trace
+
+    def _iterate(
+        self, trace: Trace, obs: Observation, previous: list[str], cause: str
+    ) -> tuple[Observation, str, list[str], bool]:
+        state = self.ground(obs)
+        packed = self.planner.plan(state)
+        if packed.unsolvable:
+            marked = self._mark(obs, packed.unsolvable, Fault.NO_PLAN)
+            return marked, f"no plan for {', '.join(sorted(packed.unsolvable))}", previous, False
+        plan_text = [str(a) for a in packed.plan]
+        if not packed.plan:
+            self._record(trace, state, packed, plan_text, None, cause, None, (), 0.0, obs)
+            return obs, "", plan_text, True
+        action = packed.plan[0]
+        fastener = self._fastener_of(action, state)
+        local = _local_state(state, fastener)
+        spent = self.ledger.exhausted(fastener or "", action.name, local) if fastener else ""
+        if spent and fastener:
+            marked = self._mark(obs, {fastener: spent}, Fault.BUDGET)
+            self._emit("replan", {"cause": spent, "fastener": fastener})
+            return marked, spent, previous, False
+        if fastener:
+            self.ledger.spend(fastener, action.name, local)
+        plan_changed = plan_text != previous[1:] if previous else True
+        if plan_changed and trace.steps:
+            trace.replans += 1
+            self._emit("replan", {"cause": cause or "plan changed", "step": len(trace.steps)})
+        start = time.perf_counter()
+        outcome = self.executor.execute(action.name, action.args, obs)
+        dispatch = time.perf_counter() - start
+        obs = merge(obs, outcome)
+        after = self.ground(obs)
+        checks = effect_checks(self.model.strips.effects(action), after)
+        mismatches = [f"expected {c.fact} {'true' if c.expected else 'false'}, observed "
+                      f"{'true' if c.observed else 'false'}" for c in checks if not c.matched]
+        next_cause = outcome.reason if not outcome.ok else "; ".join(mismatches)
+        self._record(trace, state, packed, plan_text, action, cause if plan_changed else "",
+                     outcome, checks, dispatch, obs, fastener, mismatches)
+        return obs, next_cause, plan_text, False
+
+    def _record(
+        self,
+        trace: Trace,
+        state: State,
+        packed: PackPlan,
+        plan_text: list[str],
+        action: GroundAction | None,
+        cause: str,
+        outcome: Outcome | None,
+        checks: Sequence[EffectCheck],
+        dispatch: float,
+        obs: Observation,
+        fastener: str | None = None,
+        mismatches: list[str] | None = None,
+    ) -> None:
+        telemetry = outcome.telemetry if outcome else Telemetry()
+        refs = [TelemetryRef(name=n, kind="series", values=list(v)) for n, v in telemetry.series.items()]
+        refs += [TelemetryRef(name=n, kind="image") for n in telemetry.images]
+        goal = [Fact("done", (f,)) for f in state.fasteners]
+        step = TraceStep(
+            index=len(trace.steps),
+            sim_time=self.executor.time(),
+            state=fact_beliefs(state),
+            plan=plan_text,
+            plan_changed=bool(cause) or not trace.steps,
+            action=str(action) if action else None,
+            fastener=fastener,
+            why=why_of(self.model.strips, action, state, goal, self.planner.sensed_by) if action else why_of_done(),
+            outcome=outcome.status.value if outcome else "",
+            outcome_reason=outcome.reason if outcome else "",
+            expected=list(checks),
+            mismatches=mismatches or [],
+            replan_cause=cause,
+            engine=packed.engine,
+            plan_ms=packed.seconds * 1000.0,
+            dispatch_ms=dispatch * 1000.0,
+            sim_seconds=outcome.sim_seconds if outcome else 0.0,
+            solver_calls=packed.solver_calls,
+            cache_hits=packed.cache_hits,
+            telemetry=refs,
+        )
+        trace.steps.append(step)
+        if self.observer is not None:
+            self.observer.on_step(trace, step, telemetry)
+
+    def _fastener_of(self, action: GroundAction, state: State) -> str | None:
+        return next((a for a in reversed(action.args) if a in state.fasteners), None)
+
+    def _mark(self, obs: Observation, reasons: Mapping[str, str], fault: Fault) -> Observation:
+        readings = [obs.fasteners[f].updated(fault=fault, fault_reason=why) for f, why in reasons.items()]
+        return obs.with_readings(*readings)
+
+    def _announce_outcomes(self, obs: Observation, finished: set[str]) -> None:
+        for fid, reading in obs.fasteners.items():
+            if fid not in finished and (reading.in_bin or reading.handed_over):
+                finished.add(fid)
+                outcome = FastenerOutcome.REMOVED if reading.in_bin else FastenerOutcome.HANDED_OVER
+                self._emit("fastener-outcome", {"fastener": fid, "outcome": outcome.value,
+                                                "reason": reading.fault_reason})
+
+    def _emit(self, kind: str, payload: Mapping[str, object]) -> None:
+        if self.observer is not None:
+            self.observer.on_event(kind, payload)
+
+    def _summarise(self, trace: Trace, obs: Observation, wall: float) -> None:
+        results = []
+        for fid, reading in obs.fasteners.items():
+            steps = [s for s in trace.steps if s.fastener == fid]
+            if reading.in_bin:
+                outcome = FastenerOutcome.REMOVED
+            elif reading.handed_over:
+                outcome = FastenerOutcome.HANDED_OVER
+            else:
+                outcome = FastenerOutcome.PENDING
+            results.append(FastenerResult(
+                id=fid, kind=reading.kind.value, size=reading.size, outcome=outcome, steps=len(steps),
+                sim_seconds=sum(s.sim_seconds for s in steps), reason=reading.fault_reason,
+            ))
+        trace.fasteners = results
+        trace.removed = sum(r.outcome is FastenerOutcome.REMOVED for r in results)
+        trace.handed_over = sum(r.outcome is FastenerOutcome.HANDED_OVER for r in results)
+        trace.sim_seconds = sum(s.sim_seconds for s in trace.steps)
+        trace.wall_seconds = wall
+
+
+def why_of_done() -> Why:
+    """Return the explanation of the final step (nothing left to do)."""
+    return Why(summary="every fastener is removed or handed over")
+
+
+def merge(obs: Observation, outcome: Outcome) -> Observation:
+    """Fold an outcome's readings, tool reading and obstacle list into the observation."""
+    merged = obs.with_readings(*outcome.readings)
+    if outcome.tool is not None:
+        merged = merged.with_tool(outcome.tool)
+    if outcome.obstacles is not None:
+        merged = dataclasses.replace(merged, obstacles=outcome.obstacles)
+    return merged
+
+
+def _local_state(state: State, fastener: str | None) -> frozenset[str]:
+    if fastener is None:
+        return frozenset()
+    return frozenset(str(f) for f in state.true_facts() if f.args and f.args[-1] == fastener)
+

@@ -1,0 +1,95 @@
+"""The symbolic state: ground facts with confidences, and which of them count as known."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+DEFAULT_THRESHOLD = 0.8
+
+
+@dataclass(frozen=True, order=True)
+class Fact:
+    """A ground atom, e.g. ``Fact("located", ("s1",))``."""
+
+    predicate: str
+    args: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        return f"({' '.join((self.predicate, *self.args))})"
+
+    @classmethod
+    def parse(cls, text: str) -> Fact:
+        """Parse ``"(located s1)"`` or ``"located s1"``."""
+        parts = text.strip().strip("()").split()
+        if not parts:
+            raise ValueError(f"empty fact {text!r}")
+        return cls(parts[0], tuple(parts[1:]))
+
+
+@dataclass(frozen=True)
+class Belief:
+    """A grounded truth value and how sure the grounding is of it (0.5 = no idea)."""
+
+    value: bool
+    confidence: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.confidence <= 1.0:
+            raise ValueError(f"confidence {self.confidence} outside [0, 1]")
+
+
+@dataclass(frozen=True)
+class State:
+    """Objects of the pack and the belief in every ground fact that was grounded.
+
+    A fact is *known* when its belief's confidence reaches the threshold of its
+    predicate; otherwise it is unknown and the problem builder hands it to the
+    sensing action that observes it. Facts not listed are known false.
+    """
+
+    fasteners: Mapping[str, str]  # id -> "screw" | "nut"
+    obstacles: tuple[str, ...] = ()
+    beliefs: Mapping[Fact, Belief] = field(default_factory=dict)
+    thresholds: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fasteners", MappingProxyType(dict(self.fasteners)))
+        object.__setattr__(self, "beliefs", MappingProxyType(dict(self.beliefs)))
+        object.__setattr__(self, "thresholds", MappingProxyType(dict(self.thresholds)))
+
+    def threshold(self, predicate: str) -> float:
+        """Return the confidence a fact of ``predicate`` needs to be known."""
+        return self.thresholds.get(predicate, DEFAULT_THRESHOLD)
+
+    def is_known(self, fact: Fact) -> bool:
+        """Return whether the fact's value is known (confident enough, or not grounded = false)."""
+        belief = self.beliefs.get(fact)
+        return belief is None or belief.confidence >= self.threshold(fact.predicate)
+
+    def holds(self, fact: Fact) -> bool:
+        """Return whether the fact is known to be true."""
+        belief = self.beliefs.get(fact)
+        return belief is not None and belief.value and self.is_known(fact)
+
+    def true_facts(self) -> frozenset[Fact]:
+        """Return every fact known to be true."""
+        return frozenset(f for f in self.beliefs if self.holds(f))
+
+    def unknown_facts(self) -> frozenset[Fact]:
+        """Return every fact whose confidence is below its threshold."""
+        return frozenset(f for f in self.beliefs if not self.is_known(f))
+
+    def confidence(self, fact: Fact) -> float:
+        """Return the confidence of a fact (1.0 for facts not grounded)."""
+        belief = self.beliefs.get(fact)
+        return 1.0 if belief is None else belief.confidence
+
+
+def state_from_facts(
+    fasteners: Mapping[str, str], facts: Iterable[Fact | str], obstacles: Iterable[str] = ()
+) -> State:
+    """Build a fully confident state from true facts (for tests, plan requests and benchmarks)."""
+    parsed = [f if isinstance(f, Fact) else Fact.parse(f) for f in facts]
+    return State(fasteners=fasteners, obstacles=tuple(obstacles), beliefs={f: Belief(True) for f in parsed})
