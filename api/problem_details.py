@@ -1,0 +1,138 @@
+"""One exception handler: domain errors become RFC 9457 problem-details bodies, never stack traces.
+
+The mapping from the :mod:`domain.errors` tree to HTTP lives here and only here.
+"""
+
+from __future__ import annotations
+
+import logging
+from http import HTTPStatus
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from domain.errors import (
+    BackendError,
+    PddlError,
+    PlanValidationError,
+    RegistryMismatchError,
+    SafetyLimitError,
+    ScenarioError,
+    UnfastenError,
+    UnknownNameError,
+    UnsupportedPddlError,
+)
+
+MEDIA_TYPE = "application/problem+json"
+TYPE_BASE = "https://unfasten.dev/problems/"
+log = logging.getLogger("unfasten.api")
+
+# Most specific first: the first matching class gives status and problem type.
+STATUS_OF: tuple[tuple[type[UnfastenError], int, str], ...] = (
+    (PddlError, 422, "pddl-syntax"),
+    (UnsupportedPddlError, 422, "unsupported-pddl"),
+    (ScenarioError, 422, "invalid-scenario"),
+    (UnknownNameError, 422, "unknown-name"),
+    (PlanValidationError, 422, "invalid-plan"),
+    (SafetyLimitError, 422, "safety-limit"),
+    (RegistryMismatchError, 500, "registry-mismatch"),
+    (BackendError, 503, "backend-failure"),
+)
+
+
+class ServiceError(Exception):
+    """An HTTP-level refusal raised by the service itself (404, 401, 409, 413, 429)."""
+
+    def __init__(self, status: int, kind: str, detail: str, headers: dict[str, str] | None = None) -> None:
+        self.status = status
+        self.kind = kind
+        self.detail = detail
+        self.headers = headers or {}
+        super().__init__(detail)
+
+
+def problem(status: int, kind: str, detail: str, request: Request, **extra: Any) -> JSONResponse:
+    """Return a problem-details response."""
+    body: dict[str, Any] = {
+        "type": TYPE_BASE + kind,
+        "title": HTTPStatus(status).phrase,
+        "status": status,
+        "detail": detail,
+        "instance": request.url.path,
+    }
+    body.update({k: v for k, v in extra.items() if v is not None})
+    return JSONResponse(body, status_code=status, media_type=MEDIA_TYPE)
+
+
+def domain_extras(error: UnfastenError) -> dict[str, Any]:
+    """Return the machine-readable fields of a domain error (where, what requirement, which names)."""
+    if isinstance(error, PddlError):
+        return {"source": error.source, "line": error.line, "column": error.column, "expected": error.detail}
+    if isinstance(error, UnsupportedPddlError):
+        return {"requirement": error.requirement}
+    if isinstance(error, ScenarioError):
+        return {"source": error.source, "line": error.line, "field": error.field or None}
+    if isinstance(error, UnknownNameError):
+        return {"kind": error.kind, "name": error.name, "choices": error.choices[:50]}
+    return {}
+
+
+async def on_domain_error(request: Request, error: Exception) -> JSONResponse:
+    """Map an UnfastenError subclass to its status and problem type."""
+    assert isinstance(error, UnfastenError)
+    for cls, status, kind in STATUS_OF:
+        if isinstance(error, cls):
+            if status >= 500:
+                log.error("domain fault on %s: %s", request.url.path, error)
+            return problem(status, kind, str(error), request, **domain_extras(error))
+    log.error("unmapped domain fault on %s: %r", request.url.path, error)
+    return problem(500, "internal", "the service failed; the fault is logged", request)
+
+
+async def on_service_error(request: Request, error: Exception) -> JSONResponse:
+    """Render a ServiceError."""
+    assert isinstance(error, ServiceError)
+    response = problem(error.status, error.kind, error.detail, request)
+    response.headers.update(error.headers)
+    return response
+
+
+async def on_validation_error(request: Request, error: Exception) -> JSONResponse:
+    """Render request validation failures as 422 with the offending locations."""
+    assert isinstance(error, RequestValidationError)
+    errors = [
+        {
+            "loc": [str(p) for p in e.get("loc", ())],
+            "msg": str(e.get("msg", "")),
+            "type": str(e.get("type", "")),
+        }
+        for e in error.errors()
+    ]
+    return problem(422, "invalid-request", "the request does not match the schema", request, errors=errors)
+
+
+async def on_http_error(request: Request, error: Exception) -> JSONResponse:
+    """Render Starlette's own HTTP errors (404 on unknown paths, 405) as problem details."""
+    assert isinstance(error, StarletteHTTPException)
+    response = problem(error.status_code, "http", str(error.detail), request)
+    if error.headers:
+        response.headers.update(error.headers)
+    return response
+
+
+async def on_unexpected(request: Request, error: Exception) -> JSONResponse:
+    """Log any other exception and answer 500 without its text or trace."""
+    log.exception("unexpected fault on %s", request.url.path, exc_info=error)
+    return problem(500, "internal", "the service failed; the fault is logged", request)
+
+
+def install(app: FastAPI) -> None:
+    """Register every handler on ``app``."""
+    app.add_exception_handler(UnfastenError, on_domain_error)
+    app.add_exception_handler(ServiceError, on_service_error)
+    app.add_exception_handler(RequestValidationError, on_validation_error)
+    app.add_exception_handler(StarletteHTTPException, on_http_error)
+    app.add_exception_handler(Exception, on_unexpected)

@@ -1,0 +1,38 @@
+"""The service's one settings object, read from ``UNFASTEN_*`` environment variables or ``.env``."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from pydantic import Field, SecretStr
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+def default_database_url() -> str:
+    """Return a SQLite file in the user's data directory (nothing to start)."""
+    base = Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
+    return f"sqlite:///{base / 'unfasten' / 'unfasten.db'}"
+
+
+class Settings(BaseSettings):
+    """Everything the service is configured by; passed into the app factory, never read globally."""
+
+    model_config = SettingsConfigDict(env_prefix="UNFASTEN_", env_file=".env", extra="ignore", frozen=True)
+
+    database_url: str = Field(default_factory=default_database_url, description="SQLAlchemy URL of the store")
+    api_key: SecretStr | None = Field(default=None, description="required on mutating endpoints when set")
+    max_request_bytes: int = Field(default=1_048_576, gt=0, description="largest request body accepted")
+    planner_time_limit: float = Field(default=30.0, gt=0, description="cap on any planner call, seconds")
+    max_concurrent_runs: int = Field(default=2, gt=0, description="runs executing at once in this process")
+    max_queued_runs: int = Field(default=4, ge=0, description="accepted runs waiting for a worker")
+    heartbeat_seconds: float = Field(
+        default=5.0, gt=0, description="how often a running run proves it is alive"
+    )
+    page_size_limit: int = Field(default=100, gt=0, description="largest page of runs returned")
+    migrate_on_start: bool = Field(default=True, description="apply alembic migrations when the app starts")
+
+    @property
+    def run_capacity(self) -> int:
+        """Return how many runs may be queued or running in this process before 429."""
+        return self.max_concurrent_runs + self.max_queued_runs
