@@ -1,6 +1,9 @@
 """Why each action of a plan is there: its preconditions as seen, and the goal facts it serves.
 
-The plan is walked with unified-planning's sequential simulator. For each step the grounded
+The plan is walked with unified-planning's sequential simulator (:func:`explain_plan`, any
+problem it reads) or, for the disassembly domain's STRIPS actions, with the set-based
+:class:`~planner.strips_model.StripsModel` (:func:`explain_strips`, same answer, microseconds
+per step, for the service's plan requests). For each step the grounded
 preconditions are evaluated in the state the action is applied to; the goal facts it *achieves*
 are those false before and true after it; the goal facts it *serves* are those it achieves plus
 those served by any later action whose precondition it made true (a causal link).
@@ -16,6 +19,9 @@ from unified_planning.model import FNode
 from unified_planning.model.walkers import StateEvaluator
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import SequentialSimulator
+
+from planner.state import Fact
+from planner.strips_model import GroundAction, StripsModel
 
 
 @dataclass(frozen=True)
@@ -194,3 +200,51 @@ def _serves(
             if supporter is not None:
                 serves[supporter] |= serves[j]
     return serves
+
+
+def explain_strips(
+    model: StripsModel, facts: frozenset[Fact], plan: Sequence[GroundAction], goal: Sequence[Fact]
+) -> PlanExplanation:
+    """Explain a STRIPS plan from the true ``facts``, by the rules of :func:`explain_plan`."""
+    states = [facts]
+    effects = []
+    for action in plan:
+        eff = model.effects(action)
+        if not eff.applicable(states[-1]):
+            effects.append(eff)
+            break
+        effects.append(eff)
+        states.append(eff.apply(states[-1]))
+    steps_done = len(states) - 1
+    changed = [states[i] ^ states[i + 1] for i in range(steps_done)]
+    achieves = [[g for g in goal if g not in states[i] and g in states[i + 1]] for i in range(steps_done)]
+    achieves += [[] for _ in range(len(effects) - steps_done)]
+    serves = [set(a) for a in achieves]
+    for j in range(steps_done - 1, -1, -1):
+        if not serves[j]:
+            continue
+        established = (effects[j].pre_pos - facts) | (effects[j].pre_neg & facts)
+        for atom in established:
+            supporter = next((i for i in range(j - 1, -1, -1) if atom in changed[i]), None)
+            if supporter is not None:
+                serves[supporter] |= serves[j]
+    steps = tuple(
+        ActionExplanation(
+            index=i,
+            action=str(plan[i]),
+            preconditions=_strips_checks(eff.pre_pos, eff.pre_neg, states[i]),
+            achieves=tuple(str(g) for g in achieves[i]),
+            serves=tuple(str(g) for g in goal if g in serves[i]),
+        )
+        for i, eff in enumerate(effects)
+    )
+    reached = steps_done == len(plan) and all(g in states[-1] for g in goal)
+    return PlanExplanation(goals=tuple(str(g) for g in goal), steps=steps, goals_reached=reached)
+
+
+def _strips_checks(
+    positive: frozenset[Fact], negative: frozenset[Fact], facts: frozenset[Fact]
+) -> tuple[ConditionCheck, ...]:
+    checks = [ConditionCheck(str(f), f in facts) for f in sorted(positive)]
+    checks += [ConditionCheck(f"(not {f})", f not in facts) for f in sorted(negative)]
+    return tuple(checks)

@@ -6,8 +6,14 @@ import pytest
 from unified_planning.model import Problem
 from unified_planning.plans import ActionInstance, SequentialPlan
 
-from planner.explanation import explain_plan
+from planner.engines import to_up_plan
+from planner.explanation import explain_plan, explain_strips
+from planner.pack_planner import PackPlanner
 from planner.pddl_text import read_pddl
+from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
+from planner.state import Fact, state_from_facts
+from planner.strips_model import GroundAction
+from predicates.grounding import SENSED_BY
 
 DOMAIN = """(define (domain chain) (:requirements :strips :negative-preconditions)
  (:predicates (a) (b) (c) (d) (free))
@@ -73,3 +79,42 @@ def test_parameters_are_substituted() -> None:
     assert step.action == "(look b2)"
     assert step.preconditions[0].condition == "(open b2)"
     assert step.achieves == step.serves == ("(seen b2)",)
+
+
+def test_strips_explanation_agrees_with_the_simulator() -> None:
+    model = DomainModel()
+    fasteners = {"s1": "screw", "s2": "screw", "n3": "nut"}
+    facts = [
+        "(is-screw s1)",
+        "(is-screw s2)",
+        "(is-nut n3)",
+        "(mounted nut-runner)",
+        "(hand-empty)",
+        "(tool-idle)",
+    ]
+    state = state_from_facts(fasteners, facts, obstacles=["o1"])
+    packed = PackPlanner(model, SENSED_BY).plan(state)
+    assert packed.solved and packed.plan
+    initial = initial_facts(state, SENSED_BY)
+    goal = done_goal(fasteners)
+    problem = model.build(initial, pack_objects(state), goal)
+    by_simulator = explain_plan(problem, to_up_plan(problem, packed.plan))
+    by_sets = explain_strips(model.strips, initial, packed.plan, goal)
+    assert by_sets.goals == by_simulator.goals and by_sets.goals_reached and by_simulator.goals_reached
+    assert [s.action for s in by_sets.steps] == [s.action for s in by_simulator.steps]
+    assert [s.achieves for s in by_sets.steps] == [s.achieves for s in by_simulator.steps]
+    assert [s.serves for s in by_sets.steps] == [s.serves for s in by_simulator.steps]
+    for a, b in zip(by_sets.steps, by_simulator.steps, strict=True):
+        assert {(c.condition, c.holds) for c in a.preconditions} == {
+            (c.condition, c.holds) for c in b.preconditions
+        }
+
+
+def test_strips_explanation_stops_at_an_inapplicable_step() -> None:
+    model = DomainModel()
+    facts = frozenset(state_from_facts({"s1": "screw"}, ["(is-screw s1)"]).true_facts())
+    explanation = explain_strips(
+        model.strips, facts, [GroundAction("deposit", ("s1",))], [Fact("done", ("s1",))]
+    )
+    assert len(explanation.steps) == 1 and not explanation.steps[0].applicable
+    assert not explanation.goals_reached
