@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 import typer
 
 from api.commands import plan as plan_commands
+from api.commands import rehearse as rehearse_commands
 
 app = typer.Typer(
     name="unfasten",
@@ -18,7 +19,9 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-bench = typer.Typer(help="Benchmarks: speed and accuracy, printed as tables (or --json).", no_args_is_help=True)
+bench = typer.Typer(
+    help="Benchmarks: speed and accuracy, printed as tables (or --json).", no_args_is_help=True
+)
 app.add_typer(bench, name="bench")
 
 Registrar = Callable[[typer.Typer, typer.Typer], None]
@@ -26,6 +29,7 @@ Registrar = Callable[[typer.Typer, typer.Typer], None]
 # Each command module registers its commands on the app and the bench group; one line each.
 REGISTRARS: tuple[Registrar, ...] = (
     plan_commands.register,
+    rehearse_commands.register,
 )
 
 for _register in REGISTRARS:

@@ -54,9 +54,21 @@ COMPILATIONS: tuple[tuple[str, Callable[[ProblemKind], bool], CompilationKind], 
         lambda k: k.has_existential_conditions() or k.has_universal_conditions(),
         CompilationKind.QUANTIFIERS_REMOVING,
     ),
-    ("conditional effects", lambda k: k.has_conditional_effects(), CompilationKind.CONDITIONAL_EFFECTS_REMOVING),
-    ("disjunctive conditions", lambda k: k.has_disjunctive_conditions(), CompilationKind.DISJUNCTIVE_CONDITIONS_REMOVING),
-    ("negative conditions", lambda k: k.has_negative_conditions(), CompilationKind.NEGATIVE_CONDITIONS_REMOVING),
+    (
+        "conditional effects",
+        lambda k: k.has_conditional_effects(),
+        CompilationKind.CONDITIONAL_EFFECTS_REMOVING,
+    ),
+    (
+        "disjunctive conditions",
+        lambda k: k.has_disjunctive_conditions(),
+        CompilationKind.DISJUNCTIVE_CONDITIONS_REMOVING,
+    ),
+    (
+        "negative conditions",
+        lambda k: k.has_negative_conditions(),
+        CompilationKind.NEGATIVE_CONDITIONS_REMOVING,
+    ),
 )
 
 
@@ -86,7 +98,7 @@ def compile_for(problem: Problem, engine: str) -> tuple[Problem, list[CompilerRe
     results: list[CompilerResult] = []
     current = problem
     with ups.OneshotPlanner(name=engine) as planner:
-        for label, present, kind in COMPILATIONS:
+        for _label, present, kind in COMPILATIONS:
             if planner.supports(current.kind):
                 break
             if not present(current.kind):
@@ -117,7 +129,9 @@ def solve(problem: Problem, engine: str = DEFAULT_ENGINE, time_limit: float | No
     plan = tuple(GroundAction(name, tuple(args)) for name, args in raw)
     verdict = validate(problem, plan)
     if verdict:
-        return SolveResult(Status.INTERNAL_ERROR, (), engine, seconds, labels, f"engine returned an invalid plan: {verdict}")
+        return SolveResult(
+            Status.INTERNAL_ERROR, (), engine, seconds, labels, f"engine returned an invalid plan: {verdict}"
+        )
     return SolveResult(status, plan, engine, time.perf_counter() - start, labels)
 
 

@@ -96,11 +96,15 @@ class PackPlanner:
             return self._plan_whole(state, facts, targets, start)
         return self._plan_decomposed(state, facts, targets, start)
 
-    def _plan_whole(self, state: State, facts: frozenset[Fact], targets: tuple[str, ...], start: float) -> PackPlan:
+    def _plan_whole(
+        self, state: State, facts: frozenset[Fact], targets: tuple[str, ...], start: float
+    ) -> PackPlan:
         goal = done_goal(targets)
         problem = self.model.build(facts, pack_objects(state), goal)
         result = solve(problem, self.engine, self.time_limit)
-        unsolvable = {} if result.solved else {t: result.reason for t in targets if Fact("done", (t,)) not in facts}
+        unsolvable = (
+            {} if result.solved else {t: result.reason for t in targets if Fact("done", (t,)) not in facts}
+        )
         return PackPlan(result.plan, self.engine, time.perf_counter() - start, 1, 0, unsolvable)
 
     def _plan_decomposed(

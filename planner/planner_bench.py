@@ -87,9 +87,20 @@ def run_benchmark(
         base_median = statistics.median(times)
         for row in engine_rows:
             rows.append(_with_speedup(row, base_median))
-        rows.append(BenchRow(n, BASELINE, round(base_median, 2), round(percentile(times, 0.95), 2),
-                             len(base_first.plan), _valid(model, initial, base_first.plan), len(times),
-                             round(times[0], 2), len(base_first.plan), 1.0))
+        rows.append(
+            BenchRow(
+                n,
+                BASELINE,
+                round(base_median, 2),
+                round(percentile(times, 0.95), 2),
+                len(base_first.plan),
+                _valid(model, initial, base_first.plan),
+                len(times),
+                round(times[0], 2),
+                len(base_first.plan),
+                1.0,
+            )
+        )
     return rows
 
 
@@ -97,13 +108,24 @@ def _engine_row(
     model: DomainModel, n: int, engine: str, seed: int, states: list[State], initial: State, base_len: int
 ) -> BenchRow:
     cell = ScriptedCell.random_pack(n, seed)
-    loop = ReplanLoop(cell, _recording_grounder(states), SENSED_BY, LoopConfig(engine=engine, seed=seed), model)
+    loop = ReplanLoop(
+        cell, _recording_grounder(states), SENSED_BY, LoopConfig(engine=engine, seed=seed), model
+    )
     trace = loop.run()
     latencies = [s.plan_ms for s in trace.steps]
     first = PackPlanner(model, SENSED_BY, engine).plan(initial)
-    return BenchRow(n, engine, round(statistics.median(latencies), 3), round(percentile(latencies, 0.95), 3),
-                    len(first.plan), _valid(model, initial, first.plan), len(latencies),
-                    round(trace.steps[0].plan_ms, 2), base_len, 0.0)
+    return BenchRow(
+        n,
+        engine,
+        round(statistics.median(latencies), 3),
+        round(percentile(latencies, 0.95), 3),
+        len(first.plan),
+        _valid(model, initial, first.plan),
+        len(latencies),
+        round(trace.steps[0].plan_ms, 2),
+        base_len,
+        0.0,
+    )
 
 
 def _with_speedup(row: BenchRow, base_median: float) -> BenchRow:

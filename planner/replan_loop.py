@@ -23,11 +23,11 @@ from planner.state import Fact, State
 from planner.step_record import effect_checks, fact_beliefs, why_of
 from planner.strips_model import GroundAction
 from planner.trace import (
+    EffectCheck,
     FastenerOutcome,
     FastenerResult,
     RunStatus,
     TelemetryRef,
-    EffectCheck,
     Trace,
     TraceStep,
     Why,
@@ -112,8 +112,15 @@ class ReplanLoop:
         except BackendError as exc:
             trace.status, trace.message = RunStatus.FAILED, f"backend failed: {exc}"
         self._summarise(trace, obs, time.perf_counter() - wall)
-        self._emit("run-finished", {"status": trace.status.value, "removed": trace.removed,
-                                    "handed_over": trace.handed_over, "replans": trace.replans})
+        self._emit(
+            "run-finished",
+            {
+                "status": trace.status.value,
+                "removed": trace.removed,
+                "handed_over": trace.handed_over,
+                "replans": trace.replans,
+            },
+        )
         return trace
 
     def _iterate(
@@ -148,11 +155,27 @@ class ReplanLoop:
         obs = merge(obs, outcome)
         after = self.ground(obs)
         checks = effect_checks(self.model.strips.effects(action), after)
-        mismatches = [f"expected {c.fact} {'true' if c.expected else 'false'}, observed "
-                      f"{'true' if c.observed else 'false'}" for c in checks if not c.matched]
+        mismatches = [
+            f"expected {c.fact} {'true' if c.expected else 'false'}, observed "
+            f"{'true' if c.observed else 'false'}"
+            for c in checks
+            if not c.matched
+        ]
         next_cause = outcome.reason if not outcome.ok else "; ".join(mismatches)
-        self._record(trace, state, packed, plan_text, action, cause if plan_changed else "",
-                     outcome, checks, dispatch, obs, fastener, mismatches)
+        self._record(
+            trace,
+            state,
+            packed,
+            plan_text,
+            action,
+            cause if plan_changed else "",
+            outcome,
+            checks,
+            dispatch,
+            obs,
+            fastener,
+            mismatches,
+        )
         return obs, next_cause, plan_text, False
 
     def _record(
@@ -182,7 +205,9 @@ class ReplanLoop:
             plan_changed=bool(cause) or not trace.steps,
             action=str(action) if action else None,
             fastener=fastener,
-            why=why_of(self.model.strips, action, state, goal, self.planner.sensed_by) if action else why_of_done(),
+            why=why_of(self.model.strips, action, state, goal, self.planner.sensed_by)
+            if action
+            else why_of_done(),
             outcome=outcome.status.value if outcome else "",
             outcome_reason=outcome.reason if outcome else "",
             expected=list(checks),
@@ -212,8 +237,10 @@ class ReplanLoop:
             if fid not in finished and (reading.in_bin or reading.handed_over):
                 finished.add(fid)
                 outcome = FastenerOutcome.REMOVED if reading.in_bin else FastenerOutcome.HANDED_OVER
-                self._emit("fastener-outcome", {"fastener": fid, "outcome": outcome.value,
-                                                "reason": reading.fault_reason})
+                self._emit(
+                    "fastener-outcome",
+                    {"fastener": fid, "outcome": outcome.value, "reason": reading.fault_reason},
+                )
 
     def _emit(self, kind: str, payload: Mapping[str, object]) -> None:
         if self.observer is not None:
@@ -229,10 +256,17 @@ class ReplanLoop:
                 outcome = FastenerOutcome.HANDED_OVER
             else:
                 outcome = FastenerOutcome.PENDING
-            results.append(FastenerResult(
-                id=fid, kind=reading.kind.value, size=reading.size, outcome=outcome, steps=len(steps),
-                sim_seconds=sum(s.sim_seconds for s in steps), reason=reading.fault_reason,
-            ))
+            results.append(
+                FastenerResult(
+                    id=fid,
+                    kind=reading.kind.value,
+                    size=reading.size,
+                    outcome=outcome,
+                    steps=len(steps),
+                    sim_seconds=sum(s.sim_seconds for s in steps),
+                    reason=reading.fault_reason,
+                )
+            )
         trace.fasteners = results
         trace.removed = sum(r.outcome is FastenerOutcome.REMOVED for r in results)
         trace.handed_over = sum(r.outcome is FastenerOutcome.HANDED_OVER for r in results)
@@ -246,8 +280,18 @@ def why_of_done() -> Why:
 
 
 def merge(obs: Observation, outcome: Outcome) -> Observation:
-    """Fold an outcome's readings, tool reading and obstacle list into the observation."""
-    merged = obs.with_readings(*outcome.readings)
+    """Fold an outcome's readings, tool reading and obstacle list into the observation.
+
+    A fault is sticky: once a fastener needs a person, a later reading without a
+    fault does not clear it.
+    """
+    readings = []
+    for new in outcome.readings:
+        old = obs.fasteners.get(new.fastener_id)
+        if old is not None and old.fault is not None and new.fault is None:
+            new = new.updated(fault=old.fault, fault_reason=old.fault_reason)
+        readings.append(new)
+    merged = obs.with_readings(*readings)
     if outcome.tool is not None:
         merged = merged.with_tool(outcome.tool)
     if outcome.obstacles is not None:
@@ -259,4 +303,3 @@ def _local_state(state: State, fastener: str | None) -> frozenset[str]:
     if fastener is None:
         return frozenset()
     return frozenset(str(f) for f in state.true_facts() if f.args and f.args[-1] == fastener)
-

@@ -30,8 +30,7 @@ EXEMPT = frozenset({"retract", "hand-over"})
 
 @dataclass(frozen=True)
 class RetryBudget:
-    """How often an action may run on one fastener, how many actions a fastener may take in all,
-    and how often the same (fastener state, action) may repeat before it counts as a loop."""
+    """Limits: runs of one action on one fastener, actions per fastener, repeats of a state."""
 
     per_action: Mapping[str, int] = field(default_factory=lambda: dict(DEFAULT_PER_ACTION))
     per_fastener: int = 40

@@ -19,10 +19,16 @@ def fact_beliefs(state: State) -> list[FactBelief]:
 
 def effect_checks(effects: GroundEffects, observed: State) -> list[EffectCheck]:
     """Compare an action's PDDL effects with the re-grounded state."""
-    checks = [EffectCheck(fact=str(f), expected=True, observed=observed.holds(f),
-                          confidence=observed.confidence(f)) for f in sorted(effects.add)]
-    checks += [EffectCheck(fact=str(f), expected=False, observed=observed.holds(f),
-                           confidence=observed.confidence(f)) for f in sorted(effects.delete - effects.add)]
+    checks = [
+        EffectCheck(fact=str(f), expected=True, observed=observed.holds(f), confidence=observed.confidence(f))
+        for f in sorted(effects.add)
+    ]
+    checks += [
+        EffectCheck(
+            fact=str(f), expected=False, observed=observed.holds(f), confidence=observed.confidence(f)
+        )
+        for f in sorted(effects.delete - effects.add)
+    ]
     return checks
 
 
@@ -31,10 +37,14 @@ def why_of(
 ) -> Why:
     """Explain the chosen action: its preconditions as seen and the goal facts it serves."""
     effects = model.effects(action)
-    seen = [PreconditionSeen(fact=str(f), required=True, held=state.holds(f), confidence=state.confidence(f))
-            for f in sorted(effects.pre_pos)]
-    seen += [PreconditionSeen(fact=str(f), required=False, held=state.holds(f), confidence=state.confidence(f))
-             for f in sorted(effects.pre_neg)]
+    seen = [
+        PreconditionSeen(fact=str(f), required=True, held=state.holds(f), confidence=state.confidence(f))
+        for f in sorted(effects.pre_pos)
+    ]
+    seen += [
+        PreconditionSeen(fact=str(f), required=False, held=state.holds(f), confidence=state.confidence(f))
+        for f in sorted(effects.pre_neg)
+    ]
     serves = sorted(str(g) for g in goal if set(g.args) & set(action.args))
     unknown = sorted(str(f) for f in state.unknown_facts() if set(f.args) & set(action.args))
     summary = f"{action} serves {', '.join(serves) or 'the tool for the next fastener'}"

@@ -124,4 +124,3 @@ class RobotBackend(Protocol):
     def snapshot(self) -> AbstractContextManager[None]:
         """Context manager that restores the world on exit (look-ahead without side effects)."""
         ...
-

@@ -15,13 +15,34 @@ import numpy as np
 from domain.errors import lookup
 from primitives.backend import ToolName
 from primitives.geometry import Pose
-from primitives.observation import ContactState, FastenerKind, FastenerReading, Fault, Observation, ToolReading
+from primitives.observation import (
+    ContactState,
+    FastenerKind,
+    FastenerReading,
+    Fault,
+    Observation,
+    ToolReading,
+)
 from primitives.outcome import Outcome, OutcomeStatus
 
 ISO_PITCH = {"M5": 0.8, "M6": 1.0, "M8": 1.25, "M10": 1.5, "M12": 1.75, "M16": 2.0, "M20": 2.5}
-DURATION_S = {"change-tool": 8.0, "locate": 1.5, "push": 4.0, "mate": 1.0, "insert": 1.2, "probe": 0.8,
-              "fumble": 1.5, "search": 2.0, "re-insert": 1.2, "explore": 2.5, "grasp": 1.0,
-              "unfasten": 4.0, "deposit": 2.0, "retract": 0.8, "hand-over": 0.5}
+DURATION_S = {
+    "change-tool": 8.0,
+    "locate": 1.5,
+    "push": 4.0,
+    "mate": 1.0,
+    "insert": 1.2,
+    "probe": 0.8,
+    "fumble": 1.5,
+    "search": 2.0,
+    "re-insert": 1.2,
+    "explore": 2.5,
+    "grasp": 1.0,
+    "unfasten": 4.0,
+    "deposit": 2.0,
+    "retract": 0.8,
+    "hand-over": 0.5,
+}
 
 
 @dataclass(frozen=True)
@@ -64,11 +85,21 @@ class ScriptedCell:
         self.rng = np.random.default_rng(seed)
         self.cell = _Cell(truths=truths)
         self.handlers: dict[str, Callable[[tuple[str, ...]], Outcome]] = {
-            "change-tool": self._change_tool, "locate": self._locate, "push": self._push,
-            "mate": self._mate, "insert": self._insert, "probe": self._probe, "fumble": self._fumble,
-            "search": self._search, "re-insert": self._reinsert, "explore": self._explore,
-            "grasp": self._grasp, "unfasten": self._unfasten, "deposit": self._deposit,
-            "retract": self._retract, "hand-over": self._hand_over,
+            "change-tool": self._change_tool,
+            "locate": self._locate,
+            "push": self._push,
+            "mate": self._mate,
+            "insert": self._insert,
+            "probe": self._probe,
+            "fumble": self._fumble,
+            "search": self._search,
+            "re-insert": self._reinsert,
+            "explore": self._explore,
+            "grasp": self._grasp,
+            "unfasten": self._unfasten,
+            "deposit": self._deposit,
+            "retract": self._retract,
+            "hand-over": self._hand_over,
         }
 
     @classmethod
@@ -117,8 +148,15 @@ class ScriptedCell:
         handler = lookup(self.handlers, action, "action")
         self.cell.clock += DURATION_S[action]
         outcome = handler(args)
-        return Outcome(outcome.status, outcome.reason, outcome.readings, self._tool(), outcome.obstacles,
-                       outcome.telemetry, DURATION_S[action])
+        return Outcome(
+            outcome.status,
+            outcome.reason,
+            outcome.readings,
+            self._tool(),
+            outcome.obstacles,
+            outcome.telemetry,
+            DURATION_S[action],
+        )
 
     def time(self) -> float:
         """Return the fake clock."""
@@ -168,8 +206,9 @@ class ScriptedCell:
         t = self.cell.truths[args[0]]
         probs = {t.obstacle: 0.95} if t.obstacle else {}
         clear = 0.04 if t.obstacle else 0.97
-        return self._update(args[0], pose=Pose((0.0, 0.0, 0.0)), pose_std_mm=0.3, clear_prob=clear,
-                            obstacle_probs=probs)
+        return self._update(
+            args[0], pose=Pose((0.0, 0.0, 0.0)), pose_std_mm=0.3, clear_prob=clear, obstacle_probs=probs
+        )
 
     def _push(self, args: tuple[str, ...]) -> Outcome:
         obstacle, fid = args
@@ -214,16 +253,30 @@ class ScriptedCell:
     def _unfasten(self, args: tuple[str, ...]) -> Outcome:
         t = self.cell.truths[args[0]]
         if t.fault is Fault.SEIZED:
-            out = self._update(args[0], travel_mm=0.0, fault=Fault.SEIZED,
-                               fault_reason="seized: spindle torque at the 60 N·m limit with no travel")
+            out = self._update(
+                args[0],
+                travel_mm=0.0,
+                fault=Fault.SEIZED,
+                fault_reason="seized: spindle torque at the 60 N·m limit with no travel",
+            )
             return Outcome(OutcomeStatus.FAULT, out.readings[0].fault_reason, out.readings)
         if t.fault is Fault.STRIPPED:
-            out = self._update(args[0], travel_mm=0.0, fault=Fault.STRIPPED,
-                               fault_reason="stripped: turned 8 revolutions without axial travel")
+            out = self._update(
+                args[0],
+                travel_mm=0.0,
+                fault=Fault.STRIPPED,
+                fault_reason="stripped: turned 8 revolutions without axial travel",
+            )
             return Outcome(OutcomeStatus.FAULT, out.readings[0].fault_reason, out.readings)
         self.cell.holding = args[0]
-        return self._update(args[0], travel_mm=t.reading.engaged_length_mm, contact_probs={}, sleeve_force=0.0,
-                            grasp_prob=None, aim_error_mm=None)
+        return self._update(
+            args[0],
+            travel_mm=t.reading.engaged_length_mm,
+            contact_probs={},
+            sleeve_force=0.0,
+            grasp_prob=None,
+            aim_error_mm=None,
+        )
 
     def _deposit(self, args: tuple[str, ...]) -> Outcome:
         if self.cell.holding != args[0]:
@@ -234,8 +287,14 @@ class ScriptedCell:
 
     def _retract(self, args: tuple[str, ...]) -> Outcome:
         self.cell.committed = None
-        return self._update(args[0], contact_probs={}, sleeve_force=0.0, aim_error_mm=None, grasp_prob=None,
-                            force_estimate=None)
+        return self._update(
+            args[0],
+            contact_probs={},
+            sleeve_force=0.0,
+            aim_error_mm=None,
+            grasp_prob=None,
+            force_estimate=None,
+        )
 
     def _hand_over(self, args: tuple[str, ...]) -> Outcome:
         return self._update(args[0], handed_over=True)

@@ -41,14 +41,21 @@ def plan(
         raise typer.Exit(1) from None
     steps = [str(a) for a in result.plan]
     if as_json:
-        payload = {"status": result.status.name.lower(), "plan": steps, "engine": engine,
-                   "seconds": round(result.seconds, 4)}
+        payload = {
+            "status": result.status.name.lower(),
+            "plan": steps,
+            "engine": engine,
+            "seconds": round(result.seconds, 4),
+        }
         if result.reason:
             payload["reason"] = result.reason
         typer.echo(json.dumps(payload))
     else:
-        console.print(f"{result.status.name.lower()} by {engine} in {result.seconds:.3f} s"
-                      + (f": {result.reason}" if result.reason else ""), highlight=False)
+        console.print(
+            f"{result.status.name.lower()} by {engine} in {result.seconds:.3f} s"
+            + (f": {result.reason}" if result.reason else ""),
+            highlight=False,
+        )
         for i, step in enumerate(steps):
             console.print(f"{i:3d}  {step}", highlight=False)
     if not result.solved:
@@ -73,13 +80,32 @@ def bench_planner(
         typer.echo(json.dumps([r.as_dict() for r in rows]))
         return
     table = Table(title="unfasten bench planner (per-replan latency over a scripted rollout)")
-    for col in ("fasteners", "engine", "median ms", "p95 ms", "cold ms", "replans", "plan length",
-                "baseline length", "valid", "speed-up vs baseline"):
+    for col in (
+        "fasteners",
+        "engine",
+        "median ms",
+        "p95 ms",
+        "cold ms",
+        "replans",
+        "plan length",
+        "baseline length",
+        "valid",
+        "speed-up vs baseline",
+    ):
         table.add_column(col, justify="right")
     for r in rows:
-        table.add_row(str(r.fasteners), r.engine, f"{r.median_ms:.2f}", f"{r.p95_ms:.2f}", f"{r.cold_ms:.1f}",
-                      str(r.replans), str(r.plan_length), str(r.baseline_length), "yes" if r.valid else "NO",
-                      f"{r.speedup_vs_baseline:.1f}×")
+        table.add_row(
+            str(r.fasteners),
+            r.engine,
+            f"{r.median_ms:.2f}",
+            f"{r.p95_ms:.2f}",
+            f"{r.cold_ms:.1f}",
+            str(r.replans),
+            str(r.plan_length),
+            str(r.baseline_length),
+            "yes" if r.valid else "NO",
+            f"{r.speedup_vs_baseline:.1f}×",
+        )
     console.print(table)
 
 

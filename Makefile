@@ -1,0 +1,47 @@
+# One entry point: install / lint / test / bench / run. Everything goes into .venv.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: install system-deps services lint test test-fast bench run serve clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q torch==2.13.0
+	$(BIN)/pip install -q -e ".[dev]"
+	touch $(STAMP)
+
+# Headless Chromium for the viewer's browser tests (Debian packages; root on these machines).
+system-deps:
+	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq chromium chromium-driver >/dev/null; }
+
+# PostgreSQL and Redis run on every machine of this kind; start them if they are down.
+services:
+	@pg_isready -h 127.0.0.1 -p 5432 -q || pg_ctlcluster --skip-systemctl-redirect $$(ls /etc/postgresql) main start || true
+	@redis-cli -h 127.0.0.1 ping >/dev/null 2>&1 || redis-server --daemonize yes --bind 127.0.0.1 --port 6379 --save "" --appendonly no >/dev/null || true
+
+lint: install
+	$(BIN)/ruff check domain planner primitives predicates sim api tests
+	$(BIN)/mypy
+
+test: install system-deps services lint
+	$(BIN)/pytest -W error
+
+test-fast: install
+	$(BIN)/pytest -W error -m "not slow and not browser"
+
+bench: install
+	$(BIN)/unfasten bench planner
+
+run: install
+	$(BIN)/unfasten rehearse --fasteners 16 --trace runs/rehearsal-16.json
+
+serve: install
+	$(BIN)/unfasten serve
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache .mypy_cache .ruff_cache

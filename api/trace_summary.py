@@ -1,0 +1,41 @@
+"""Print a run trace as a person reads it: per-fastener outcomes and the totals."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.table import Table
+
+from planner.trace import FastenerOutcome, Trace
+
+STYLE = {
+    FastenerOutcome.REMOVED: "green",
+    FastenerOutcome.HANDED_OVER: "yellow",
+    FastenerOutcome.PENDING: "red",
+}
+
+
+def print_summary(trace: Trace, console: Console, trace_path: str = "") -> None:
+    """Print the fastener table and a one-line summary of the run."""
+    table = Table(title=f"run {trace.scenario or '(unnamed)'} · seed {trace.seed} · {trace.status.value}")
+    for col in ("fastener", "kind", "size", "outcome", "steps", "sim s", "reason"):
+        table.add_column(col)
+    for f in trace.fasteners:
+        table.add_row(
+            f.id,
+            f.kind,
+            f.size,
+            f"[{STYLE[f.outcome]}]{f.outcome.value}[/]",
+            str(f.steps),
+            f"{f.sim_seconds:.1f}",
+            f.reason,
+        )
+    console.print(table)
+    pending = len(trace.fasteners) - trace.removed - trace.handed_over
+    line = (
+        f"{trace.removed} removed, {trace.handed_over} handed over, {pending} pending"
+        f" · {len(trace.steps)} steps, {trace.replans} replans"
+        f" · sim {trace.sim_seconds:.1f} s, wall {trace.wall_seconds:.1f} s"
+    )
+    console.print(line + (f" · {trace.message}" if trace.message else ""), highlight=False)
+    if trace_path:
+        console.print(f"trace written to {trace_path}", highlight=False)

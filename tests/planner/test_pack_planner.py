@@ -1,0 +1,105 @@
+import pytest
+
+from planner.engines import validate
+from planner.pack_planner import PackPlanner, signature_of
+from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
+from planner.state import Belief, Fact, State, state_from_facts
+from predicates.grounding import SENSED_BY, THRESHOLDS
+
+TOOLS = ["(mounted nut-runner)", "(hand-empty)", "(tool-idle)"]
+
+
+@pytest.fixture(scope="module")
+def model():
+    return DomainModel()
+
+
+def pack(n, extra=()):
+    kinds = {f"f{i}": ("nut" if i % 3 == 2 else "screw") for i in range(n)}
+    facts = TOOLS + [f"(is-{k} {f})" for f, k in kinds.items()] + list(extra)
+    obstacles = sorted({Fact.parse(x).args[0] for x in extra if x.startswith("(obstructs")})
+    return state_from_facts(kinds, facts, obstacles)
+
+
+def names(plan):
+    return [str(a) for a in plan]
+
+
+def test_decomposed_plan_is_valid_and_as_short_as_fast_downward_whole_pack(model):
+    state = pack(6, ["(obstructs o1 f1)", "(located f1)"])
+    decomposed = PackPlanner(model, SENSED_BY, "pyperplan").plan(state)
+    whole = PackPlanner(model, SENSED_BY, "fast-downward", monolithic=True).plan(state)
+    problem = model.build(initial_facts(state, SENSED_BY), pack_objects(state), done_goal(state.fasteners))
+    assert validate(problem, decomposed.plan) == ""
+    assert len(decomposed.plan) <= len(whole.plan)
+    assert "(push o1 f1)" in names(decomposed.plan)
+
+
+def test_replanning_the_same_kind_of_state_hits_the_template_cache(model):
+    planner = PackPlanner(model, SENSED_BY, "pyperplan")
+    first = planner.plan(pack(9))
+    again = planner.plan(pack(9))
+    assert first.solver_calls >= 1
+    assert again.solver_calls == 0 and again.cache_hits == 9
+    assert names(first.plan) == names(again.plan)
+
+
+def test_one_tool_change_per_tool_group(model):
+    plan = PackPlanner(model, SENSED_BY).plan(pack(9)).plan
+    assert [a.name for a in plan].count("change-tool") == 1
+
+
+def test_fastener_the_tool_is_committed_to_comes_first(model):
+    state = pack(3, ["(located f1)", "(aimed f1)", "(committed f1)"])
+    state = State(state.fasteners, (), {f: b for f, b in state.beliefs.items() if f != Fact("tool-idle")})
+    plan = PackPlanner(model, SENSED_BY).plan(state).plan
+    assert names(plan)[:3] == ["(insert f1)", "(unfasten f1)", "(deposit f1)"]
+
+
+def test_unknown_target_clear_plans_locate_again(model):
+    base = pack(1, ["(located f0)"])
+    beliefs = dict(base.beliefs)
+    beliefs[Fact("target-clear", ("f0",))] = Belief(True, 0.6)
+    state = State(base.fasteners, (), beliefs, THRESHOLDS)
+    plan = PackPlanner(model, SENSED_BY).plan(state).plan
+    assert names(plan)[0] == "(locate f0)"
+
+
+def test_unknown_contact_state_plans_the_probe(model):
+    base = pack(1, ["(located f0)", "(aimed f0)", "(committed f0)", "(engaged f0)"])
+    beliefs = {f: b for f, b in base.beliefs.items() if f != Fact("tool-idle")}
+    beliefs[Fact("part-clamped", ("f0",))] = Belief(True, 0.55)
+    plan = PackPlanner(model, SENSED_BY).plan(State(base.fasteners, (), beliefs, THRESHOLDS)).plan
+    assert names(plan)[0] == "(probe f0)"
+
+
+def test_part_clamped_plans_fumble_and_lost_plans_search_then_reinsert(model):
+    common = ["(located f0)", "(aimed f0)", "(committed f0)", "(engaged f0)"]
+    for fact, expected in (
+        ("(part-clamped f0)", ["(fumble f0)"]),
+        ("(lost f0)", ["(search f0)", "(re-insert f0)"]),
+    ):
+        base = pack(1, [*common, fact])
+        state = State(base.fasteners, (), {f: b for f, b in base.beliefs.items() if f != Fact("tool-idle")})
+        plan = names(PackPlanner(model, SENSED_BY).plan(state).plan)
+        assert plan[: len(expected)] == expected
+
+
+def test_needs_person_plans_retract_and_hand_over(model):
+    base = pack(1, ["(located f0)", "(aimed f0)", "(committed f0)", "(needs-person f0)"])
+    state = State(base.fasteners, (), {f: b for f, b in base.beliefs.items() if f != Fact("tool-idle")})
+    assert names(PackPlanner(model, SENSED_BY).plan(state).plan) == ["(retract f0)", "(hand-over f0)"]
+
+
+def test_unreachable_fastener_is_reported_not_planned(model):
+    # a nut with the gripper unavailable: the tool is busy holding another fastener forever
+    state = state_from_facts({"f0": "screw"}, ["(is-screw f0)", "(mounted gripper)"])
+    result = PackPlanner(model, SENSED_BY).plan(state)
+    assert not result.solved and "f0" in result.unsolvable
+
+
+def test_signature_renames_fastener_and_obstacles():
+    facts = frozenset({Fact("obstructs", ("cable", "s9")), Fact("located", ("s9",)), Fact("tool-idle")})
+    (kind, sig), back = signature_of(facts, "s9")
+    assert Fact("obstructs", ("o1", "f")) in sig and Fact("tool-idle") in sig
+    assert back == {"f": "s9", "o1": "cable"}

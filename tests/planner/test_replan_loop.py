@@ -1,0 +1,144 @@
+import pytest
+
+from planner.replan_loop import LoopConfig, ReplanLoop
+from planner.retry_budget import RetryBudget
+from planner.trace import FastenerOutcome, RunStatus, Trace
+from predicates.grounding import SENSED_BY, ground
+from primitives.observation import Fault
+from primitives.scripted_cell import ScriptedCell, ScriptedRates
+
+
+def run(cell, **config):
+    return ReplanLoop(cell, ground, SENSED_BY, LoopConfig(**config)).run()
+
+
+def actions(trace, fastener=None):
+    return [
+        s.action.split()[0].strip("(")
+        for s in trace.steps
+        if s.action and (fastener is None or s.fastener == fastener)
+    ]
+
+
+def outcome(trace, fid):
+    return next(f for f in trace.fasteners if f.id == fid)
+
+
+def test_clean_pack_is_cleared_without_replans():
+    rates = ScriptedRates(partial_clamp=0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0)
+    trace = run(ScriptedCell.random_pack(4, seed=1, rates=rates))
+    assert trace.status is RunStatus.COMPLETED
+    assert trace.removed == 4 and trace.handed_over == 0 and trace.replans == 0
+    assert actions(trace, "s1") == ["locate", "mate", "insert", "unfasten", "deposit"]
+    assert actions(trace, "n4") == ["locate", "explore", "grasp", "unfasten", "deposit"]
+
+
+def test_partial_clamp_replans_with_fumble():
+    rates = ScriptedRates(
+        partial_clamp=1.0,
+        lost_contact=0,
+        obstacle=0,
+        seized=0,
+        stripped=0,
+        unsure_probe=0,
+        fumble_success=1.0,
+    )
+    trace = run(ScriptedCell.random_pack(1, seed=2, rates=rates))
+    assert actions(trace, "s1") == ["locate", "mate", "insert", "fumble", "unfasten", "deposit"]
+    insert = next(s for s in trace.steps if s.action == "(insert s1)")
+    assert "expected (clamped s1) true, observed false" in insert.mismatches
+    fumble = next(s for s in trace.steps if s.action == "(fumble s1)")
+    assert "clamped s1" in fumble.replan_cause
+    assert trace.replans >= 1
+
+
+def test_lost_contact_replans_with_search_and_reinsert():
+    rates = ScriptedRates(
+        partial_clamp=0,
+        lost_contact=1.0,
+        obstacle=0,
+        seized=0,
+        stripped=0,
+        unsure_probe=0,
+        reinsert_success=1.0,
+    )
+    trace = run(ScriptedCell.random_pack(1, seed=3, rates=rates))
+    assert actions(trace, "s1") == ["locate", "mate", "insert", "search", "re-insert", "unfasten", "deposit"]
+
+
+def test_obstacle_is_pushed_after_locate_sees_it():
+    rates = ScriptedRates(partial_clamp=0, lost_contact=0, obstacle=1.0, seized=0, stripped=0, unsure_probe=0)
+    trace = run(ScriptedCell.random_pack(1, seed=4, rates=rates))
+    assert actions(trace, "s1") == ["locate", "push", "mate", "insert", "unfasten", "deposit"]
+
+
+def test_unsure_probe_plans_the_probe_action():
+    rates = ScriptedRates(partial_clamp=0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=1.0)
+    trace = run(ScriptedCell.random_pack(1, seed=5, rates=rates))
+    assert actions(trace, "s1") == ["locate", "mate", "insert", "probe", "unfasten", "deposit"]
+    probe = next(s for s in trace.steps if s.action == "(probe s1)")
+    assert "below threshold" in probe.why.summary
+
+
+@pytest.mark.parametrize("fault", [Fault.SEIZED, Fault.STRIPPED])
+def test_seized_or_stripped_is_handed_over_with_its_reason_never_removed(fault):
+    rates = ScriptedRates(partial_clamp=0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0)
+    trace = run(ScriptedCell.random_pack(2, seed=6, rates=rates, faults={"s1": fault}))
+    s1 = outcome(trace, "s1")
+    assert s1.outcome is FastenerOutcome.HANDED_OVER
+    assert fault.value in s1.reason
+    assert actions(trace, "s1")[-3:] == ["unfasten", "retract", "hand-over"]
+    assert outcome(trace, "s2").outcome is FastenerOutcome.REMOVED
+    assert trace.removed == 1 and trace.handed_over == 1
+
+
+def test_budget_exhaustion_hands_over():
+    rates = ScriptedRates(partial_clamp=1.0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0)
+    budget = RetryBudget(per_action={"fumble": 3}, per_fastener=40, repeat_limit=10)
+    trace = run(ScriptedCell.random_pack(1, seed=7, rates=rates, stubborn={"s1"}), budget=budget)
+    s1 = outcome(trace, "s1")
+    assert s1.outcome is FastenerOutcome.HANDED_OVER
+    assert "fumble tried 3 times" in s1.reason
+    assert actions(trace).count("fumble") == 3
+
+
+def test_loop_detection_hands_over():
+    rates = ScriptedRates(partial_clamp=1.0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0)
+    budget = RetryBudget(per_action={}, per_fastener=40, repeat_limit=2)
+    trace = run(ScriptedCell.random_pack(1, seed=7, rates=rates, stubborn={"s1"}), budget=budget)
+    assert "loop: fumble" in outcome(trace, "s1").reason
+
+
+def test_step_limit_is_an_outcome():
+    trace = run(ScriptedCell.random_pack(4, seed=8), max_steps=3)
+    assert trace.status is RunStatus.STEP_LIMIT and len(trace.steps) == 3
+
+
+def _without_timings(trace: Trace) -> list[dict]:
+    drop = {"plan_ms", "dispatch_ms", "solver_calls", "cache_hits"}
+    return [{k: v for k, v in s.model_dump().items() if k not in drop} for s in trace.steps]
+
+
+def test_same_seed_same_trace_different_seed_differs():
+    a = run(ScriptedCell.random_pack(8, seed=11), seed=11)
+    b = run(ScriptedCell.random_pack(8, seed=11), seed=11)
+    c = run(ScriptedCell.random_pack(8, seed=12), seed=12)
+    assert _without_timings(a) == _without_timings(b)
+    assert _without_timings(a) != _without_timings(c)
+
+
+def test_trace_round_trips_through_json():
+    trace = run(ScriptedCell.random_pack(4, seed=9, faults={"s2": Fault.SEIZED}))
+    again = Trace.model_validate_json(trace.model_dump_json())
+    assert again == trace
+    step = again.steps[0]
+    assert step.why.preconditions and step.why.serves == ["(done s1)"]
+    assert any(c.fact == "(located s1)" and c.expected and c.observed for c in step.expected)
+
+
+def test_every_step_records_state_with_confidences_and_plan():
+    trace = run(ScriptedCell.random_pack(2, seed=10))
+    for step in trace.steps[:-1]:
+        assert step.plan and step.action == step.plan[0]
+        assert all(0.0 <= b.confidence <= 1.0 for b in step.state)
+        assert step.engine == "pyperplan"
