@@ -54,10 +54,10 @@ class ServiceError(Exception):
         super().__init__(detail)
 
 
-def problem(status: int, kind: str, detail: str, request: Request, **extra: Any) -> JSONResponse:
+def problem(status: int, slug: str, detail: str, request: Request, **extra: Any) -> JSONResponse:
     """Return a problem-details response."""
     body: dict[str, Any] = {
-        "type": TYPE_BASE + kind,
+        "type": TYPE_BASE + slug,
         "title": HTTPStatus(status).phrase,
         "status": status,
         "detail": detail,

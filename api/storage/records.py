@@ -63,6 +63,8 @@ class RunRecord:
     heartbeat_at: datetime | None = None
     cancel_requested: bool = False
     steps_done: int = 0
+    fasteners_total: int = 0
+    fasteners_done: int = 0
     reason: str = ""
     summary: Mapping[str, Any] | None = None
 

@@ -31,7 +31,9 @@ class RunStore:
         self.engine = engine
         self._session = sessionmaker(engine, expire_on_commit=False)
 
-    def create(self, run_id: str, scenario: str, scenario_text: str, seed: int, owner: str) -> RunRecord:
+    def create(
+        self, run_id: str, scenario: str, scenario_text: str, seed: int, owner: str, fasteners: int = 0
+    ) -> RunRecord:
         """Store a new queued run."""
         row = RunRow(
             id=run_id,
@@ -40,9 +42,12 @@ class RunStore:
             scenario_text=scenario_text,
             seed=seed,
             created_at=now(),
+            heartbeat_at=now(),
             owner=owner,
             cancel_requested=False,
             steps_done=0,
+            fasteners_total=fasteners,
+            fasteners_done=0,
             event_count=0,
             reason="",
         )
@@ -108,11 +113,12 @@ class RunStore:
             return self._finish(session, run_id, status, reason, summary)
 
     def heartbeat(self, owner: str) -> None:
-        """Prove that ``owner``'s running runs are alive."""
+        """Prove that ``owner``'s queued and running runs are alive."""
+        active = (RunStatus.QUEUED.value, RunStatus.RUNNING.value)
         with self._session.begin() as session:
             session.execute(
                 update(RunRow)
-                .where(RunRow.owner == owner, RunRow.status == RunStatus.RUNNING.value)
+                .where(RunRow.owner == owner, RunRow.status.in_(active))
                 .values(heartbeat_at=now())
             )
 
@@ -260,6 +266,10 @@ class RunStore:
         session.execute(update(RunRow).where(RunRow.id == run_id).values(event_count=RunRow.event_count + 1))
         seq = int(session.scalar(select(RunRow.event_count).where(RunRow.id == run_id)) or 1) - 1
         session.add(EventRow(run_id=run_id, seq=seq, kind=str(kind), data=dict(data), created_at=now()))
+        if kind == EventKind.FASTENER_OUTCOME:
+            session.execute(
+                update(RunRow).where(RunRow.id == run_id).values(fasteners_done=RunRow.fasteners_done + 1)
+            )
         return seq
 
 
@@ -276,6 +286,8 @@ def _record(row: RunRow) -> RunRecord:
         heartbeat_at=utc(row.heartbeat_at),
         cancel_requested=bool(row.cancel_requested),
         steps_done=row.steps_done,
+        fasteners_total=row.fasteners_total,
+        fasteners_done=row.fasteners_done,
         reason=row.reason,
         summary=row.summary,
     )

@@ -41,6 +41,8 @@ class RunRow(Base):
     owner: Mapped[str] = mapped_column(String(200))
     cancel_requested: Mapped[bool] = mapped_column(Boolean, default=False)
     steps_done: Mapped[int] = mapped_column(Integer, default=0)
+    fasteners_total: Mapped[int] = mapped_column(Integer, default=0)
+    fasteners_done: Mapped[int] = mapped_column(Integer, default=0)
     event_count: Mapped[int] = mapped_column(Integer, default=0)
     reason: Mapped[str] = mapped_column(Text, default="")
     summary: Mapped[dict[str, Any] | None] = mapped_column(JSON)

@@ -1,0 +1,63 @@
+"""Dependency aliases for the routes: settings, store, planner service, worker, API key check."""
+
+from __future__ import annotations
+
+import secrets
+from typing import Annotated
+
+from fastapi import Depends, Request
+from fastapi.security import APIKeyHeader
+
+from api.plan_service import PlanService
+from api.problem_details import ServiceError
+from api.run_worker import RunWorker
+from api.settings import Settings
+from api.storage.run_store import RunStore
+
+_api_key_header = APIKeyHeader(
+    name="X-API-Key", auto_error=False, description="required when the service has one"
+)
+
+
+def get_settings(request: Request) -> Settings:
+    """Return the app's settings."""
+    settings: Settings = request.app.state.settings
+    return settings
+
+
+def get_store(request: Request) -> RunStore:
+    """Return the app's run store."""
+    store: RunStore = request.app.state.store
+    return store
+
+
+def get_planner(request: Request) -> PlanService:
+    """Return the app's plan service."""
+    planner: PlanService = request.app.state.planner
+    return planner
+
+
+def get_worker(request: Request) -> RunWorker:
+    """Return the app's run worker."""
+    worker: RunWorker = request.app.state.worker
+    return worker
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+StoreDep = Annotated[RunStore, Depends(get_store)]
+PlannerDep = Annotated[PlanService, Depends(get_planner)]
+WorkerDep = Annotated[RunWorker, Depends(get_worker)]
+
+
+def require_api_key(settings: SettingsDep, key: Annotated[str | None, Depends(_api_key_header)]) -> None:
+    """Refuse a mutating request without the configured API key (401)."""
+    if settings.api_key is None:
+        return
+    expected = settings.api_key.get_secret_value().encode()
+    if key is None or not secrets.compare_digest(key.encode(), expected):
+        raise ServiceError(
+            401, "unauthorized", "a valid X-API-Key header is required", {"WWW-Authenticate": "APIKey"}
+        )
+
+
+ApiKeyDep = Depends(require_api_key)

@@ -1,0 +1,88 @@
+"""The app factory: settings in, a FastAPI app out (store migrated, orphans recovered, workers up).
+
+This is the composition root of the service: it builds the store, the plan service and the
+run worker and hands each what it needs.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
+
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+
+from api import problem_details
+from api.body_limit import BodyLimit
+from api.plan_service import PlanService
+from api.routes import plans, runs, traces, viewer
+from api.run_program import ReplanProgram, RunProgram
+from api.run_worker import RunWorker, make_owner, recover_orphans
+from api.schemas.problems import problem_media_type
+from api.settings import Settings
+from api.storage.database import make_engine, upgrade
+from api.storage.run_store import RunStore
+
+log = logging.getLogger("unfasten.api")
+DESCRIPTION = (
+    "Plans for PDDL problems and battery-pack disassembly states (validated, explained), and runs of "
+    "scenarios through the neurosymbolic replan loop with durable traces and live events."
+)
+
+
+def create_app(settings: Settings | None = None, program: RunProgram | None = None) -> FastAPI:
+    """Return the service app; ``program`` replaces what a run executes (tests)."""
+    settings = settings or Settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        engine = make_engine(settings.database_url)
+        if settings.migrate_on_start:
+            upgrade(engine)
+        store = RunStore(engine)
+        owner = make_owner()
+        recovered = recover_orphans(store, owner, settings.heartbeat_seconds)
+        if recovered:
+            log.warning("marked %d runs interrupted: %s", len(recovered), ", ".join(recovered))
+        worker = RunWorker(
+            store,
+            program or ReplanProgram(),
+            settings.max_concurrent_runs,
+            settings.run_capacity,
+            settings.heartbeat_seconds,
+            owner,
+        )
+        app.state.settings = settings
+        app.state.store = store
+        app.state.worker = worker
+        app.state.planner = PlanService(settings.planner_time_limit)
+        try:
+            yield
+        finally:
+            worker.shutdown(wait=True)
+            engine.dispose()
+
+    app = FastAPI(title="unfasten", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
+    app.state.settings = settings
+    problem_details.install(app)
+    for router in (plans.router, runs.router, traces.router, viewer.router):
+        app.include_router(router)
+
+    @app.get("/healthz", tags=["health"])
+    def health() -> dict[str, str]:
+        """Return ok when the service is up."""
+        return {"status": "ok"}
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            schema = get_openapi(
+                title=app.title, version=app.version, description=app.description, routes=app.routes
+            )
+            app.openapi_schema = problem_media_type(schema)
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
+    app.add_middleware(BodyLimit, max_bytes=settings.max_request_bytes)
+    return app

@@ -1,0 +1,241 @@
+"""Plan requests: read the input, choose an engine, solve, validate, explain.
+
+PDDL text goes through :func:`planner.pddl_text.read_pddl` and :func:`planner.engines.solve`
+(unified-planning's validator accepts every plan before it is returned). A state of the
+disassembly domain goes through the decomposed :class:`~planner.pack_planner.PackPlanner`,
+whose template cache is shared by all requests of the process, and its plan is explained on
+the STRIPS model. ``auto`` tries the engines of :data:`AUTO_PDDL_ENGINES` in order, moving on
+when one cannot take the problem or returns a plan the validator rejects.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from unified_planning.model import Problem
+
+from api.problem_details import ServiceError
+from api.schemas.plans import (
+    ConditionPublic,
+    ExplanationPublic,
+    PddlPlanCreate,
+    PlanPublic,
+    StatePlanCreate,
+    StepPublic,
+    TimingsPublic,
+)
+from domain.errors import UnsupportedPddlError, lookup
+from planner.engines import DEFAULT_ENGINE, SOLVED, SolveResult, solve, to_up_plan
+from planner.explanation import PlanExplanation, explain_plan, explain_strips
+from planner.pack_planner import PackPlanner, Template
+from planner.pddl_text import read_pddl
+from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
+from planner.state import Belief, Fact, State
+from planner.strips_model import GroundAction
+from predicates.grounding import SENSED_BY, THRESHOLDS
+
+# Measured on 70 mixed IPC problems (issue 5): fast-downward after compilers solved 70/70.
+AUTO_PDDL_ENGINES = ("fast-downward", "tamer", "pyperplan")
+AUTO_STATE_ENGINE = DEFAULT_ENGINE  # one-fastener templates: in-process pyperplan beats a subprocess
+UP_VALIDATOR = "unified-planning sequential_plan_validator"
+TEMPLATE_VALIDATOR = "unified-planning validator per fastener template + STRIPS check of the composed plan"
+
+
+@dataclass(frozen=True)
+class _Timer:
+    start: float
+
+    def lap(self) -> float:
+        return time.perf_counter() - self.start
+
+
+class PlanService:
+    """Answers plan requests; one per process, so the template caches are shared."""
+
+    def __init__(self, time_cap: float, model: DomainModel | None = None) -> None:
+        self.time_cap = time_cap
+        self.model = model or DomainModel()
+        self.templates: dict[str, dict[tuple[str, frozenset[Fact]], Template]] = {}
+        self.predicates = {f.name: len(f.signature) for f in self.model.base.fluents}
+
+    def limit(self, requested: float | None) -> float:
+        """Return the time limit of one call: the request's, capped by the service's."""
+        return self.time_cap if requested is None else min(requested, self.time_cap)
+
+    def plan_pddl(self, request: PddlPlanCreate) -> PlanPublic:
+        """Read, solve with the chosen (or first able) engine, and explain a PDDL request."""
+        clock = _Timer(time.perf_counter())
+        problem = read_pddl(request.domain, request.problem)
+        read = clock.lap()
+        engines = AUTO_PDDL_ENGINES if request.options.engine == "auto" else (request.options.engine,)
+        result = self._solve_first(problem, engines, self.limit(request.options.time_limit))
+        planned = clock.lap()
+        explanation = None
+        if result.status in SOLVED:
+            explanation = explain_plan(problem, to_up_plan(problem, result.plan))
+        return PlanPublic(
+            status=result.status.name.lower(),
+            solved=result.status in SOLVED,
+            engine=result.engine,
+            compilations=list(result.compilations),
+            plan=[str(a) for a in result.plan],
+            validated_by=UP_VALIDATOR,
+            reason=result.reason,
+            explanation=_explanation_public(explanation),
+            timings=_timings(read, planned, clock.lap()),
+        )
+
+    def plan_state(self, request: StatePlanCreate) -> PlanPublic:
+        """Plan a disassembly state: decomposed for ``done`` goals, one engine call otherwise."""
+        clock = _Timer(time.perf_counter())
+        state, goal = self._state_of(request)
+        facts = initial_facts(state, SENSED_BY)
+        read = clock.lap()
+        engine = AUTO_STATE_ENGINE if request.options.engine == "auto" else request.options.engine
+        limit = self.limit(request.options.time_limit)
+        targets = [g.args[0] for g in goal if g.predicate == "done"]
+        if len(targets) == len(goal):
+            public = self._plan_pack(state, facts, targets, engine, limit)
+        else:
+            problem = self.model.build(facts, pack_objects(state), goal)
+            result = solve(problem, engine, limit)
+            public = _public_of(result, UP_VALIDATOR)
+        planned = clock.lap()
+        explanation = None
+        if public.solved:
+            plan = [GroundAction.parse(a) for a in public.plan]
+            explanation = explain_strips(self.model.strips, facts, plan, goal)
+        return public.model_copy(
+            update={
+                "explanation": _explanation_public(explanation),
+                "timings": _timings(read, planned, clock.lap()),
+            }
+        )
+
+    def _plan_pack(
+        self, state: State, facts: frozenset[Fact], targets: list[str], engine: str, limit: float
+    ) -> PlanPublic:
+        planner = PackPlanner(self.model, SENSED_BY, engine, limit)
+        planner.templates = self.templates.setdefault(engine, {})
+        packed = planner.plan(state, targets)
+        solved = packed.solved
+        return PlanPublic(
+            status="solved_satisficing" if solved else "unsolvable_incompletely",
+            solved=solved,
+            engine=engine,
+            compilations=[],
+            plan=[str(a) for a in packed.plan] if solved else [],
+            validated_by=TEMPLATE_VALIDATOR,
+            reason="" if solved else "some fasteners have no plan",
+            unsolvable=dict(packed.unsolvable),
+            solver_calls=packed.solver_calls,
+            cache_hits=packed.cache_hits,
+            explanation=None,
+            timings=_timings(0.0, 0.0, 0.0),
+        )
+
+    def _solve_first(self, problem: Problem, engines: Iterable[str], limit: float) -> SolveResult:
+        """Solve with the first engine that takes the problem and returns a valid plan."""
+        unsupported: UnsupportedPddlError | None = None
+        result: SolveResult | None = None
+        for engine in engines:
+            try:
+                result = solve(problem, engine, limit)
+            except UnsupportedPddlError as error:
+                unsupported = unsupported or error
+                continue
+            if result.status in SOLVED or "invalid plan" not in result.reason:
+                return result
+        if result is not None:
+            return result
+        assert unsupported is not None
+        raise unsupported
+
+    def _state_of(self, request: StatePlanCreate) -> tuple[State, tuple[Fact, ...]]:
+        """Check the names of a state request and build the planner's State and goal."""
+        spec = request.state
+        constants = self.model.constants
+        objects = {**{f: "fastener" for f in spec.fasteners}, **{o: "obstacle" for o in spec.obstacles}}
+        clash = sorted((set(spec.fasteners) & set(spec.obstacles)) | (set(objects) & constants))
+        if clash:
+            raise ServiceError(422, "invalid-state", f"names used twice or for a tool: {', '.join(clash)}")
+        known = set(objects) | constants
+        beliefs: dict[Fact, Belief] = {}
+        for kind_fact in _kind_facts(spec.fasteners):
+            beliefs[kind_fact] = Belief(True)
+        for item in spec.facts:
+            text, value, confidence = (
+                (item, True, 1.0) if isinstance(item, str) else (item.fact, item.value, item.confidence)
+            )
+            beliefs[self._fact(text, known)] = Belief(value, confidence)
+        for predicate in spec.thresholds:
+            self._predicate(predicate)
+        goal = (
+            tuple(self._fact(g, known) for g in request.goal) if request.goal else done_goal(spec.fasteners)
+        )
+        thresholds = {**THRESHOLDS, **spec.thresholds}
+        return State(spec.fasteners, tuple(spec.obstacles), beliefs, thresholds), goal
+
+    def _fact(self, text: str, known: set[str]) -> Fact:
+        fact = Fact.parse(text.lower())
+        arity = self._predicate(fact.predicate)
+        if len(fact.args) != arity:
+            raise ServiceError(422, "invalid-state", f"{fact} takes {arity} arguments, not {len(fact.args)}")
+        unknown = [a for a in fact.args if a not in known]
+        if unknown:
+            raise ServiceError(422, "invalid-state", f"{fact} names unknown objects: {', '.join(unknown)}")
+        return fact
+
+    def _predicate(self, name: str) -> int:
+        return lookup(self.predicates, name, "predicate")
+
+
+def _kind_facts(fasteners: Mapping[str, str]) -> list[Fact]:
+    """Return the static kind facts the pack drawing gives (``is-screw`` / ``is-nut``)."""
+    return [Fact(f"is-{kind}", (fid,)) for fid, kind in fasteners.items()]
+
+
+def _public_of(result: SolveResult, validator: str) -> PlanPublic:
+    return PlanPublic(
+        status=result.status.name.lower(),
+        solved=result.status in SOLVED,
+        engine=result.engine,
+        compilations=list(result.compilations),
+        plan=[str(a) for a in result.plan],
+        validated_by=validator,
+        reason=result.reason,
+        explanation=None,
+        timings=_timings(0.0, 0.0, 0.0),
+    )
+
+
+def _timings(read: float, planned: float, total: float) -> TimingsPublic:
+    return TimingsPublic(
+        read=round(read, 6),
+        plan=round(planned - read, 6),
+        explain=round(total - planned, 6),
+        total=round(total, 6),
+    )
+
+
+def _explanation_public(explanation: PlanExplanation | None) -> ExplanationPublic | None:
+    if explanation is None:
+        return None
+    return ExplanationPublic(
+        goals=list(explanation.goals),
+        goals_reached=explanation.goals_reached,
+        steps=[
+            StepPublic(
+                index=s.index,
+                action=s.action,
+                preconditions=[
+                    ConditionPublic(condition=c.condition, holds=c.holds) for c in s.preconditions
+                ],
+                achieves=list(s.achieves),
+                serves=list(s.serves),
+            )
+            for s in explanation.steps
+        ],
+    )

@@ -1,0 +1,1 @@
+"""Request and response bodies of the REST API (``XCreate`` in, ``XPublic`` out)."""

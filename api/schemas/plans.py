@@ -1,0 +1,124 @@
+"""Plan request and response bodies: PDDL text or the service's own state JSON in, a validated plan out."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+MAX_PDDL_CHARS = 500_000
+Name = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_-]{0,63}$", description="a PDDL object name, lower case")]
+FactText = Annotated[
+    str,
+    Field(
+        pattern=r"^\(?\s*[a-z][a-z0-9_-]*(\s+[a-z][a-z0-9_-]*)*\s*\)?$",
+        max_length=300,
+        description='a ground atom, e.g. "(located s1)"',
+        examples=["(located s1)"],
+    ),
+]
+EngineChoice = Literal["auto", "pyperplan", "fast-downward", "tamer"]
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class PlanOptions(_Body):
+    """How to plan: the engine (``auto`` picks one) and a time limit (capped by the service)."""
+
+    engine: EngineChoice = "auto"
+    time_limit: float | None = Field(default=None, gt=0, le=3600, description="seconds")
+
+
+class PddlPlanCreate(_Body):
+    """A plan request in PDDL: a domain and a problem, as text."""
+
+    kind: Literal["pddl"]
+    domain: str = Field(min_length=1, max_length=MAX_PDDL_CHARS)
+    problem: str = Field(min_length=1, max_length=MAX_PDDL_CHARS)
+    options: PlanOptions = Field(default_factory=PlanOptions)
+
+
+class BeliefCreate(_Body):
+    """A fact of the state, its value and the grounding's confidence in it."""
+
+    fact: FactText
+    value: bool = True
+    confidence: float = Field(default=1.0, ge=0.0, le=1.0)
+
+
+class StateCreate(_Body):
+    """The disassembly state: fasteners by kind, obstacles, facts with confidences, thresholds."""
+
+    fasteners: dict[Name, Literal["screw", "nut"]] = Field(min_length=1, max_length=512)
+    obstacles: list[Name] = Field(default_factory=list, max_length=512)
+    facts: list[BeliefCreate | FactText] = Field(
+        default_factory=list,
+        max_length=20_000,
+        description="true facts; a bare string is a certain true fact",
+    )
+    thresholds: dict[Name, float] = Field(default_factory=dict, description="confidence a predicate needs")
+
+
+class StatePlanCreate(_Body):
+    """A plan request on the disassembly domain, from a state; the goal defaults to every fastener done."""
+
+    kind: Literal["state"]
+    state: StateCreate
+    goal: list[FactText] | None = Field(default=None, max_length=1024)
+    options: PlanOptions = Field(default_factory=PlanOptions)
+
+
+PlanCreate = Annotated[PddlPlanCreate | StatePlanCreate, Field(discriminator="kind")]
+
+
+class ConditionPublic(BaseModel):
+    """A grounded precondition and whether it held where the action is applied."""
+
+    condition: str
+    holds: bool
+
+
+class StepPublic(BaseModel):
+    """One action of the plan and why it is there."""
+
+    index: int
+    action: str
+    preconditions: list[ConditionPublic]
+    achieves: list[str]
+    serves: list[str]
+
+
+class ExplanationPublic(BaseModel):
+    """The per-action explanation of a plan."""
+
+    goals: list[str]
+    goals_reached: bool
+    steps: list[StepPublic]
+
+
+class TimingsPublic(BaseModel):
+    """Where the time of the request went, in seconds."""
+
+    read: float
+    plan: float
+    explain: float
+    total: float
+
+
+class PlanPublic(BaseModel):
+    """A validated plan (empty unless solved), the engine's status, timings and explanation."""
+
+    status: str = Field(description="unified-planning's PlanGenerationResultStatus, lower case")
+    solved: bool
+    engine: str
+    compilations: list[str]
+    plan: list[str]
+    validated_by: str
+    reason: str = ""
+    unsolvable: dict[str, str] = Field(default_factory=dict, description="fasteners without a plan, and why")
+    solver_calls: int = 0
+    cache_hits: int = 0
+    explanation: ExplanationPublic | None
+    timings: TimingsPublic
