@@ -86,7 +86,7 @@ def bench_planner(
         "median ms",
         "p95 ms",
         "cold ms",
-        "replans",
+        "plans timed",
         "plan length",
         "baseline length",
         "valid",
