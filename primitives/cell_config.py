@@ -1,0 +1,61 @@
+"""The frozen configuration of the cell the skills drive: limits, tool geometry, sensing thresholds."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from primitives.contact_model import ContactThresholds
+from primitives.executor import SafetyLimits
+
+
+@dataclass(frozen=True)
+class LocateConfig:
+    """Camera loop of the locate skill (neurosymbolic §III.B, vision §2.1)."""
+
+    standoff: float = 0.12  # m, camera to head top along the normal
+    prior_std: float = 0.005  # m, P_0 position std (the drawing's error)
+    prior_normal_std: float = 0.15
+    stop_std: float = 0.00025  # m, stop when the position std is below this
+    max_views: int = 6
+    tilt_std: float = 0.03  # rad, prior std of a screw's tilt relative to its cover
+    standoff_dither: float = 0.0015  # m
+    pixel_std: float = 0.35  # px, centre measurement noise
+    use_kalman: bool = True
+    use_ransac: bool = True
+    frame_size: tuple[int, int] = (320, 240)
+    # principal-point correction (px) from calibrating the eye-in-hand camera: the sim's tiny
+    # renderer draws rows one pixel above where the frame's intrinsics project them
+    pixel_offset: tuple[float, float] = (0.0, -1.0)
+
+
+@dataclass(frozen=True)
+class NutRunnerConfig:
+    """The nut-runner's compliant sleeve and socket (neurosymbolic §III.A)."""
+
+    sleeve_stiffness: float = 2000.0  # N/m
+    sleeve_preload: float = 3.0  # N
+    sleeve_travel: float = 0.015  # m
+    socket_clearance: float = 0.0005  # m, radial play of the 12-point socket
+    socket_wall: float = 0.003  # m, sleeve outer radius = head corner radius + wall
+    socket_depth_factor: float = 0.8  # socket depth as a fraction of the head height
+    approach: float = 0.015  # m, height above the head where insert starts
+    contact_force: float = 12.0  # N, target axial force on the head (F*_z)
+    spin_speed: float = 12.57  # rad/s (120 rpm) while unfastening
+    engage_speed: float = 1.0  # rad/s, slow turn that seats the 12-point socket
+
+
+@dataclass(frozen=True)
+class CellConfig:
+    """Everything the skills need to know about the cell."""
+
+    limits: SafetyLimits = SafetyLimits()
+    locate: LocateConfig = LocateConfig()
+    nut_runner: NutRunnerConfig = NutRunnerConfig()
+    contact: ContactThresholds = ContactThresholds()
+    tool_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)  # tool-frame direction into the work
+    gripper_open: float = 0.06  # m, finger opening when released
+    grip_force: float = 60.0  # N
+    retry_radius: float = 0.01  # m, largest fumble / search radius
+    theta_safety_deg: float = 360.0  # θ_s of the cooperated motion
+    seed: int = 0
+    extra: dict[str, float] = field(default_factory=dict)

@@ -1,0 +1,122 @@
+"""The template method every skill follows (convention 7).
+
+Public :meth:`Primitive.run` checks what the skill declares it needs (the
+mounted tool, the number of arguments, the safety limits before it starts),
+runs the abstract :meth:`Primitive._run` under a :class:`SafetyGuard`, turns a
+limit stop into an ``LIMIT_STOP`` outcome, and stamps the telemetry and the sim
+seconds on the outcome. Skills never return a symbolic state, only readings.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from domain.errors import SafetyLimitError
+from primitives.backend import RobotBackend, ToolName
+from primitives.cell_config import CellConfig
+from primitives.observation import FastenerKind, FastenerReading, Observation
+from primitives.outcome import Outcome, OutcomeStatus
+from primitives.recorder import Recorder
+from primitives.safety_guard import SafetyGuard
+from primitives.skill_memory import SkillMemory
+from primitives.transit import back_off
+
+RECOVERY_BACK_OFF = 0.03  # m
+
+
+@dataclass
+class Context:
+    """What one run of a skill works with."""
+
+    backend: RobotBackend
+    guard: SafetyGuard
+    recorder: Recorder
+    observation: Observation
+    args: tuple[str, ...]
+    config: CellConfig
+    memory: SkillMemory = field(default_factory=SkillMemory)
+
+    def reading(self, fastener_id: str) -> FastenerReading:
+        """Return the latest reading of a fastener (a bare one from the drawing if none yet)."""
+        known = self.observation.fasteners.get(fastener_id)
+        if known is not None:
+            return known
+        for prior in self.backend.priors():
+            if prior.fastener_id == fastener_id:
+                return FastenerReading(fastener_id, FastenerKind(prior.kind), prior.size)
+        return FastenerReading(fastener_id, FastenerKind.SCREW, "M10")
+
+    def sample_forces(self) -> None:
+        """Record the wrist force, the sleeve force and the spindle state at this instant."""
+        wrench = self.backend.wrench()
+        spindle = self.backend.spindle()
+        self.recorder.sample(
+            t=self.backend.time(),
+            fx=wrench.force[0],
+            fy=wrench.force[1],
+            fz=wrench.force[2],
+            sleeve=self.backend.sleeve_force(),
+            spindle_angle=spindle.angle,
+            spindle_torque=spindle.torque,
+        )
+
+
+class Primitive(ABC):
+    """A robot skill registered under a PDDL action name."""
+
+    name: ClassVar[str]
+    tool: ClassVar[ToolName | None] = None  # the end effector the skill needs mounted
+    arity: ClassVar[int] = 1
+
+    def __init__(
+        self, backend: RobotBackend, config: CellConfig | None = None, memory: SkillMemory | None = None
+    ) -> None:
+        self.backend = backend
+        self.config = config or CellConfig()
+        self.memory = memory or SkillMemory()
+
+    def run(self, args: tuple[str, ...], observation: Observation) -> Outcome:
+        """Check the declared needs, run the skill under the safety guard, stamp telemetry and time."""
+        start = self.backend.time()
+        if len(args) != self.arity:
+            return Outcome(
+                OutcomeStatus.FAILED, reason=f"{self.name} takes {self.arity} argument(s), got {args}"
+            )
+        if self.tool is not None and self.backend.mounted_tool() is not self.tool:
+            mounted = self.backend.mounted_tool()
+            return Outcome(
+                OutcomeStatus.FAILED, reason=f"{self.name} needs the {self.tool}, {mounted} is mounted"
+            )
+        guard = SafetyGuard(self.backend, self.config.limits)
+        recorder = Recorder()
+        ctx = Context(self.backend, guard, recorder, observation, args, self.config, self.memory)
+        try:
+            self._start_safe(guard)
+            outcome = self._run(ctx)
+        except SafetyLimitError as exc:
+            self._make_safe()
+            outcome = Outcome(OutcomeStatus.LIMIT_STOP, reason=f"{self.name} stopped: {exc}")
+        return dataclasses.replace(
+            outcome, telemetry=recorder.telemetry(), sim_seconds=self.backend.time() - start
+        )
+
+    def _make_safe(self) -> None:
+        """After a limit stop: stop the spindle and back the tool off the contact along its axis."""
+        if self.backend.mounted_tool() is ToolName.NUT_RUNNER:
+            self.backend.set_spindle(0.0, self.config.limits.tool_torque)
+        back_off(SafetyGuard(self.backend, self.config.limits), RECOVERY_BACK_OFF)
+
+    def _start_safe(self, guard: SafetyGuard) -> None:
+        """Check the limits before starting; a contact left by an earlier stop is backed off first."""
+        try:
+            guard.check()
+        except SafetyLimitError:
+            self._make_safe()
+            guard.check()
+
+    @abstractmethod
+    def _run(self, ctx: Context) -> Outcome:
+        """Do the skill; return its outcome with readings (telemetry is added by :meth:`run`)."""

@@ -1,0 +1,36 @@
+"""What skills measured that the readings have no field for (cover plane, protrusion, contact geometry).
+
+One instance is shared by the skills of an executor; it is a cache of
+measurements, never a symbolic state: the planner still re-grounds from readings.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+from primitives.geometry import Pose
+
+
+@dataclass
+class FastenerNotes:
+    """Measurements about one fastener kept between skills."""
+
+    protrusion: float | None = None  # m, head top above the cover plane (locate)
+    yaw: float | None = None  # rad, hex yaw about the normal (locate / explore)
+    rim_contact: Pose | None = None  # tool pose where the sleeve last touched down (insert)
+    inserts: int = 0
+    travel: float = 0.0  # m, axial travel so far (unfasten)
+    angle: float = 0.0  # rad, spindle turns so far (unfasten)
+
+
+@dataclass
+class SkillMemory:
+    """Notes per fastener id and the obstacles seen so far."""
+
+    notes: defaultdict[str, FastenerNotes] = field(default_factory=lambda: defaultdict(FastenerNotes))
+    obstacles: dict[str, str] = field(default_factory=dict)  # obstacle name -> fastener it lies over
+
+    def of(self, fastener_id: str) -> FastenerNotes:
+        """Return the notes of one fastener (created empty on first use)."""
+        return self.notes[fastener_id]
