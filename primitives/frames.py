@@ -65,7 +65,7 @@ def compose(a: Pose, b: Pose) -> Pose:
 
 def inverse(a: Pose) -> Pose:
     """Return the inverse transform of ``a``."""
-    return from_matrix(np.linalg.inv(matrix(a)))
+    return from_matrix(np.asarray(np.linalg.inv(matrix(a)), dtype=np.float64))
 
 
 def pose_at(position: FloatArray, rot: FloatArray) -> Pose:

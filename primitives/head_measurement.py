@@ -112,7 +112,7 @@ class HeadMeasurer:
         h, w = frame.depth.shape
         x0, y0, x1, y1 = expand_box(det.box, 1.6, w, h)
         gray = cv2.cvtColor(np.ascontiguousarray(frame.rgb[y0:y1, x0:x1]), cv2.COLOR_RGB2GRAY)
-        est = estimate_hex(gray)
+        est = estimate_hex(np.asarray(gray, dtype=np.uint8))
         if est is None or math.dist((est.centre_px[0] + x0, est.centre_px[1] + y0), det.centre_px) > 0.3 * (
             x1 - x0
         ):
