@@ -1,0 +1,62 @@
+from planner.state import Fact
+from predicates.grounding import SENSED_BY, ground
+from primitives.backend import ToolName
+from primitives.observation import (
+    ContactState,
+    FastenerKind,
+    FastenerReading,
+    Fault,
+    Observation,
+    ToolReading,
+)
+
+
+def observe(**changes):
+    reading = FastenerReading("s1", FastenerKind.SCREW, "M10").updated(**changes)
+    return Observation({"s1": reading}, ToolReading(ToolName.NUT_RUNNER), ("o1",))
+
+
+def test_fresh_fastener_is_not_located_and_its_clearance_unknown():
+    state = ground(observe())
+    assert state.holds(Fact("is-screw", ("s1",)))
+    assert not state.holds(Fact("located", ("s1",)))
+    assert Fact("target-clear", ("s1",)) in state.unknown_facts()
+    assert state.holds(Fact("tool-idle")) and state.holds(Fact("hand-empty"))
+    assert state.holds(Fact("mounted", ("nut-runner",)))
+
+
+def test_pose_variance_decides_located():
+    assert ground(observe(pose_std_mm=0.4)).holds(Fact("located", ("s1",)))
+    assert not ground(observe(pose_std_mm=3.0)).holds(Fact("located", ("s1",)))
+
+
+def test_obstacle_probability_grounds_obstructs_and_clearance():
+    state = ground(observe(pose_std_mm=0.4, clear_prob=0.1, obstacle_probs={"o1": 0.9}))
+    assert state.holds(Fact("obstructs", ("o1", "s1")))
+    assert not state.holds(Fact("target-clear", ("s1",)))
+    assert state.confidence(Fact("obstructs", ("o1", "s1"))) == 0.9
+
+
+def test_contact_probabilities_ground_one_contact_state_or_none():
+    sure = ground(
+        observe(sleeve_force=10.0, contact_probs={ContactState.PART: 0.9, ContactState.SUCCESS: 0.1})
+    )
+    assert sure.holds(Fact("part-clamped", ("s1",))) and sure.holds(Fact("engaged", ("s1",)))
+    assert not sure.holds(Fact("clamped", ("s1",)))
+    unsure = ground(observe(contact_probs={ContactState.PART: 0.5, ContactState.SUCCESS: 0.45}))
+    assert {Fact(p, ("s1",)) for p in ("clamped", "part-clamped", "lost")} <= unsure.unknown_facts()
+
+
+def test_fault_grounds_needs_person_and_bin_grounds_removed():
+    assert ground(observe(fault=Fault.SEIZED)).holds(Fact("needs-person", ("s1",)))
+    state = ground(observe(in_bin=True))
+    assert state.holds(Fact("removed", ("s1",))) and state.holds(Fact("done", ("s1",)))
+
+
+def test_travel_past_engaged_length_grounds_unfastened():
+    assert ground(observe(travel_mm=10.1, engaged_length_mm=10.0)).holds(Fact("unfastened", ("s1",)))
+    assert not ground(observe(travel_mm=2.0, engaged_length_mm=10.0)).holds(Fact("unfastened", ("s1",)))
+
+
+def test_clearance_and_obstruction_are_sensed_by_locate():
+    assert SENSED_BY == {"target-clear": "located", "obstructs": "located"}
