@@ -9,8 +9,10 @@ from collections.abc import Callable, Sequence
 
 import typer
 
+from api.commands import bench_api as bench_api_commands
 from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
+from api.commands import serve as serve_commands
 
 app = typer.Typer(
     name="unfasten",
@@ -30,6 +32,8 @@ Registrar = Callable[[typer.Typer, typer.Typer], None]
 REGISTRARS: tuple[Registrar, ...] = (
     plan_commands.register,
     rehearse_commands.register,
+    serve_commands.register,
+    bench_api_commands.register,
 )
 
 for _register in REGISTRARS:

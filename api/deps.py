@@ -1,4 +1,7 @@
-"""Dependency aliases for the routes: settings, store, planner service, worker, API key check."""
+"""Dependency aliases for the routes: settings, store, planner service, worker, API key check.
+
+They are coroutines on purpose: FastAPI runs plain functions in its thread pool, a hop each.
+"""
 
 from __future__ import annotations
 
@@ -19,25 +22,25 @@ _api_key_header = APIKeyHeader(
 )
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     """Return the app's settings."""
     settings: Settings = request.app.state.settings
     return settings
 
 
-def get_store(request: Request) -> RunStore:
+async def get_store(request: Request) -> RunStore:
     """Return the app's run store."""
     store: RunStore = request.app.state.store
     return store
 
 
-def get_planner(request: Request) -> PlanService:
+async def get_planner(request: Request) -> PlanService:
     """Return the app's plan service."""
     planner: PlanService = request.app.state.planner
     return planner
 
 
-def get_worker(request: Request) -> RunWorker:
+async def get_worker(request: Request) -> RunWorker:
     """Return the app's run worker."""
     worker: RunWorker = request.app.state.worker
     return worker
@@ -49,7 +52,7 @@ PlannerDep = Annotated[PlanService, Depends(get_planner)]
 WorkerDep = Annotated[RunWorker, Depends(get_worker)]
 
 
-def require_api_key(settings: SettingsDep, key: Annotated[str | None, Depends(_api_key_header)]) -> None:
+async def require_api_key(settings: SettingsDep, key: Annotated[str | None, Depends(_api_key_header)]) -> None:
     """Refuse a mutating request without the configured API key (401)."""
     if settings.api_key is None:
         return

@@ -10,6 +10,7 @@ wrong place (``:derived``, ``either`` types) or reads it into a problem no engin
 from __future__ import annotations
 
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -91,7 +92,7 @@ def read_pddl(
     check_readable(domain_text, domain_source)
     check_readable(problem_text, problem_source)
     try:
-        return PDDLReader().parse_problem_string(domain_text, problem_text)
+        return _parse(domain_text, problem_text)
     except Exception as error:  # the reader raises many types; each becomes a PddlError below
         raise _translate(error, domain_text, domain_source, problem_source) from None
 
@@ -154,10 +155,17 @@ def _translate(error: Exception, domain_text: str, domain_source: str, problem_s
     return PddlError(message, source=source, line=line, column=column)
 
 
+def _parse(domain_text: str, problem_text: str | None) -> up_model.Problem:
+    """Run unified-planning's reader; it calls pyparsing's deprecated camelCase API on quantifiers."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return PDDLReader().parse_problem_string(domain_text, problem_text)
+
+
 def _domain_reads(domain_text: str) -> bool:
     """Return whether the domain alone reads, to tell which text an error is in."""
     try:
-        PDDLReader().parse_problem_string(domain_text, None)
+        _parse(domain_text, None)
     except Exception:  # any failure means the fault is in the domain
         return False
     return True

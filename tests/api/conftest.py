@@ -2,13 +2,23 @@
 
 from __future__ import annotations
 
+import socket
+import threading
+import time
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
+import httpx
 import pytest
+import uvicorn
+from fastapi import FastAPI
 from sqlalchemy import Engine, create_engine, text
 
+from api.main import create_app
+from api.run_program import RunProgram
+from api.settings import Settings
 from api.storage.database import make_engine, upgrade
 from api.storage.run_store import RunStore
 
@@ -54,3 +64,60 @@ def engine(database_url: str) -> Iterator[Engine]:
 @pytest.fixture
 def store(engine: Engine) -> RunStore:
     return RunStore(engine)
+
+
+@contextmanager
+def serve_in_thread(app: FastAPI) -> Iterator[str]:
+    """Run ``app`` on a free loopback port until the block ends; yield the base URL."""
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="on")
+    server = uvicorn.Server(config)
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 30
+    while not server.started:
+        if not thread.is_alive() or time.monotonic() > deadline:
+            raise RuntimeError("test server did not start")
+        time.sleep(0.02)
+    try:
+        yield f"http://127.0.0.1:{port}"
+    finally:
+        server.should_exit = True
+        thread.join(timeout=30)
+        sock.close()
+
+
+def settings_for(directory: Path, **overrides: object) -> Settings:
+    """Return settings with a SQLite store in ``directory`` and quick heartbeats."""
+    values: dict[str, object] = {"database_url": sqlite_url(directory), "heartbeat_seconds": 0.5, **overrides}
+    return Settings(**values)  # type: ignore[arg-type]
+
+
+@contextmanager
+def client_for(app: FastAPI) -> Iterator[httpx.Client]:
+    """Serve ``app`` on loopback and yield an httpx client for it."""
+    with serve_in_thread(app) as base, httpx.Client(base_url=base, timeout=60.0) as client:
+        yield client
+
+
+@pytest.fixture
+def make_client(tmp_path: Path) -> Iterator[Callable[..., httpx.Client]]:
+    """Return a factory: settings overrides (and a run program) in, a client of a live app out."""
+    stack = ExitStack()
+    made = iter(range(1000))
+
+    def make(program: RunProgram | None = None, **overrides: object) -> httpx.Client:
+        folder = tmp_path / f"app{next(made)}"
+        folder.mkdir()
+        return stack.enter_context(client_for(create_app(settings_for(folder, **overrides), program)))
+
+    with stack:
+        yield make
+
+
+@pytest.fixture
+def client(make_client: Callable[..., httpx.Client]) -> httpx.Client:
+    """Return a client of a live app with default settings and a SQLite store."""
+    return make_client()
