@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from rich.console import Console
 from rich.table import Table
 
+from api.trace_page import render_trace_page
 from planner.trace import FastenerOutcome, Trace
 
 STYLE = {
@@ -39,3 +42,12 @@ def print_summary(trace: Trace, console: Console, trace_path: str = "") -> None:
     console.print(line + (f" · {trace.message}" if trace.message else ""), highlight=False)
     if trace_path:
         console.print(f"trace written to {trace_path}", highlight=False)
+
+
+def write_trace(trace: Trace, path: Path) -> Path:
+    """Write the trace JSON to ``path`` and its viewer page beside it (same name, ``.html``)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(trace.model_dump_json(indent=1), encoding="utf-8")
+    page = path.with_suffix(".html")
+    page.write_text(render_trace_page(trace), encoding="utf-8")
+    return page

@@ -265,6 +265,7 @@ class ReplanLoop:
                     steps=len(steps),
                     sim_seconds=sum(s.sim_seconds for s in steps),
                     reason=reading.fault_reason,
+                    position=reading.pose.position if reading.pose else None,
                 )
             )
         trace.fasteners = results

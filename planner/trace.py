@@ -118,6 +118,7 @@ class FastenerResult(_Frozen):
     steps: int
     sim_seconds: float
     reason: str = ""
+    position: tuple[float, float, float] | None = None  # best pose estimate (m), for the pack map
 
 
 class Trace(BaseModel):

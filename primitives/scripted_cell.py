@@ -66,6 +66,7 @@ class _Truth:
     obstacle: str | None = None
     contact: ContactState = ContactState.INIT
     stubborn: bool = False  # fumble never succeeds (drives the budget to exhaustion)
+    pose: Pose = field(default_factory=lambda: Pose((0.0, 0.0, 0.0)))
 
 
 @dataclass
@@ -130,7 +131,8 @@ class ScriptedCell:
                 fault = Fault.STRIPPED
             fault = (faults or {}).get(fid, fault)
             obstacle = f"o{i + 1}" if rng.random() < rates.obstacle else None
-            truths[fid] = _Truth(reading, fault, obstacle, stubborn=fid in stubborn)
+            pose = Pose((0.12 * (i % 8), 0.12 * (i // 8), 0.0))
+            truths[fid] = _Truth(reading, fault, obstacle, stubborn=fid in stubborn, pose=pose)
         return cls(truths, rates, seed + 1)
 
     # Executor protocol
@@ -206,9 +208,7 @@ class ScriptedCell:
         t = self.cell.truths[args[0]]
         probs = {t.obstacle: 0.95} if t.obstacle else {}
         clear = 0.04 if t.obstacle else 0.97
-        return self._update(
-            args[0], pose=Pose((0.0, 0.0, 0.0)), pose_std_mm=0.3, clear_prob=clear, obstacle_probs=probs
-        )
+        return self._update(args[0], pose=t.pose, pose_std_mm=0.3, clear_prob=clear, obstacle_probs=probs)
 
     def _push(self, args: tuple[str, ...]) -> Outcome:
         obstacle, fid = args

@@ -9,7 +9,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn
 
-from api.trace_summary import print_summary
+from api.trace_summary import print_summary, write_trace
 from planner.engines import DEFAULT_ENGINE, ENGINES
 from planner.replan_loop import LoopConfig, ReplanLoop
 from planner.trace import Trace, TraceStep
@@ -53,8 +53,7 @@ def rehearse(
         task = progress.add_task("planning", total=fasteners)
         trace = ReplanLoop(cell, ground, SENSED_BY, config, observer=_ProgressObserver(progress, task)).run()
     if trace_file is not None:
-        trace_file.parent.mkdir(parents=True, exist_ok=True)
-        trace_file.write_text(trace.model_dump_json(indent=1), encoding="utf-8")
+        write_trace(trace, trace_file)
     if as_json:
         typer.echo(
             trace.model_dump_json(
@@ -71,6 +70,8 @@ def rehearse(
         )
     else:
         print_summary(trace, console, str(trace_file or ""))
+        if trace_file is not None:
+            console.print(f"viewer: {trace_file.with_suffix('.html').resolve().as_uri()}", highlight=False)
 
 
 def register(app: typer.Typer, bench: typer.Typer) -> None:

@@ -1,0 +1,23 @@
+"""The trace viewer page: one self-contained HTML file (timeline, state, plans, plots, pack map)."""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+
+from planner.trace import Trace
+
+PLACEHOLDER = "__TRACE_JSON__"
+
+
+def viewer_template() -> str:
+    """Return the viewer page with no trace embedded (it then loads ``?trace=URL``)."""
+    return resources.files("api").joinpath("static/viewer.html").read_text(encoding="utf-8")
+
+
+def render_trace_page(trace: Trace, image_base: str = "") -> str:
+    """Return the viewer page with ``trace`` embedded, safe inside a script element."""
+    data = trace.model_dump(mode="json")
+    data["image_base"] = image_base
+    text = json.dumps(data).replace("</", "<\\/")
+    return viewer_template().replace(PLACEHOLDER, text, 1)
