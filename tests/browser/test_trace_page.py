@@ -1,0 +1,36 @@
+"""The trace viewer page, rendered by a real headless Chromium."""
+
+import re
+
+import pytest
+
+from api.trace_summary import write_trace
+from planner.replan_loop import LoopConfig, ReplanLoop
+from predicates.grounding import SENSED_BY, ground
+from primitives.observation import Fault
+from primitives.scripted_cell import ScriptedCell
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    cell = ScriptedCell.random_pack(6, seed=5, faults={"s2": Fault.SEIZED})
+    trace = ReplanLoop(cell, ground, SENSED_BY, LoopConfig(scenario="browser-6", seed=5)).run()
+    return write_trace(trace, tmp_path_factory.mktemp("trace") / "run.json"), trace
+
+
+@pytest.mark.browser
+def test_viewer_renders_timeline_map_and_fastener_outcomes(page, dump_dom):
+    path, trace = page
+    dom = dump_dom(path.as_uri())
+    assert "unfasten · browser-6 · seed 5" in dom
+    assert len(re.findall(r'<div class="step[^"]*" data-i="\d+"', dom)) == len(trace.steps)
+    assert "(locate s1)" in dom and "Why:" in dom
+    assert 'class="handed-over"' in dom and "seized" in dom
+    assert dom.count("<circle") >= 2 * len(trace.fasteners)
+
+
+@pytest.mark.browser
+def test_viewer_screenshot_is_a_picture(page, screenshot):
+    path, _ = page
+    png = screenshot(path.as_uri())
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
