@@ -1,0 +1,419 @@
+"""``PyBulletBackend``: the sim world behind the ``RobotBackend`` protocol.
+
+Semantics primitives can rely on (all SI units, world frame z up):
+
+* Tool frame: origin at the tool point (socket mouth / fingertip centre), z axis from the work
+  back to the flange. A tool pose with a fastener's orientation is coaxial with it; approach is −z.
+* ``move_tool`` is a guarded straight line (position lerp, orientation slerp, ≤ 1 rad/s) at
+  ``speed`` m/s; it stops, holding the pose it reached, once |filtered wrist force| > ``force_limit``.
+  Stretches far from everything are fast-forwarded (no physics, same sim time). With the
+  nut-runner mounted, the socket for the drawing fastener nearest the target is fitted first.
+* ``step(seconds)`` advances physics at the scenario's fixed step with all commands held.
+* ``set_spindle(velocity, torque_limit)``: velocity control about tool +z (positive loosens a
+  right-hand thread when coaxial), motor force = torque limit. ``spindle()`` is the cumulative
+  angle, velocity and measured motor torque (with noise). ``sleeve_force()`` is k·x of the sleeve.
+* ``wrench()``: force on the tool and torque about the tool point, tool frame, 100 Hz low-pass.
+* A fastener that travels its engaged length while the tool touches it is carried by the tool
+  (magnetic socket / grasp) until ``deposit()``; ``change_tool`` goes to the rack and back to the
+  home pose and refuses while something is held.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import struct
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from domain.errors import BackendError
+from primitives.backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
+from primitives.geometry import CameraFrame, Pose, Wrench
+from sim import frames
+from sim.camera import EyeInHandCamera
+from sim.force_sensor import ForceSensor, contact_wrench
+from sim.frames import Transform
+from sim.gripper import Gripper
+from sim.nut_runner import NutRunner
+from sim.socket_coupling import SocketCoupling
+from sim.thread_model import ThreadedFastener, ThreadState
+from sim.truth import FastenerTruth, WorldTruth
+from sim.world import World, park_pose
+
+ANGULAR_SPEED = 1.0  # rad/s of the stage's wrist
+NEAR = 0.05  # m: fasteners this close to the tool point are held while fastened
+CHUNK = 0.01  # m per fast-forward check
+TOOL_REACH = {ToolName.NUT_RUNNER: 0.035, ToolName.GRIPPER: 0.06}
+FREE_SPEED = 0.25  # m/s of trips to the bin
+SAFE_HEIGHT = 0.35
+_THREADED = (ThreadState.FASTENED, ThreadState.TURNING)
+
+
+class PyBulletBackend:
+    """A PyBullet battery-pack world reached through ``RobotBackend`` (plus ``truth()`` for tests)."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self._p = world.client
+        self.dt = world.scenario.physics.time_step
+        noise = world.scenario.noise
+        self._sensor = ForceSensor(world.streams.wrist, noise.force_std, noise.torque_std, self.dt)
+        self._camera = EyeInHandCamera(self._p, world.streams.camera, noise)
+        self._steps = 0
+        self._extra = 0.0
+        self._tool = ToolName(world.scenario.tool.start)
+        self._runner: NutRunner = next(iter(world.runners.values()))
+        self._holding: str | None = None
+        self._touched: set[int] = set()
+        self._by_body = {f.body: f for f in world.fasteners.values() if f.body >= 0}
+        self._coupling = SocketCoupling(self._p)
+
+    # -- clock, tools --------------------------------------------------------------------------------
+    def priors(self) -> tuple[FastenerPrior, ...]:
+        """Return the fasteners of the pack drawing (nominal poses a few mm off the truth)."""
+        return self.world.priors
+
+    def time(self) -> float:
+        """Return sim time in seconds."""
+        return self._steps * self.dt + self._extra
+
+    def mounted_tool(self) -> ToolName:
+        """Return the end effector on the flange."""
+        return self._tool
+
+    def _body(self) -> NutRunner | Gripper:
+        return self._runner if self._tool is ToolName.NUT_RUNNER else self.world.gripper
+
+    def change_tool(self, tool: ToolName) -> None:
+        """Swap end effectors at the rack; the new tool comes back to the home pose."""
+        if tool is self._tool:
+            return
+        if self._holding is not None:
+            raise BackendError(f"cannot change tool while holding {self._holding!r}; deposit it first")
+        self._park(self._body())
+        self._tool = ToolName(tool)
+        self._body().carrier.teleport((self.world.scenario.tool.start_position, frames.IDENTITY))
+        self._settle_tool()
+        self._extra += self.world.scenario.tool.change_seconds
+
+    def _park(self, body: NutRunner | Gripper) -> None:
+        bodies: list[NutRunner | Gripper] = [*self.world.runners.values(), self.world.gripper]
+        body.carrier.teleport(park_pose(bodies.index(body)))
+
+    def _settle_tool(self) -> None:
+        body = self._body()
+        if isinstance(body, NutRunner):
+            body.settle(body.spindle_state()[0])
+        else:
+            body.settle()
+        self._sensor.reset()
+
+    def _fit_socket(self, target: Transform) -> None:
+        """Mount the socket of the drawing fastener nearest ``target`` (automatic socket changer)."""
+        near = min(self.world.priors, key=lambda f: _dist(f.nominal_pose.position, target[0]), default=None)
+        if near is None or _dist(near.nominal_pose.position, target[0]) > 0.04:
+            return
+        runner = self.world.runners[near.size]
+        if runner is self._runner or self._touched:
+            return
+        old, pose = self._runner, self._runner.carrier.pose()
+        angle = old.spindle_state()[0]
+        self._park(old)
+        runner.drive(old.velocity, old.torque_limit)
+        runner.carrier.teleport(pose)
+        runner.settle(angle)
+        self._runner = runner
+
+    # -- motion --------------------------------------------------------------------------------------
+    def tool_pose(self) -> Pose:
+        """Return the measured tool point pose."""
+        pos, orn = self._body().carrier.pose()
+        return Pose(pos, orn)
+
+    def move_tool(self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0) -> MotionResult:
+        """Guarded straight-line move to ``target``; stops when |wrist force| exceeds ``force_limit``."""
+        goal: Transform = (tuple(target.position), _unit(target.orientation))  # type: ignore[assignment]
+        if self._tool is ToolName.NUT_RUNNER:
+            self._fit_socket(goal)
+        carrier = self._body().carrier
+        start = carrier.target
+        dist, turn = _dist(start[0], goal[0]), frames.angle_between(start[1], goal[1])
+        n = max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt))
+        peak, i = 0.0, 0
+        while i < n:
+            chunk = max(1, int(CHUNK / max(dist / n, 1e-9))) if dist > 0 else n
+            end = min(n, i + chunk)
+            if self._free_between(_lerp(start, goal, i / n), _lerp(start, goal, end / n)):
+                self._teleport(_lerp(start, goal, end / n), (end - i) * self.dt)
+                i = end
+                continue
+            for j in range(i + 1, end + 1):
+                carrier.command(_lerp(start, goal, j / n))
+                self._tick()
+                force = self._sensor.force_norm()
+                peak = max(peak, force)
+                if force > force_limit:
+                    carrier.command(carrier.pose())
+                    return MotionResult(self.tool_pose(), True, peak)
+            i = end
+        return MotionResult(self.tool_pose(), False, peak)
+
+    def _free_between(self, a: Transform, b: Transform) -> bool:
+        """Whether the tool's swept box between two poses overlaps nothing but itself."""
+        if self._touched:
+            return False
+        reach = TOOL_REACH[self._tool]
+        lo = [min(x, y) - reach for x, y in zip(a[0], b[0], strict=True)]
+        hi = [max(x, y) + reach for x, y in zip(a[0], b[0], strict=True)]
+        mine = {self._body().body}
+        if self._holding is not None:
+            mine.add(self.world.fasteners[self._holding].body)
+        hits = self._p.getOverlappingObjects(lo, hi) or ()
+        return all(body in mine for body, _ in hits)
+
+    def _teleport(self, pose: Transform, seconds: float) -> None:
+        body = self._body()
+        body.carrier.teleport(pose)
+        if isinstance(body, NutRunner):
+            body.settle(body.spindle_state()[0] + body.velocity * seconds)
+        else:
+            body.settle()
+        self._sensor.reset()
+        if self._holding is not None:
+            self.world.fasteners[self._holding].follow(pose)
+        self._extra += seconds
+
+    def step(self, seconds: float) -> None:
+        """Advance physics by ``seconds`` with the current commands held."""
+        for _ in range(max(0, round(seconds / self.dt))):
+            self._tick()
+
+    def _tick(self) -> None:
+        """One physics step: sleeve spring, thread holds, step, sensing, coupling, breakaway, freeing."""
+        body = self._body()
+        runner = body if isinstance(body, NutRunner) else None
+        tool_pos = body.carrier.target[0]
+        near = [f for f in self._by_body.values()
+                if f.mem.state in _THREADED and _dist(f.frame[0], tool_pos) < NEAR]
+        for f in near:
+            f.hold()
+        self._coupling.pre_step(self.dt)
+        if runner is not None:
+            runner.pre_step()
+        self._p.stepSimulation()
+        self._steps += 1
+        pose = body.carrier.pose()
+        contacts = self._p.getContactPoints(bodyA=body.body)
+        wrench, self._touched = contact_wrench(contacts, pose)
+        if runner is not None and runner.axial_load:
+            axis = frames.rotate(pose[1], (0.0, 0.0, 1.0))
+            wrench[0:3] = [w + runner.axial_load * a for w, a in zip(wrench[0:3], axis, strict=True)]
+            if self._coupling.fastener is not None:
+                self._touched.add(self._coupling.fastener.body)
+        self._sensor.update(wrench, pose)
+        if runner is not None:
+            self._drive_coupled(runner, near, pose)
+        else:
+            self._drive_gripped(contacts, pose)
+        if self._holding is not None:
+            self.world.fasteners[self._holding].follow(pose)
+
+    def _drive_coupled(self, runner: NutRunner, near: list[ThreadedFastener], pose: Transform) -> None:
+        coupled = self._coupling.update(runner, near) if near or self._coupling.fastener else None
+        if coupled is None:
+            return
+        if coupled.mem.state is ThreadState.FASTENED:
+            coupled.load(runner.spindle_state()[2])
+        elif coupled.check_free():
+            self._coupling.release()
+            if self._holding is None:
+                coupled.grab(pose)
+                self._holding = coupled.spec.id
+
+    def _drive_gripped(self, contacts: Any, pose: Transform) -> None:
+        for b in self._touched:
+            f = self._by_body.get(b)
+            if f is None:
+                continue
+            if f.mem.state is ThreadState.FASTENED:
+                f.load(_axial_torque(contacts, f))
+            elif f.check_free() and self._holding is None and self.gripper().force > 1.0:
+                f.grab(pose)
+                self._holding = f.spec.id
+
+    # -- sensors and effectors -----------------------------------------------------------------------
+    def camera_frame(self, width: int = 320, height: int = 240, *, segmentation: bool = False) -> CameraFrame:
+        """Capture a noisy RGB-D frame from the eye-in-hand camera (optionally with body ids)."""
+        return self._camera.capture(self._body().carrier.pose(), width, height, self.time(), segmentation)
+
+    def camera_pose(self, tool: Pose) -> Pose:
+        """Return the optical-frame pose the camera would have with the tool at ``tool``."""
+        pos, orn = self._camera.pose((tool.position, tool.orientation))
+        return Pose(pos, orn)
+
+    def wrench(self) -> Wrench:
+        """Return the filtered, noisy wrist wrench (tool frame)."""
+        w = self._sensor.filtered
+        return Wrench((float(w[0]), float(w[1]), float(w[2])), (float(w[3]), float(w[4]), float(w[5])))
+
+    def sleeve_force(self) -> float:
+        """Return the sleeve's axial force k·x (0 with the gripper mounted)."""
+        if self._tool is not ToolName.NUT_RUNNER:
+            return 0.0
+        return self._runner.k * max(self._runner.sleeve_x(), 0.0)
+
+    def set_spindle(self, velocity: float, torque_limit: float) -> None:
+        """Drive the spindle at ``velocity`` rad/s with motor force ``torque_limit`` N·m."""
+        self._runner.drive(velocity, torque_limit)
+
+    def spindle(self) -> SpindleState:
+        """Return the spindle's angle (rad, cumulative), velocity (rad/s) and noisy torque (N·m)."""
+        angle, velocity, torque = self._runner.spindle_state()
+        noise = float(self.world.streams.spindle.normal(0.0, self.world.scenario.noise.spindle_torque_std))
+        return SpindleState(angle, velocity, torque + noise)
+
+    def set_gripper(self, width: float, force: float) -> None:
+        """Command the gripper fingers (no effect unless the gripper is mounted)."""
+        self.world.gripper.command(width, force)
+
+    def gripper(self) -> GripperState:
+        """Return the gripper's measured opening and grip force."""
+        width, force = self.world.gripper.reading()
+        return GripperState(width, force)
+
+    def deposit(self) -> bool:
+        """Carry what the tool holds to the bin and back; return whether a part arrived in the bin."""
+        here = self._body().carrier.pose()
+        bin_pos = self.world.scenario.bin_position
+        trip = 2 * (abs(SAFE_HEIGHT - here[0][2]) + _dist(here[0], bin_pos)) / FREE_SPEED
+        self._extra += trip
+        if self._holding is None:
+            return False
+        count = sum(f.mem.state is ThreadState.IN_BIN for f in self.world.fasteners.values())
+        self.world.fasteners[self._holding].drop_in_bin((bin_pos[0], bin_pos[1], bin_pos[2] + 0.005 * count))
+        self._holding = None
+        return True
+
+    @contextmanager
+    def snapshot(self) -> Iterator[None]:
+        """Save the world; restore it (physics and Python-side state) on exit."""
+        state = self._p.saveState()
+        memo = self._memento()
+        try:
+            yield
+        finally:
+            self._p.restoreState(state)
+            self._p.removeState(state)
+            self._restore(memo)
+
+    def _memento(self) -> dict[str, Any]:
+        w = self.world
+        return {
+            "clock": (self._steps, self._extra, self._tool, self._runner, self._holding, set(self._touched),
+                      self._coupling.fastener, self._coupling.spindle_hold),
+            "threads": {k: replace(f.mem) for k, f in w.fasteners.items()},
+            "sensor": self._sensor.state(),
+            "rngs": [g.bit_generator.state for g in w.streams.all()],
+            "runners": {k: (r.velocity, r.torque_limit, r.carrier.target) for k, r in w.runners.items()},
+            "gripper": (w.gripper.width_cmd, w.gripper.force_cmd, w.gripper.carrier.target),
+        }
+
+    def _restore(self, memo: dict[str, Any]) -> None:
+        w = self.world
+        (self._steps, self._extra, self._tool, self._runner, self._holding, self._touched, coupled,
+         hold) = memo["clock"]
+        self._coupling.release()
+        if coupled is not None:
+            self._coupling.couple(self._runner, coupled, centre=False)
+            self._coupling.spindle_hold = hold
+        for key, mem in memo["threads"].items():
+            w.fasteners[key].mem = mem
+            w.fasteners[key].apply_memory()
+        self._sensor.restore(memo["sensor"])
+        for gen, st in zip(w.streams.all(), memo["rngs"], strict=True):
+            gen.bit_generator.state = st
+        for key, (vel, lim, target) in memo["runners"].items():
+            w.runners[key].drive(vel, lim)
+            w.runners[key].carrier.command(target)
+        width, force, target = memo["gripper"]
+        w.gripper.command(width, force)
+        w.gripper.carrier.command(target)
+
+    # -- ground truth (not part of RobotBackend) -------------------------------------------------------
+    def truth(self) -> WorldTruth:
+        """Return the ground truth of the world, for tests and benchmarks only."""
+        obstacles = {k: Pose(*map(tuple, self._p.getBasePositionAndOrientation(b)))
+                     for k, b in self.world.obstacles.items()}
+        fasteners = {k: self._fastener_truth(f, obstacles) for k, f in self.world.fasteners.items()}
+        in_bin = tuple(k for k, f in fasteners.items() if f.state is ThreadState.IN_BIN)
+        return WorldTruth(self.time(), fasteners, obstacles, self._tool, self.tool_pose(),
+                          self._runner.size.name, self._holding, in_bin)
+
+    def _fastener_truth(self, f: ThreadedFastener, obstacles: dict[str, Pose]) -> FastenerTruth:
+        pos, orn = f.head_pose()
+        over = tuple(k for k, b in self.world.obstacles.items() if self._covers_head(b, f))
+        del obstacles
+        return FastenerTruth(f.spec.id, f.spec.kind, f.spec.size, Pose(pos, orn), f.travel() * 1e3,
+                             f.spec.engaged_length_mm, f.mem.state, f.spec.fault, over)
+
+    def _covers_head(self, body: int, f: ThreadedFastener) -> bool:
+        if f.body < 0 or f.mem.state in (ThreadState.HELD, ThreadState.IN_BIN):
+            return False
+        lo, hi = self._p.getAABB(body)
+        (x, y, z), r = f.head_pose()[0], f.size.apothem
+        return bool(lo[0] - r < x < hi[0] + r and lo[1] - r < y < hi[1] + r and hi[2] > z - 0.002)
+
+    def state_hash(self) -> str:
+        """Hash every body's pose and joint state and the thread states (determinism tests)."""
+        h = hashlib.sha256(struct.pack("<qd", self._steps, self._extra))
+        for body in range(self._p.getNumBodies()):
+            uid = self._p.getBodyUniqueId(body)
+            pos, orn = self._p.getBasePositionAndOrientation(uid)
+            h.update(struct.pack("<7d", *pos, *orn))
+            joints = self._p.getNumJoints(uid)
+            if joints:
+                for q, qd, _, _ in self._p.getJointStates(uid, range(joints)):
+                    h.update(struct.pack("<2d", q, qd))
+        for f in self.world.fasteners.values():
+            h.update(f.mem.state.value.encode())
+        h.update(np.asarray(self._sensor.filtered).tobytes())
+        return h.hexdigest()
+
+    def close(self) -> None:
+        """Disconnect the physics client."""
+        self._p.disconnect()
+
+
+def _dist(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b, strict=True)))
+
+
+def _unit(q: tuple[float, ...]) -> frames.Quat:
+    n = math.sqrt(sum(c * c for c in q)) or 1.0
+    return (q[0] / n, q[1] / n, q[2] / n, q[3] / n)
+
+
+def _lerp(a: Transform, b: Transform, t: float) -> Transform:
+    pos = tuple(x + t * (y - x) for x, y in zip(a[0], b[0], strict=True))
+    return ((pos[0], pos[1], pos[2]), frames.slerp(a[1], b[1], t))
+
+
+def _axial_torque(contacts: Any, f: ThreadedFastener) -> float:
+    """Torque the tool's contacts apply to ``f`` about its outward axis (gripper path)."""
+    (cx, cy, cz), orn = f.frame
+    axis = frames.rotate(orn, (0.0, 0.0, 1.0))
+    total = 0.0
+    for c in contacts:
+        if c[2] != f.body:
+            continue
+        n, fn, d1, f1, d2, f2 = c[7], c[9], c[11], c[10], c[13], c[12]
+        force = [-(n[i] * fn + d1[i] * f1 + d2[i] * f2) for i in range(3)]  # on the fastener
+        r = (c[6][0] - cx, c[6][1] - cy, c[6][2] - cz)
+        torque = (r[1] * force[2] - r[2] * force[1], r[2] * force[0] - r[0] * force[2],
+                  r[0] * force[1] - r[1] * force[0])
+        total += sum(t * a for t, a in zip(torque, axis, strict=True))
+    return total

@@ -1,0 +1,129 @@
+"""The Cartesian stage: x, y, z slides and a z–y–z wrist whose axes meet at the tool point.
+
+Each tool is one fixed-base multibody: six stage joints (links 0–5, link 5 is the tool frame)
+followed by the tool's own joints. Fixed bases matter: bullet's ``JOINT_GEAR`` rows ignore a
+floating base, so gear-coupled spindles must sit on a fixed-base chain. The tool frame's origin
+is the tool point and its z axis points from the work back to the flange: a tool pose with a
+fastener's orientation is coaxial with it and approaches along −z.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from sim import frames
+from sim.frames import Transform
+
+STAGE_JOINTS = (0, 1, 2, 3, 4, 5)
+TOOL_LINK = 5
+FORCES = [3000.0] * 3 + [300.0] * 3
+LINK_MASS = 0.5
+
+
+@dataclass
+class StageLinks:
+    """createMultiBody link lists, starting with the six stage links."""
+
+    masses: list[float] = field(default_factory=lambda: [LINK_MASS] * 6)
+    collisions: list[int] = field(default_factory=lambda: [-1] * 6)
+    visuals: list[int] = field(default_factory=lambda: [-1] * 6)
+    positions: list[list[float]] = field(default_factory=lambda: [[0.0, 0.0, 0.0]] * 6)
+    inertial: list[list[float]] = field(default_factory=lambda: [[0.0, 0.0, 0.0]] * 6)
+    parents: list[int] = field(default_factory=lambda: [0, 1, 2, 3, 4, 5])
+    types: list[int] = field(default_factory=lambda: [p.JOINT_PRISMATIC] * 3 + [p.JOINT_REVOLUTE] * 3)
+    axes: list[list[float]] = field(
+        default_factory=lambda: [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 1], [0, 1, 0], [0, 0, 1]])
+
+    def add(self, mass: float, collision: int, joint: int, axis: list[float], *, parent: int = TOOL_LINK,
+            position: tuple[float, float, float] = (0.0, 0.0, 0.0),
+            inertial: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
+        """Append a tool link hanging from link ``parent``; return its link index."""
+        self.masses.append(mass)
+        self.collisions.append(collision)
+        self.visuals.append(-1)
+        self.positions.append(list(position))
+        self.inertial.append(list(inertial))
+        self.parents.append(parent + 1)
+        self.types.append(joint)
+        self.axes.append(axis)
+        return len(self.masses) - 1
+
+    def create(self, client: Any) -> int:
+        """Create the fixed-base multibody."""
+        n = len(self.masses)
+        return int(client.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1, basePosition=[0, 0, 0],
+            linkMasses=self.masses, linkCollisionShapeIndices=self.collisions,
+            linkVisualShapeIndices=self.visuals,
+            linkPositions=self.positions, linkOrientations=[[0, 0, 0, 1]] * n,
+            linkInertialFramePositions=self.inertial, linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+            linkParentIndices=self.parents, linkJointTypes=self.types, linkJointAxis=self.axes))
+
+
+def zyz(q: frames.Quat, near: tuple[float, float, float]) -> tuple[float, float, float]:
+    """Wrist angles (α, β, γ) with R = Rz(α)·Ry(β)·Rz(γ), the solution closest to ``near``."""
+    r = frames.matrix(q)
+    beta = math.acos(max(-1.0, min(1.0, float(r[2, 2]))))
+    if math.sin(beta) < 1e-6:
+        alpha = near[0]
+        total = math.atan2(float(r[1, 0]), float(r[0, 0]))
+        gamma = total - alpha if beta < 1.0 else alpha - total
+        return alpha, beta, _unwrap(gamma, near[2])
+    alpha = math.atan2(float(r[1, 2]), float(r[0, 2]))
+    gamma = math.atan2(float(r[2, 1]), float(-r[2, 0]))
+    flipped = (alpha + math.pi, -beta, gamma + math.pi)
+    a = (_unwrap(alpha, near[0]), beta, _unwrap(gamma, near[2]))
+    b = (_unwrap(flipped[0], near[0]), flipped[1], _unwrap(flipped[2], near[2]))
+    cost = [sum((x - y) ** 2 for x, y in zip(c, near, strict=True)) for c in (a, b)]
+    return a if cost[0] <= cost[1] else b
+
+
+def _unwrap(angle: float, near: float) -> float:
+    return angle + 2 * math.pi * round((near - angle) / (2 * math.pi))
+
+
+class StageCarrier:
+    """Servo the six stage joints of a tool body to tool-point poses."""
+
+    def __init__(self, client: Any, body: int, pose: Transform) -> None:
+        self._p = client
+        self.body = body
+        for j in STAGE_JOINTS:
+            client.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                                  localInertiaDiagonal=[1e-3, 1e-3, 1e-3])
+        self.target: Transform = pose
+        self._joints: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        self.teleport(pose)
+
+    def _solve(self, pose: Transform) -> tuple[float, ...]:
+        near = (self._joints[3], self._joints[4], self._joints[5])
+        return (*pose[0], *zyz(pose[1], near))
+
+    def command(self, pose: Transform) -> None:
+        """Servo the tool point towards ``pose``."""
+        self.target = pose
+        self._joints = self._solve(pose)
+        self._p.setJointMotorControlArray(self.body, STAGE_JOINTS, p.POSITION_CONTROL,
+                                          targetPositions=self._joints, forces=FORCES)
+
+    def teleport(self, pose: Transform) -> None:
+        """Put the tool at ``pose`` at rest (free-space moves, tool changes)."""
+        self.target = pose
+        self._joints = self._solve(pose)
+        for j, q in zip(STAGE_JOINTS, self._joints, strict=True):
+            self._p.resetJointState(self.body, j, q, 0.0)
+        self.command(pose)
+
+    def pose(self) -> Transform:
+        """Measured pose of the tool point."""
+        link = self._p.getLinkState(self.body, TOOL_LINK, computeForwardKinematics=1)
+        return (tuple(link[4]), tuple(link[5]))
+
+    def joint_array(self) -> np.ndarray:
+        """Commanded stage joint values (for hashing and debugging)."""
+        return np.asarray(self._joints)

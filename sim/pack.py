@@ -1,0 +1,58 @@
+"""The static pack (tray, covers, parts bin) and the pushable obstacles lying over fasteners."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from sim import frames
+from sim.scenario import ObstacleSpec, Scenario
+from sim.shape_cache import ShapeCache
+from sim.thread_model import ThreadedFastener
+
+TRAY_COLOR = (0.3, 0.3, 0.32, 1.0)
+FOAM_COLOR = (0.95, 0.8, 0.2, 1.0)
+CABLE_COLOR = (0.9, 0.35, 0.1, 1.0)
+BIN_COLOR = (0.2, 0.6, 0.3, 1.0)
+
+
+def build_static(client: Any, shapes: ShapeCache, scenario: Scenario) -> tuple[int, dict[str, int]]:
+    """Create the fixed tray and cover plates; return the tray id and cover ids by name."""
+    tray = scenario.tray
+    half = (tray.size[0] / 2, tray.size[1] / 2, tray.height / 2)
+    tray_id = int(client.createMultiBody(
+        baseMass=0.0, baseCollisionShapeIndex=shapes.box_collision(half),
+        baseVisualShapeIndex=shapes.box_visual(half, TRAY_COLOR),
+        basePosition=(tray.center[0], tray.center[1], tray.height / 2)))
+    covers: dict[str, int] = {}
+    for cover in scenario.covers:
+        ch = (cover.size[0] / 2, cover.size[1] / 2, cover.thickness / 2)
+        n = frames.COVER_AXES[cover.normal][2]
+        center = tuple(c - k * cover.thickness / 2 for c, k in zip(cover.center, n, strict=True))
+        covers[cover.id] = int(client.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=shapes.box_collision(ch),
+            baseVisualShapeIndex=shapes.box_visual(ch, cover.color), basePosition=center,
+            baseOrientation=frames.cover_quat(cover.normal)))
+    bin_half = (0.06, 0.06, 0.03)
+    client.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=-1,
+                           baseVisualShapeIndex=shapes.box_visual(bin_half, BIN_COLOR),
+                           basePosition=scenario.bin_position)
+    return tray_id, covers
+
+
+def build_obstacle(client: Any, shapes: ShapeCache, spec: ObstacleSpec, under: ThreadedFastener) -> int:
+    """Create a pushable foam block or cable resting on the head of ``under`` (horizontal cover)."""
+    (hx, hy, hz), _ = under.head_pose() if under.body >= 0 else (under.frame[0], under.frame[1])
+    yaw = frames.quat_axis_angle((0.0, 0.0, 1.0), math.radians(spec.yaw_deg))
+    if spec.kind == "foam":
+        half = (spec.size[0] / 2, spec.size[1] / 2, spec.size[2] / 2)
+        collision, visual, lift = shapes.box_collision(half), shapes.box_visual(half, FOAM_COLOR), half[2]
+    else:
+        length, radius = spec.size[0], spec.size[1]
+        collision = shapes.capsule_collision(radius, length, axis="x")
+        visual, lift = shapes.capsule_visual(radius, length, CABLE_COLOR, axis="x"), radius
+    body = int(client.createMultiBody(
+        baseMass=spec.mass, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
+        basePosition=(hx + spec.offset[0], hy + spec.offset[1], hz + lift + 0.0005), baseOrientation=yaw))
+    client.changeDynamics(body, -1, lateralFriction=0.6, rollingFriction=0.001, spinningFriction=0.001)
+    return body

@@ -1,0 +1,269 @@
+"""Scenario files: the pydantic schema of a battery-pack world and its YAML loader.
+
+A scenario says everything about a sim world (pack, covers, fasteners, faults,
+obstacles, tools, noise) plus one default seed. Positions are metres in the
+world frame (z up), fastener lengths in millimetres (``_mm``), torques in N·m.
+A bad file raises :class:`~domain.errors.ScenarioError` naming file, line and field.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from domain.errors import ScenarioError, lookup
+from sim.iso_table import ISO_SIZES
+
+Vec2 = tuple[float, float]
+Vec3 = tuple[float, float, float]
+Positive = Annotated[float, Field(gt=0.0)]
+NonNegative = Annotated[float, Field(ge=0.0)]
+
+#: Default breakaway torque (N·m) of a tightened fastener, by size; running torque is 8% of it.
+DEFAULT_BREAKAWAY = {"M5": 4.0, "M6": 7.0, "M8": 15.0, "M10": 30.0, "M12": 50.0, "M16": 110.0, "M20": 200.0}
+
+
+class Strict(BaseModel):
+    """Base of every scenario model: frozen, unknown fields rejected."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class FaultKind(StrEnum):
+    """What is wrong with a fastener (ground truth; the planner must find out)."""
+
+    NONE = "none"
+    SEIZED = "seized"  # never breaks away
+    STRIPPED = "stripped"  # turns without travel
+    MISSING = "missing"  # in the drawing, not in the pack
+    CROSS_THREADED = "cross-threaded"  # running torque far above nominal
+
+
+class Physics(Strict):
+    """Engine settings; 1 ms and 100 iterations are what threads need (issue 3)."""
+
+    time_step: Positive = 0.001
+    solver_iterations: Annotated[int, Field(ge=10, le=500)] = 100
+
+
+class Tray(Strict):
+    """The pack's base tray, a fixed box whose top face is at ``height``."""
+
+    center: Vec2 = (0.0, 0.0)
+    size: tuple[Positive, Positive] = (0.6, 0.4)
+    height: Positive = 0.08
+
+
+class Cover(Strict):
+    """A module cover plate; ``normal`` is its outward face (``+z`` horizontal, others vertical)."""
+
+    id: str
+    center: Vec3
+    normal: Literal["+z", "+x", "-x", "+y", "-y"] = "+z"
+    size: tuple[Positive, Positive] = (0.3, 0.2)
+    thickness: Positive = 0.004
+    color: tuple[float, float, float, float] = (0.25, 0.35, 0.55, 1.0)
+
+
+class FastenerSpec(Strict):
+    """One hex screw or nut on a cover, at plate coordinates ``at`` (m) from the cover centre."""
+
+    id: str
+    kind: Literal["screw", "nut"] = "screw"
+    size: str = "M10"
+    cover: str
+    at: Vec2 = (0.0, 0.0)
+    tilt_deg: Vec2 = (0.0, 0.0)
+    yaw_deg: float | None = None  # None: drawn from the seed
+    hand: Literal["right", "left"] = "right"
+    engaged_length_mm: Positive = 10.0
+    initial_travel_mm: NonNegative = 0.0
+    breakaway_torque: Positive | None = None
+    running_torque: Positive | None = None
+    fault: FaultKind = FaultKind.NONE
+
+    @field_validator("size")
+    @classmethod
+    def _known_size(cls, value: str) -> str:
+        lookup(ISO_SIZES, value, "ISO size")
+        return value
+
+    def breakaway(self) -> float:
+        """Breakaway torque (N·m); infinite when seized."""
+        if self.fault is FaultKind.SEIZED:
+            return float("inf")
+        return self.breakaway_torque if self.breakaway_torque is not None else DEFAULT_BREAKAWAY[self.size]
+
+    def running(self) -> float:
+        """Return the running (thread friction) torque in N·m; cross-threading multiplies it by 6."""
+        base = self.running_torque if self.running_torque is not None else 0.08 * DEFAULT_BREAKAWAY[self.size]
+        return base * 6.0 if self.fault is FaultKind.CROSS_THREADED else base
+
+
+class ObstacleSpec(Strict):
+    """A pushable cable or foam block lying over fastener ``over`` (horizontal covers only)."""
+
+    id: str
+    kind: Literal["cable", "foam"]
+    over: str
+    offset: Vec2 = (0.0, 0.0)
+    yaw_deg: float = 0.0
+    size: Vec3 = (0.04, 0.04, 0.02)  # foam: box; cable: (length, radius, unused)
+    mass: Positive = 0.05
+
+
+class ToolSpec(Strict):
+    """Tools: starting end effector and the nut-runner sleeve spring."""
+
+    start: Literal["nut-runner", "gripper"] = "nut-runner"
+    sleeve_stiffness: Positive = 2000.0  # N/m
+    sleeve_damping: NonNegative = 20.0  # N·s/m
+    sleeve_preload: NonNegative = 3.0  # N
+    sleeve_travel: Positive = 0.015  # m
+    start_position: Vec3 = (0.0, 0.0, 0.35)
+    change_seconds: NonNegative = 6.0
+
+
+class NoiseSpec(Strict):
+    """Sensor noise and the drawing's error; every draw comes from the scenario seed."""
+
+    force_std: NonNegative = 0.3  # N per axis, before the 100 Hz low-pass
+    torque_std: NonNegative = 0.02  # N·m per axis
+    spindle_torque_std: NonNegative = 0.05  # N·m
+    depth_subpixel: NonNegative = 0.08
+    depth_baseline: Positive = 0.05  # m
+    depth_min_range: Positive = 0.07  # m
+    depth_bias: NonNegative = 0.01  # fraction of distance
+    prior_offset_mm: NonNegative = 3.0  # std of drawing vs truth per axis
+
+
+class Scenario(Strict):
+    """A whole world: pack, fasteners, obstacles, tools, noise and the default seed."""
+
+    name: str
+    description: str = ""
+    seed: int = 0
+    carrier: Literal["stage"] = "stage"
+    physics: Physics = Physics()
+    tray: Tray = Tray()
+    covers: tuple[Cover, ...]
+    fasteners: tuple[FastenerSpec, ...]
+    obstacles: tuple[ObstacleSpec, ...] = ()
+    tool: ToolSpec = ToolSpec()
+    noise: NoiseSpec = NoiseSpec()
+    bin_position: Vec3 = (-0.45, 0.0, 0.05)
+    source: str = Field(default="<scenario>", exclude=True)
+
+    def fastener(self, fastener_id: str) -> FastenerSpec:
+        """Return the spec of one fastener."""
+        return lookup({f.id: f for f in self.fasteners}, fastener_id, "fastener")
+
+    def cover(self, cover_id: str) -> Cover:
+        """Return the spec of one cover."""
+        return lookup({c.id: c for c in self.covers}, cover_id, "cover")
+
+
+def library() -> tuple[str, ...]:
+    """Return the names of the scenarios shipped in ``sim/scenarios/``."""
+    folder = resources.files("sim") / "scenarios"
+    return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml")))
+
+
+def load_scenario(path_or_name: str | Path) -> Scenario:
+    """Load and validate a scenario file, or a library scenario by name (e.g. ``"pack16"``)."""
+    path = Path(path_or_name)
+    if path.suffix not in (".yaml", ".yml"):
+        name = lookup({n: n for n in library()}, str(path_or_name), "scenario")
+        text = (resources.files("sim") / "scenarios" / f"{name}.yaml").read_text()
+        return parse_scenario(text, source=f"sim/scenarios/{name}.yaml")
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(f"cannot read: {exc.strerror}", source=str(path)) from exc
+    return parse_scenario(text, source=str(path))
+
+
+def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
+    """Validate YAML ``text``; errors point at ``source``, the line and the dotted field."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        line = exc.problem_mark.line + 1 if exc.problem_mark is not None else None
+        raise ScenarioError(f"not YAML: {exc.problem}", source=source, line=line) from exc
+    if not isinstance(data, dict):
+        raise ScenarioError("top level must be a mapping", source=source, line=1)
+    try:
+        scenario = Scenario.model_validate({**data, "source": source})
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = tuple(err["loc"])
+        raise ScenarioError(err["msg"], source=source, line=_line_of(root, loc), field=_dotted(loc)) from exc
+    _check_references(scenario, root)
+    return scenario
+
+
+def _check_references(scenario: Scenario, root: yaml.Node | None) -> None:
+    """Check ids are unique and every reference names something that exists."""
+    covers = {c.id: c for c in scenario.covers}
+    fasteners = {f.id: f for f in scenario.fasteners}
+    problems: list[tuple[tuple[Any, ...], str]] = []
+    groups = {"covers": [c.id for c in scenario.covers], "fasteners": [f.id for f in scenario.fasteners],
+              "obstacles": [o.id for o in scenario.obstacles]}
+    for group, ids in groups.items():
+        seen: set[str] = set()
+        for i, item_id in enumerate(ids):
+            if item_id in seen:
+                problems.append(((group, i, "id"), f"duplicate id {item_id!r}"))
+            seen.add(item_id)
+    for i, f in enumerate(scenario.fasteners):
+        if f.cover not in covers:
+            problems.append((("fasteners", i, "cover"), _unknown("cover", f.cover, covers)))
+        elif any(abs(a) > s / 2 for a, s in zip(f.at, covers[f.cover].size, strict=True)):
+            problems.append((("fasteners", i, "at"), f"{f.at} lies outside cover {f.cover!r}"))
+    for i, o in enumerate(scenario.obstacles):
+        if o.over not in fasteners:
+            problems.append((("obstacles", i, "over"), _unknown("fastener", o.over, fasteners)))
+        elif fasteners[o.over].cover in covers and covers[fasteners[o.over].cover].normal != "+z":
+            problems.append((("obstacles", i, "over"), "obstacles can only lie on horizontal covers"))
+    if problems:
+        loc, message = problems[0]
+        raise ScenarioError(message, source=scenario.source, line=_line_of(root, loc), field=_dotted(loc))
+
+
+def _unknown(kind: str, name: str, known: dict[str, Any]) -> str:
+    try:
+        lookup(known, name, kind)
+    except KeyError as exc:
+        return str(exc)
+    return ""
+
+
+def _dotted(loc: tuple[Any, ...]) -> str:
+    return ".".join(f"[{p}]" if isinstance(p, int) else str(p) for p in loc).replace(".[", "[")
+
+
+def _line_of(node: yaml.Node | None, loc: tuple[Any, ...]) -> int | None:
+    """Return the 1-based line of the YAML node at ``loc`` (or its nearest existing parent)."""
+    if node is None:
+        return None
+    line = node.start_mark.line + 1
+    for part in loc:
+        child: yaml.Node | None = None
+        if isinstance(node, yaml.MappingNode):
+            for key, value in node.value:
+                if key.value == part:
+                    child, line = value, key.start_mark.line + 1
+                    break
+        elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and part < len(node.value):
+            child = node.value[part]
+            line = child.start_mark.line + 1
+        if child is None:
+            return line
+        node = child
+    return line

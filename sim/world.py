@@ -1,0 +1,130 @@
+"""Build a sim world from a scenario and a seed: one DIRECT physics client per world."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from primitives.backend import FastenerPrior
+from primitives.geometry import Pose
+from sim import frames
+from sim.gripper import Gripper
+from sim.iso_table import hex_size
+from sim.nut_runner import NutRunner
+from sim.pack import build_obstacle, build_static
+from sim.scenario import Scenario
+from sim.shape_cache import ShapeCache
+from sim.thread_model import ThreadedFastener
+
+if TYPE_CHECKING:
+    from sim.backend import PyBulletBackend
+
+SETTLE_SECONDS = 0.05
+
+
+@dataclass(frozen=True)
+class Streams:
+    """Independent seeded generators, one per random source."""
+
+    layout: np.random.Generator
+    priors: np.random.Generator
+    wrist: np.random.Generator
+    camera: np.random.Generator
+    spindle: np.random.Generator
+
+    @classmethod
+    def from_seed(cls, seed: int) -> Streams:
+        """Spawn the generators from one seed."""
+        return cls(*(np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5)))
+
+    def all(self) -> tuple[np.random.Generator, ...]:
+        """Every generator, in a fixed order."""
+        return (self.layout, self.priors, self.wrist, self.camera, self.spindle)
+
+
+@dataclass
+class World:
+    """Everything built in one physics client."""
+
+    client: Any
+    scenario: Scenario
+    seed: int
+    streams: Streams
+    shapes: ShapeCache
+    tray: int
+    covers: dict[str, int]
+    fasteners: dict[str, ThreadedFastener]
+    obstacles: dict[str, int]
+    runners: dict[str, NutRunner]
+    gripper: Gripper
+    priors: tuple[FastenerPrior, ...]
+
+
+def park_pose(index: int) -> frames.Transform:
+    """Where an unmounted tool waits, far from the pack."""
+    return ((3.0 + 0.3 * index, 3.0, 1.0), frames.IDENTITY)
+
+
+def build_world(scenario: Scenario, seed: int | None = None) -> World:
+    """Create the client, pack, fasteners, obstacles and tools; settle the obstacles."""
+    seed = scenario.seed if seed is None else seed
+    streams = Streams.from_seed(seed)
+    client = BulletClient(connection_mode=p.DIRECT)
+    client.setGravity(0, 0, -9.81)
+    client.setPhysicsEngineParameter(fixedTimeStep=scenario.physics.time_step,
+                                     numSolverIterations=scenario.physics.solver_iterations,
+                                     deterministicOverlappingPairs=1)
+    shapes = ShapeCache(client)
+    tray, covers = build_static(client, shapes, scenario)
+    fasteners: dict[str, ThreadedFastener] = {}
+    for spec in scenario.fasteners:
+        yaw = float(streams.layout.uniform(0, math.pi / 3))
+        if spec.yaw_deg is not None:
+            yaw = math.radians(spec.yaw_deg)
+        fastener = ThreadedFastener(client, shapes, spec, scenario.cover(spec.cover), yaw)
+        fasteners[spec.id] = fastener
+        if fastener.body >= 0:
+            for cover_id in covers.values():
+                client.setCollisionFilterPair(fastener.body, cover_id, 1, -1, 0)
+    obstacles = {o.id: build_obstacle(client, shapes, o, fasteners[o.over]) for o in scenario.obstacles}
+    home = (scenario.tool.start_position, frames.IDENTITY)
+    sizes = sorted({f.size for f in scenario.fasteners}, key=lambda s: hex_size(s).s) or ["M10"]
+    runners = {size: NutRunner(client, shapes, hex_size(size), scenario.tool, park_pose(i))
+               for i, size in enumerate(sizes)}
+    gripper = Gripper(client, shapes, park_pose(len(sizes)))
+    world = World(client, scenario, seed, streams, shapes, tray, covers, fasteners, obstacles, runners,
+                  gripper, _priors(scenario, fasteners, streams.priors))
+    first = gripper.carrier if scenario.tool.start == "gripper" else runners[sizes[0]].carrier
+    first.teleport(home)
+    for _ in range(round(SETTLE_SECONDS / scenario.physics.time_step)) if obstacles else ():
+        client.stepSimulation()
+    return world
+
+
+def _priors(scenario: Scenario, fasteners: dict[str, ThreadedFastener],
+            rng: np.random.Generator) -> tuple[FastenerPrior, ...]:
+    """Draw the drawing: nominal head pose = true pose + a seeded in-plane offset, cover orientation."""
+    std = scenario.noise.prior_offset_mm * 1e-3
+    out = []
+    for spec in scenario.fasteners:
+        f = fasteners[spec.id]
+        u, v, n = frames.COVER_AXES[scenario.cover(spec.cover).normal]
+        du, dv = rng.normal(0.0, std, 2)
+        top = frames.compose(f.frame, ((0.0, 0.0, f.height), frames.IDENTITY))[0]
+        pos = tuple(t + du * a + dv * b for t, a, b in zip(top, u, v, strict=True))
+        del n
+        orn = frames.cover_quat(scenario.cover(spec.cover).normal)
+        out.append(FastenerPrior(spec.id, spec.kind, spec.size, Pose((pos[0], pos[1], pos[2]), orn)))
+    return tuple(out)
+
+
+def build_backend(scenario: Scenario, seed: int | None = None) -> PyBulletBackend:
+    """Build the world of ``scenario`` with ``seed`` (default: the scenario's) behind ``RobotBackend``."""
+    from sim.backend import PyBulletBackend
+
+    return PyBulletBackend(build_world(scenario, seed))

@@ -1,0 +1,54 @@
+import math
+
+from sim_driving import RPM_120, seat, unfasten
+
+from sim.backend import PyBulletBackend
+from sim.scenario import load_scenario
+from sim.thread_model import ThreadState
+from sim.world import build_backend
+
+
+def test_m10_comes_free_after_engaged_length_over_pitch_turns(m10: PyBulletBackend) -> None:
+    seat(m10, "s1")
+    assert m10.spindle().velocity == 0.0  # stalled on the held head
+    turns = unfasten(m10, "s1")
+    truth = m10.truth().fasteners["s1"]
+    assert truth.state is ThreadState.HELD
+    assert m10.truth().holding == "s1"
+    expected = truth.engaged_length_mm / 1.5
+    assert abs(turns - expected) / expected < 0.05
+
+
+def test_seized_screw_stalls_at_the_torque_limit_without_travel() -> None:
+    backend = build_backend(load_scenario("m10_seized"))
+    seat(backend, "s1")
+    backend.set_spindle(RPM_120, 40.0)
+    before = backend.spindle().angle
+    backend.step(1.0)
+    state = backend.spindle()
+    truth = backend.truth().fasteners["s1"]
+    assert truth.state is ThreadState.FASTENED
+    assert abs(truth.travel_mm) < 0.05
+    assert abs(state.torque - 40.0) < 1.0
+    assert abs(state.angle - before) < math.radians(2)
+
+
+def test_stripped_screw_turns_without_travel() -> None:
+    backend = build_backend(load_scenario("m10_stripped"))
+    seat(backend, "s1")
+    backend.set_spindle(RPM_120, 60.0)
+    before = backend.spindle().angle
+    backend.step(1.5)
+    truth = backend.truth().fasteners["s1"]
+    assert truth.state is ThreadState.TURNING
+    assert (backend.spindle().angle - before) / (2 * math.pi) > 2.0
+    assert abs(truth.travel_mm) < 0.05
+
+
+def test_cross_threaded_screw_runs_with_high_torque() -> None:
+    backend = build_backend(load_scenario("m10_cross_threaded"))
+    seat(backend, "s1")
+    backend.set_spindle(RPM_120, 60.0)
+    backend.step(1.0)
+    assert backend.truth().fasteners["s1"].state is ThreadState.TURNING
+    assert backend.spindle().torque > 10.0
