@@ -118,6 +118,8 @@ def server_process(workers: int = 1) -> Iterator[str]:
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
+            if process.stderr is not None:
+                process.stderr.close()
 
 
 def wait_ready(base: str, process: subprocess.Popen[bytes], timeout: float = 60.0) -> None:

@@ -1,0 +1,52 @@
+"""A service process whose cell is slowed down, so a test can kill it mid-run (run as a script).
+
+Usage: ``python tests/api/slow_server.py PORT`` with ``UNFASTEN_DATABASE_URL`` set.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Set
+from contextlib import AbstractContextManager, nullcontext
+
+import uvicorn
+
+from api.main import create_app
+from api.run_program import ReplanProgram
+from primitives.executor import Executor
+from primitives.observation import Observation
+from primitives.outcome import Outcome
+from primitives.scripted_cell import ScriptedCell
+from sim.scenario import Scenario
+
+DELAY_S = 0.15
+
+
+class SlowCell:
+    """The scripted cell, sleeping before each action."""
+
+    def __init__(self, inner: ScriptedCell) -> None:
+        self.inner = inner
+
+    def action_names(self) -> Set[str]:
+        return self.inner.action_names()
+
+    def initial_observation(self) -> Observation:
+        return self.inner.initial_observation()
+
+    def execute(self, action: str, args: tuple[str, ...], observation: Observation) -> Outcome:
+        time.sleep(DELAY_S)
+        return self.inner.execute(action, args, observation)
+
+    def time(self) -> float:
+        return self.inner.time()
+
+
+def slow_factory(scenario: Scenario, seed: int) -> AbstractContextManager[Executor]:
+    return nullcontext(SlowCell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed)))
+
+
+if __name__ == "__main__":
+    app = create_app(program=ReplanProgram(slow_factory))
+    uvicorn.run(app, host="127.0.0.1", port=int(sys.argv[1]), log_level="warning")
