@@ -9,6 +9,7 @@ from collections.abc import AsyncIterator
 from importlib import resources
 from typing import Annotated
 
+import yaml
 from fastapi import APIRouter, Header, Query, Request, Response
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
@@ -21,8 +22,8 @@ from api.schemas.problems import PROBLEM_RESPONSES
 from api.schemas.runs import RunCreate, RunPublic, RunsPublic
 from api.storage.records import EventKind, RunQuery, RunRecord, RunStatus
 from api.storage.run_store import RunStore
-from domain.errors import lookup
-from sim.scenario import library, parse_scenario
+from domain.errors import ScenarioError, lookup
+from sim.scenario import Scenario, library, parse_scenario
 
 router = APIRouter(prefix="/v1/runs", tags=["runs"])
 POLL_SECONDS = 0.2
@@ -46,13 +47,21 @@ def _scenario_text(body: RunCreate) -> tuple[str, str]:
     return "inline", body.scenario_text
 
 
+def _parse(text: str, source: str) -> Scenario:
+    """Validate a scenario; YAML reader faults (e.g. control characters) are scenario errors too."""
+    try:
+        return parse_scenario(text, source=source)
+    except yaml.YAMLError as error:
+        raise ScenarioError(f"not YAML: {error}", source=source) from None
+
+
 @router.post(
     "", status_code=202, response_model=RunPublic, dependencies=[ApiKeyDep], responses=PROBLEM_RESPONSES
 )
 def create_run(body: RunCreate, store: StoreDep, worker: WorkerDep, response: Response) -> RunPublic:
     """Accept a run of a scenario and seed; it executes in a worker. 429 when the workers are full."""
     source, text = _scenario_text(body)
-    scenario = parse_scenario(text, source=source if source != "inline" else "<inline scenario>")
+    scenario = _parse(text, source if source != "inline" else "<inline scenario>")
     seed = scenario.seed if body.seed is None else body.seed
     run_id = uuid.uuid4().hex
     try:

@@ -24,6 +24,7 @@ def _response(description: str) -> dict[str, Any]:
 
 
 PROBLEM_RESPONSES: dict[int | str, dict[str, Any]] = {
+    400: _response("the body could not be read (not JSON, not UTF-8)"),
     401: _response("missing or wrong API key"),
     404: _response("no such run or telemetry item"),
     409: _response("the run already ended"),

@@ -121,3 +121,12 @@ def make_client(tmp_path: Path) -> Iterator[Callable[..., httpx.Client]]:
 def client(make_client: Callable[..., httpx.Client]) -> httpx.Client:
     """Return a client of a live app with default settings and a SQLite store."""
     return make_client()
+
+
+@pytest.fixture(scope="module")
+def fuzz_base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """Serve one app for a whole fuzzing module, with a short planner cap."""
+    folder = tmp_path_factory.mktemp("fuzz")
+    app = create_app(settings_for(folder, planner_time_limit=2.0, max_queued_runs=8))
+    with serve_in_thread(app) as base:
+        yield base
