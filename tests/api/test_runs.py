@@ -141,7 +141,10 @@ def test_events_resume_after_last_event_id(client: httpx.Client) -> None:
 def test_inline_scenario_and_scenario_errors(client: httpx.Client) -> None:
     accepted = client.post("/v1/runs", json={"scenario_text": scenario_text(2), "seed": 11})
     assert accepted.status_code == 202 and accepted.json()["scenario"] == "inline-pack"
-    bad = client.post("/v1/runs", json={"scenario_text": scenario_text(1).replace("engaged_length_mm: 8.0", "engaged_length_mm: -8.0")})
+    bad = client.post(
+        "/v1/runs",
+        json={"scenario_text": scenario_text(1).replace("engaged_length_mm: 8.0", "engaged_length_mm: -8.0")},
+    )
     assert bad.status_code == 422 and bad.json()["type"].endswith("/invalid-scenario")
     assert bad.json()["line"] is not None
     unknown = client.post("/v1/runs", json={"scenario": "m10_singel"})
@@ -224,11 +227,17 @@ def test_unknown_runs_are_404(client: httpx.Client) -> None:
     assert client.post("/v1/runs/nope/cancel").status_code == 404
 
 
-def test_viewer_page_names_the_run(client: httpx.Client) -> None:
-    run_id = client.post("/v1/runs", json={"scenario": "m10_single"}).json()["id"]
-    page = client.get(f"/viewer/{run_id}")
-    assert page.status_code == 200 and run_id in page.text and "EventSource" in page.text
+def test_viewer_page_embeds_the_trace(client: httpx.Client) -> None:
+    run_id = client.post("/v1/runs", json={"scenario": "m10_single", "seed": 9}).json()["id"]
     wait_for(client, run_id, ended)
+    page = client.get(f"/viewer/{run_id}")
+    assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
+    opening = '<script id="trace-data" type="application/json">'
+    embedded = page.text.split(opening, 1)[1].split("</script>", 1)[0]
+    data = json.loads(embedded)
+    assert data["scenario"] == "m10_single" and data["seed"] == 9
+    assert data["image_base"] == f"/v1/runs/{run_id}/telemetry/"
+    assert client.get("/viewer/nope").status_code == 404
 
 
 @pytest.mark.parametrize("path", ["/v1/runs", "/v1/runs/x/cancel"])
