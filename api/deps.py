@@ -52,7 +52,9 @@ PlannerDep = Annotated[PlanService, Depends(get_planner)]
 WorkerDep = Annotated[RunWorker, Depends(get_worker)]
 
 
-async def require_api_key(settings: SettingsDep, key: Annotated[str | None, Depends(_api_key_header)]) -> None:
+async def require_api_key(
+    settings: SettingsDep, key: Annotated[str | None, Depends(_api_key_header)]
+) -> None:
     """Refuse a mutating request without the configured API key (401)."""
     if settings.api_key is None:
         return

@@ -32,6 +32,8 @@ def upgrade() -> None:
         sa.Column("owner", sa.String(200), nullable=False),
         sa.Column("cancel_requested", sa.Boolean(), nullable=False),
         sa.Column("steps_done", sa.Integer(), nullable=False),
+        sa.Column("fasteners_total", sa.Integer(), nullable=False),
+        sa.Column("fasteners_done", sa.Integer(), nullable=False),
         sa.Column("event_count", sa.Integer(), nullable=False),
         sa.Column("reason", sa.Text(), nullable=False),
         sa.Column("summary", sa.JSON(), nullable=True),
