@@ -223,7 +223,9 @@ class PyBulletBackend:
             self.world.fasteners[self._holding].follow(pose)
 
     def _drive_coupled(self, runner: NutRunner, near: list[ThreadedFastener], pose: Transform) -> None:
-        coupled = self._coupling.update(runner, near) if near or self._coupling.fastener else None
+        if not near and self._coupling.fastener is None:
+            return
+        coupled = self._coupling.update(runner, near, self._steps)
         if coupled is None:
             return
         if coupled.mem.state is ThreadState.FASTENED:

@@ -19,8 +19,9 @@ from sim import frames
 from sim.frames import Transform
 from sim.scenario import NoiseSpec
 
-#: Camera mount in the tool frame: beside the spindle, behind the tool point, looking along −z.
-MOUNT = (0.045, 0.0, 0.09)
+#: Camera mount in the tool frame: beside the spindle (out of its own view), behind the tool point,
+#: looking along −z.
+MOUNT = (0.0, 0.075, 0.10)
 FOV_DEG = 60.0
 NEAR, FAR = 0.02, 1.5
 EDGE_JUMP = 0.01  # m between neighbouring pixels counts as an edge

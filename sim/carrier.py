@@ -67,15 +67,15 @@ class StageLinks:
 
 def zyz(q: frames.Quat, near: tuple[float, float, float]) -> tuple[float, float, float]:
     """Wrist angles (α, β, γ) with R = Rz(α)·Ry(β)·Rz(γ), the solution closest to ``near``."""
-    r = frames.matrix(q)
-    beta = math.acos(max(-1.0, min(1.0, float(r[2, 2]))))
+    r = frames.rows(q)
+    beta = math.acos(max(-1.0, min(1.0, r[2][2])))
     if math.sin(beta) < 1e-6:
         alpha = near[0]
-        total = math.atan2(float(r[1, 0]), float(r[0, 0]))
+        total = math.atan2(r[1][0], r[0][0])
         gamma = total - alpha if beta < 1.0 else alpha - total
         return alpha, beta, _unwrap(gamma, near[2])
-    alpha = math.atan2(float(r[1, 2]), float(r[0, 2]))
-    gamma = math.atan2(float(r[2, 1]), float(-r[2, 0]))
+    alpha = math.atan2(r[1][2], r[0][2])
+    gamma = math.atan2(r[2][1], -r[2][0])
     flipped = (alpha + math.pi, -beta, gamma + math.pi)
     a = (_unwrap(alpha, near[0]), beta, _unwrap(gamma, near[2]))
     b = (_unwrap(flipped[0], near[0]), flipped[1], _unwrap(flipped[2], near[2]))

@@ -52,11 +52,12 @@ class ForceSensor:
 
     def update(self, world_wrench: list[float], tool: Transform) -> None:
         """Feed one step's contact wrench (world frame) and filter it in the tool frame."""
-        r = frames.matrix(tool[1]).T if any(world_wrench) else None
         raw = np.zeros(6)
-        if r is not None:
-            raw[:3] = r @ world_wrench[:3]
-            raw[3:] = r @ world_wrench[3:]
+        if any(world_wrench):
+            (a, b, c), (d, e, f), (g, h, i) = frames.rows(tool[1])  # world→tool is the transpose
+            fx, fy, fz, tx, ty, tz = world_wrench
+            raw[:] = (a * fx + d * fy + g * fz, b * fx + e * fy + h * fz, c * fx + f * fy + i * fz,
+                      a * tx + d * ty + g * tz, b * tx + e * ty + h * tz, c * tx + f * ty + i * tz)
         self.raw = raw
         noisy = raw + self._rng.normal(0.0, 1.0, 6) * self._std
         self.filtered += self._alpha * (noisy - self.filtered)

@@ -55,7 +55,21 @@ def rotate(q: Quat, v: Vec3) -> Vec3:
 
 def matrix(q: Quat) -> NDArray[np.float64]:
     """3×3 rotation matrix of ``q`` (columns are the rotated x, y, z axes)."""
-    return np.column_stack([rotate(q, axis) for axis in ((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0))])
+    return np.array(rows(q))
+
+
+def rows(q: Quat) -> tuple[Vec3, Vec3, Vec3]:
+    """Rows of the rotation matrix of unit ``q`` as plain tuples (fast path for per-step code)."""
+    x, y, z, w = q
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+
+
+def z_axis(q: Quat) -> Vec3:
+    """Third column of the rotation matrix of unit ``q``."""
+    x, y, z, w = q
+    return (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
 
 
 def from_matrix(m: NDArray[np.float64]) -> Quat:

@@ -90,7 +90,8 @@ class FastenerSpec(Strict):
     @field_validator("size")
     @classmethod
     def _known_size(cls, value: str) -> str:
-        lookup(ISO_SIZES, value, "ISO size")
+        if value not in ISO_SIZES:
+            raise ValueError(_unknown("ISO size", value, dict(ISO_SIZES)))
         return value
 
     def breakaway(self) -> float:

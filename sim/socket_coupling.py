@@ -23,24 +23,32 @@ from sim.thread_model import REVOLUTE, ThreadedFastener, ThreadState
 LATERAL_TOLERANCE = 0.0015  # m between socket and head axes
 TILT_TOLERANCE = math.radians(6.0)
 ANGLE_TOLERANCE = math.radians(6.0)  # about the nearest 12-point entry angle
-MIN_INSERTION = 0.35  # fraction of the hex height inside the socket
+MIN_INSERTION = 0.25  # fraction of the hex height inside the socket to couple
+KEEP_INSERTION = 0.1  # ... and to stay coupled (hysteresis: no flapping at the threshold)
+KEEP_LATERAL = 0.003  # m
 COUPLING_TORQUE = 1e4  # N·m: the constraint never slips; the motor limit bounds torque
+CHECK_EVERY = 4  # physics steps between engagement checks (4 ms)
 PLATE_STIFFNESS = 2e4  # N/m of the end plate on the head top
 PLATE_DAMPING = 40.0  # N·s/m
 
 
-def engaged(runner: NutRunner, fastener: ThreadedFastener, client: Any) -> bool:
-    """Whether ``fastener``'s hex sits inside ``runner``'s socket, coaxial and within the entry angles."""
-    offset = entry_offset(runner, fastener, client)
+def engaged(runner: NutRunner, fastener: ThreadedFastener, client: Any, *, keep: bool = False) -> bool:
+    """Whether ``fastener``'s hex sits inside ``runner``'s socket, coaxial and within the entry angles.
+
+    With ``keep`` the looser stay-coupled limits apply.
+    """
+    offset = entry_offset(runner, fastener, client, keep=keep)
     return offset is not None and abs(offset) < ANGLE_TOLERANCE
 
 
-def entry_offset(runner: NutRunner, fastener: ThreadedFastener, client: Any) -> float | None:
+def entry_offset(runner: NutRunner, fastener: ThreadedFastener, client: Any, *,
+                 keep: bool = False) -> float | None:
     """Head yaw in the socket from the nearest entry angle (rad), or None if not inside and coaxial."""
     link = client.getLinkState(runner.body, SPINDLE, computeForwardKinematics=1)
     socket: frames.Transform = (tuple(link[4]), tuple(link[5]))
     (x, y, z), q = frames.compose(frames.invert(socket), fastener.head_pose())
-    if math.hypot(x, y) > LATERAL_TOLERANCE or z < MIN_INSERTION * fastener.height - 1e-4:
+    lateral, insertion = (KEEP_LATERAL, KEEP_INSERTION) if keep else (LATERAL_TOLERANCE, MIN_INSERTION)
+    if math.hypot(x, y) > lateral or z < insertion * fastener.height:
         return None
     axis = frames.rotate(q, (0.0, 0.0, 1.0))
     if axis[2] < math.cos(TILT_TOLERANCE):
@@ -110,17 +118,22 @@ class SocketCoupling:
         if self.runner is None or self.fastener is None:
             return 0.0
         link = self._p.getLinkState(self.runner.body, SPINDLE, computeForwardKinematics=1)
-        socket: frames.Transform = (tuple(link[4]), tuple(link[5]))
-        return frames.compose(frames.invert(socket), self.fastener.head_pose())[0][2] - self.runner.depth
+        head = self._p.getLinkState(self.fastener.body, REVOLUTE, computeForwardKinematics=1)
+        axis = frames.z_axis(link[5])
+        top = self.fastener.height
+        hz = frames.z_axis(head[5])
+        rel = [h + top * a - s for h, a, s in zip(head[4], hz, link[4], strict=True)]
+        return sum(r * a for r, a in zip(rel, axis, strict=True)) - self.runner.depth
 
-    def update(self, runner: NutRunner, candidates: list[ThreadedFastener]) -> ThreadedFastener | None:
-        """Couple or release after a step; return the coupled fastener."""
-        current = self.fastener
+    def update(self, runner: NutRunner, candidates: list[ThreadedFastener],
+               step: int) -> ThreadedFastener | None:
+        """Couple or release after a step (geometry checked every few steps); return the coupled fastener."""
+        current, look = self.fastener, step % CHECK_EVERY == 0
         if current is not None and (runner is not self.runner or current.mem.state not in
                                     (ThreadState.FASTENED, ThreadState.TURNING)
-                                    or not engaged(runner, current, self._p)):
+                                    or (look and not engaged(runner, current, self._p, keep=True))):
             self.release()
-        if self.fastener is None:
+        if self.fastener is None and look:
             for f in candidates:
                 if f.mem.state in (ThreadState.FASTENED, ThreadState.TURNING) and engaged(runner, f, self._p):
                     self.couple(runner, f)

@@ -7,8 +7,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pybullet as p
-from pybullet_utils.bullet_client import BulletClient
 
 from primitives.backend import FastenerPrior
 from primitives.geometry import Pose
@@ -17,6 +15,7 @@ from sim.gripper import Gripper
 from sim.iso_table import hex_size
 from sim.nut_runner import NutRunner
 from sim.pack import build_obstacle, build_static
+from sim.physics import PhysicsClient
 from sim.scenario import Scenario
 from sim.shape_cache import ShapeCache
 from sim.thread_model import ThreadedFastener
@@ -74,7 +73,7 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
     """Create the client, pack, fasteners, obstacles and tools; settle the obstacles."""
     seed = scenario.seed if seed is None else seed
     streams = Streams.from_seed(seed)
-    client = BulletClient(connection_mode=p.DIRECT)
+    client = PhysicsClient()
     client.setGravity(0, 0, -9.81)
     client.setPhysicsEngineParameter(fixedTimeStep=scenario.physics.time_step,
                                      numSolverIterations=scenario.physics.solver_iterations,

@@ -1,5 +1,5 @@
 name: m10_cross_threaded
-description: One M10 screw on a horizontal cover that is cross-threaded.
+description: "One M10 screw on a horizontal cover that is cross-threaded."
 seed: 2
 covers:
   - id: top

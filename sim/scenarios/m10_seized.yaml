@@ -1,5 +1,5 @@
 name: m10_seized
-description: One M10 screw on a horizontal cover that is seized.
+description: "One M10 screw on a horizontal cover that is seized."
 seed: 2
 covers:
   - id: top

@@ -1,5 +1,5 @@
 name: m10_single
-description: One tightened M10 screw on a horizontal cover, nothing in the way.
+description: "One tightened M10 screw on a horizontal cover, nothing in the way."
 seed: 1
 covers:
   - id: top

@@ -1,5 +1,5 @@
 name: m10_stripped
-description: One M10 screw on a horizontal cover that is stripped.
+description: "One M10 screw on a horizontal cover that is stripped."
 seed: 2
 covers:
   - id: top

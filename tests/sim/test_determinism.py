@@ -1,7 +1,8 @@
+from sim_driving import seat, unfasten
+
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario
 from sim.world import build_backend
-from sim_driving import seat, unfasten
 
 
 def rollout(seed: int) -> list[str]:

@@ -1,5 +1,6 @@
 import math
 
+import pytest
 from sim_driving import RPM_120, seat, unfasten
 
 from sim.backend import PyBulletBackend
@@ -52,3 +53,15 @@ def test_cross_threaded_screw_runs_with_high_torque() -> None:
     backend.step(1.0)
     assert backend.truth().fasteners["s1"].state is ThreadState.TURNING
     assert backend.spindle().torque > 10.0
+
+
+@pytest.mark.parametrize("name", ["m10_vertical", "m10_tilted", "m10_left_hand"])
+def test_screws_off_axis_and_left_hand_come_free(name: str) -> None:
+    backend = build_backend(load_scenario(name))
+    seat(backend, "s1")
+    hand = backend.world.scenario.fastener("s1").hand
+    if hand == "left":
+        backend.set_spindle(-1.0, 2.0)
+    turns = unfasten(backend, "s1", velocity_sign=-1.0 if hand == "left" else 1.0)
+    assert backend.truth().fasteners["s1"].state is ThreadState.HELD
+    assert abs(abs(turns) - 8.0) < 0.4

@@ -1,0 +1,67 @@
+from pathlib import Path
+
+import pytest
+
+from domain.errors import ScenarioError, UnknownNameError
+from sim.scenario import FaultKind, library, load_scenario, parse_scenario
+
+GOOD = """\
+name: tiny
+covers:
+  - id: top
+    center: [0.0, 0.0, 0.1]
+fasteners:
+  - id: s1
+    cover: top
+    size: M10
+"""
+
+
+def test_library_scenarios_all_validate() -> None:
+    names = library()
+    assert len(names) >= 12
+    for name in names:
+        assert load_scenario(name).name == name
+
+
+def test_typo_field_names_file_line_and_field(tmp_path: Path) -> None:
+    path = tmp_path / "typo.yaml"
+    path.write_text(GOOD.replace("    size: M10", "    sise: M10"))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    err = info.value
+    assert err.source == str(path)
+    assert err.line == 8
+    assert err.field == "fasteners[0].sise"
+    assert f"{path}:8" in str(err)
+
+
+def test_bad_value_points_at_its_line() -> None:
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(GOOD.replace("center: [0.0, 0.0, 0.1]", "center: [0.0, oops, 0.1]"), source="x.yaml")
+    assert info.value.line == 4
+    assert info.value.field.startswith("covers[0].center")
+
+
+def test_unknown_size_and_reference_suggest_names() -> None:
+    with pytest.raises(ScenarioError, match="did you mean .*'M10'"):
+        parse_scenario(GOOD.replace("size: M10", "size: M11"))
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(GOOD.replace("cover: top", "cover: tpo"))
+    assert info.value.field == "fasteners[0].cover"
+    assert info.value.line == 7
+    assert "did you mean 'top'" in str(info.value)
+
+
+def test_unknown_library_name() -> None:
+    with pytest.raises(UnknownNameError, match="pack16"):
+        load_scenario("pack61")
+
+
+def test_pack16_has_every_fault_two_planes_nuts_and_obstacles() -> None:
+    pack = load_scenario("pack16")
+    assert len(pack.fasteners) == 16
+    assert {c.normal == "+z" for c in pack.covers} == {True, False}
+    assert {f.fault for f in pack.fasteners} == set(FaultKind)
+    assert any(f.kind == "nut" for f in pack.fasteners)
+    assert {o.kind for o in pack.obstacles} == {"cable", "foam"}
