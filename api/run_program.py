@@ -1,15 +1,15 @@
 """What a run executes: scenario → executor → replan loop → trace (the composition root of a run).
 
-The executor comes from an :data:`ExecutorFactory`. The default builds the simulator's robot
-executor when ``sim`` provides one, else the seeded scripted cell (a test double of the cell)
-with the scenario's fastener count. The executor is wrapped so that every dispatch announces
-``step-started`` before it runs.
+The executor comes from an :data:`ExecutorFactory` in :data:`EXECUTORS`: ``sim`` builds the
+PyBullet world of the scenario behind the primitives' robot executor (the default);
+``scripted`` is the seeded scripted cell, a test double with the scenario's fastener count.
+The executor is wrapped so that every dispatch announces ``step-started`` before it runs.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Set
-from contextlib import AbstractContextManager, nullcontext
+from collections.abc import Callable, Iterator, Set
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 
 from planner.replan_loop import LoopConfig, ReplanLoop, RunObserver
@@ -18,8 +18,10 @@ from predicates.grounding import SENSED_BY, ground
 from primitives.executor import Executor
 from primitives.observation import Observation
 from primitives.outcome import Outcome
+from primitives.robot_executor import RobotExecutor
 from primitives.scripted_cell import ScriptedCell
 from sim.scenario import Scenario, parse_scenario
+from sim.world import build_backend
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,19 @@ RunProgram = Callable[[RunSpec, RunObserver, Callable[[], bool]], Trace]
 def scripted_executor(scenario: Scenario, seed: int) -> AbstractContextManager[Executor]:
     """Return the scripted cell (test double) with as many fasteners as the scenario, seeded."""
     return nullcontext(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed))
+
+
+@contextmanager
+def sim_executor(scenario: Scenario, seed: int) -> Iterator[Executor]:
+    """Build the scenario's PyBullet world and drive it through the robot executor; close it after."""
+    backend = build_backend(scenario, seed)
+    try:
+        yield RobotExecutor(backend)
+    finally:
+        backend.close()
+
+
+EXECUTORS: dict[str, ExecutorFactory] = {"sim": sim_executor, "scripted": scripted_executor}
 
 
 class AnnouncingExecutor:
@@ -74,7 +89,7 @@ class AnnouncingExecutor:
 class ReplanProgram:
     """Runs a scenario through the replan loop with executors from ``factory``."""
 
-    factory: ExecutorFactory = scripted_executor
+    factory: ExecutorFactory = sim_executor
 
     def __call__(self, spec: RunSpec, observer: RunObserver, should_stop: Callable[[], bool]) -> Trace:
         """Execute one run and return its trace."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field, SecretStr
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -30,6 +31,9 @@ class Settings(BaseSettings):
         default=5.0, gt=0, description="how often a running run proves it is alive"
     )
     page_size_limit: int = Field(default=100, gt=0, description="largest page of runs returned")
+    executor: Literal["sim", "scripted"] = Field(
+        default="sim", description="what runs drive: the PyBullet simulator, or the scripted test-double cell"
+    )
     migrate_on_start: bool = Field(default=True, description="apply alembic migrations when the app starts")
 
     @property

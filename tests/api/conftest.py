@@ -90,8 +90,13 @@ def serve_in_thread(app: FastAPI) -> Iterator[str]:
 
 
 def settings_for(directory: Path, **overrides: object) -> Settings:
-    """Return settings with a SQLite store in ``directory`` and quick heartbeats."""
-    values: dict[str, object] = {"database_url": sqlite_url(directory), "heartbeat_seconds": 0.5, **overrides}
+    """Return settings with a SQLite store in ``directory``, quick heartbeats and the scripted cell."""
+    values: dict[str, object] = {
+        "database_url": sqlite_url(directory),
+        "heartbeat_seconds": 0.5,
+        "executor": "scripted",
+        **overrides,
+    }
     return Settings(**values)  # type: ignore[arg-type]
 
 

@@ -244,3 +244,17 @@ def test_viewer_page_embeds_the_trace(client: httpx.Client) -> None:
 def test_run_mutations_need_the_api_key(make_client: Callable[..., httpx.Client], path: str) -> None:
     client = make_client(api_key="k")
     assert client.post(path, json={"scenario": "m10_single"}).status_code == 401
+
+
+@pytest.mark.slow
+def test_a_library_scenario_runs_in_the_simulator(make_client: Callable[..., httpx.Client]) -> None:
+    client = make_client(executor="sim")
+    run_id = client.post("/v1/runs", json={"scenario": "m10_single", "seed": 1}).json()["id"]
+    with events_of(client, run_id) as events:
+        outcomes = [data for _, kind, data in events if kind == "fastener-outcome"]
+    run = client.get(f"/v1/runs/{run_id}").json()
+    assert run["status"] == "succeeded" and run["progress"]["fasteners_done"] == 1
+    assert [o["fastener"] for o in outcomes] == ["s1"]
+    assert outcomes[0]["outcome"] in ("removed", "handed-over")
+    trace = client.get(f"/v1/runs/{run_id}/trace").json()
+    assert trace["steps"][0]["action"] == "(locate s1)" and trace["sim_seconds"] > 0
