@@ -35,13 +35,16 @@ class NutRunnerConfig:
     sleeve_stiffness: float = 2000.0  # N/m
     sleeve_preload: float = 3.0  # N
     sleeve_travel: float = 0.015  # m
-    socket_clearance: float = 0.0005  # m, radial play of the 12-point socket
-    socket_wall: float = 0.003  # m, sleeve outer radius = head corner radius + wall
-    socket_depth_factor: float = 0.8  # socket depth as a fraction of the head height
+    socket_clearance: float = 0.0002  # m, radial play of the 12-point socket's ribs
+    rib_radius: float = 0.0006  # m, the socket's 12 ribs
+    socket_inset: float = 0.001  # m, the socket's end plate seats this far above the head's base
     approach: float = 0.015  # m, height above the head where insert starts
-    contact_force: float = 12.0  # N, target axial force on the head (F*_z)
+    contact_force: float = 10.0  # N, target sleeve force on contact (F*_z of eq. 8)
+    descent_step: float = 0.0005  # m per insert step
     spin_speed: float = 12.57  # rad/s (120 rpm) while unfastening
-    engage_speed: float = 1.0  # rad/s, slow turn that seats the 12-point socket
+    engage_speed: float = 1.5  # rad/s, slow turn that seats the 12-point socket
+    engage_torque: float = 0.4  # N·m, torque limit of that turn
+    probe_step: float = 0.001  # m, ±x/±y move of the active probe
 
 
 @dataclass(frozen=True)
@@ -52,7 +55,6 @@ class CellConfig:
     locate: LocateConfig = LocateConfig()
     nut_runner: NutRunnerConfig = NutRunnerConfig()
     contact: ContactThresholds = ContactThresholds()
-    tool_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)  # tool-frame direction into the work
     gripper_open: float = 0.06  # m, finger opening when released
     grip_force: float = 60.0  # N
     retry_radius: float = 0.01  # m, largest fumble / search radius

@@ -92,12 +92,14 @@ class ProbeEvidence:
     ``rim_offset`` is the sleeve rim height at contact minus the located head top (m);
     ``blocked`` holds, for the +x, −x, +y, −y moves, whether the lateral force rose
     above threshold before the move's end; ``dropped`` whether the axial force fell
-    suddenly during a move (the rim slid off the head's edge).
+    suddenly during a move (the rim slid off the head's edge); ``turn_blocked`` whether a
+    slow low-torque turn of the socket stalled (the 12-point socket holds the head's flats).
     """
 
     rim_offset: float
     blocked: tuple[bool, bool, bool, bool]
     dropped: bool
+    turn_blocked: bool = False
 
 
 @dataclass(frozen=True)
@@ -109,6 +111,7 @@ class ProbeModel:
     height_sigma: float = 0.0012
     block_prob: Mapping[ContactState, float] | None = None
     drop_prob: Mapping[ContactState, float] | None = None
+    stall_prob: Mapping[ContactState, float] | None = None
 
     def expected_offset(self, state: ContactState) -> float:
         """Return the rim height below the head top expected in ``state``."""
@@ -120,12 +123,9 @@ class ProbeModel:
 
     def probabilities(self, evidence: ProbeEvidence) -> dict[ContactState, float]:
         """Return P(state | evidence) over success / part / lost (naive Bayes, flat prior)."""
-        blocks = self.block_prob or {
-            ContactState.SUCCESS: 0.9,
-            ContactState.PART: 0.25,
-            ContactState.LOST: 0.2,
-        }
-        drops = self.drop_prob or {ContactState.SUCCESS: 0.05, ContactState.PART: 0.5, ContactState.LOST: 0.1}
+        blocks = self.block_prob or _PRIORS["block"]
+        drops = self.drop_prob or _PRIORS["drop"]
+        stalls = self.stall_prob or _PRIORS["stall"]
         logs: dict[ContactState, float] = {}
         for state in (ContactState.SUCCESS, ContactState.PART, ContactState.LOST):
             z = (evidence.rim_offset - self.expected_offset(state)) / self.height_sigma
@@ -134,11 +134,21 @@ class ProbeModel:
             log += sum(math.log(p if b else 1.0 - p) for b in evidence.blocked)
             q = drops[state]
             log += math.log(q if evidence.dropped else 1.0 - q)
+            r = stalls[state]
+            log += math.log(r if evidence.turn_blocked else 1.0 - r)
             logs[state] = log
         top = max(logs.values())
         weights = {s: math.exp(v - top) for s, v in logs.items()}
         total = sum(weights.values())
         return {s: w / total for s, w in weights.items()}
+
+
+_PRIORS: dict[str, Mapping[ContactState, float]] = {
+    # P(lateral move blocked | state), P(axial force drop | state), P(low-torque turn stalls | state)
+    "block": {ContactState.SUCCESS: 0.3, ContactState.PART: 0.25, ContactState.LOST: 0.3},
+    "drop": {ContactState.SUCCESS: 0.05, ContactState.PART: 0.5, ContactState.LOST: 0.1},
+    "stall": {ContactState.SUCCESS: 0.97, ContactState.PART: 0.03, ContactState.LOST: 0.03},
+}
 
 
 def decide(probs: Mapping[ContactState, float]) -> ContactState:

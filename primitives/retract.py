@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from primitives.backend import ToolName
-from primitives.frames import rotation
-from primitives.geometry import Pose
 from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
+from primitives.transit import back_off
 
 CLEARANCE = 0.06  # m, backed off along the tool axis
 
@@ -25,10 +22,7 @@ class Retract(Primitive):
             ctx.guard.spindle(0.0, ctx.config.limits.tool_torque)
         else:
             ctx.guard.grip(ctx.config.gripper_open, ctx.config.grip_force)
-        pose = backend.tool_pose()
-        axis = rotation(pose.orientation) @ np.array(ctx.config.tool_axis)
-        target = np.asarray(pose.position) - CLEARANCE * axis
-        ctx.guard.move(Pose(tuple(float(v) for v in target), pose.orientation), speed=0.1)  # type: ignore[arg-type]
+        back_off(ctx.guard, CLEARANCE)
         cleared = reading.updated(
             contact_probs={}, sleeve_force=0.0, aim_error_mm=None, grasp_prob=None, force_estimate=None
         )

@@ -14,7 +14,7 @@ import math
 from domain.errors import SafetyLimitError
 from primitives.backend import MotionResult, RobotBackend
 from primitives.executor import SafetyLimits
-from primitives.geometry import Pose
+from primitives.geometry import Pose, Wrench
 
 
 class SafetyGuard:
@@ -50,6 +50,23 @@ class SafetyGuard:
         result = self.backend.move_tool(target, speed=speed, force_limit=limit)
         self.check()
         return result
+
+    def touch(self, target: Pose, force_limit: float, *, speed: float = 0.005) -> tuple[MotionResult, Wrench]:
+        """Move until contact (force above ``force_limit``); on contact retreat to the start before checking.
+
+        Returns the motion result and the wrench measured at the moment the guard stopped the move,
+        so a designed contact (probe, bump) does not leave the tool pressing into the part.
+        """
+        start = self.backend.tool_pose()
+        result = self.backend.move_tool(
+            target, speed=speed, force_limit=min(force_limit, self.limits.contact_force)
+        )
+        wrench = self.backend.wrench()
+        if result.stopped_by_force:
+            self.backend.move_tool(start, speed=speed, force_limit=1e4)
+            self.backend.step(0.005)
+        self.check()
+        return result, wrench
 
     def spindle(self, velocity: float, torque_limit: float) -> float:
         """Drive the spindle with its torque limit clamped to the tool-torque limit; return the limit used."""

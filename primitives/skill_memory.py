@@ -20,6 +20,7 @@ class FastenerNotes:
     yaw: float | None = None  # rad, hex yaw about the normal (locate / explore)
     rim_contact: Pose | None = None  # tool pose where the sleeve last touched down (insert)
     inserts: int = 0
+    last_sweep: tuple[float, ...] | None = None  # m, last fumble step before the sleeve dropped
     travel: float = 0.0  # m, axial travel so far (unfasten)
     angle: float = 0.0  # rad, spindle turns so far (unfasten)
 

@@ -66,7 +66,10 @@ MODEL = ProbeModel(socket_depth=0.005, protrusion=0.0064)
 @pytest.mark.parametrize(
     ("evidence", "state"),
     [
-        (ProbeEvidence(-0.005, (True, True, True, True), False), ContactState.SUCCESS),
+        (
+            ProbeEvidence(-0.0054, (False, False, False, False), False, turn_blocked=True),
+            ContactState.SUCCESS,
+        ),
         (ProbeEvidence(0.0002, (False, False, True, False), True), ContactState.PART),
         (ProbeEvidence(-0.0064, (False, False, False, True), False), ContactState.LOST),
     ],
@@ -80,9 +83,11 @@ def test_probe_decides_state_with_normalised_probabilities(
     assert probs[state] > 0.8
 
 
-def test_probe_blocking_separates_success_from_lost_at_equal_height() -> None:
+def test_turn_stall_separates_success_from_lost_at_equal_height() -> None:
     model = ProbeModel(socket_depth=0.008, protrusion=0.006)  # socket deeper than the head: rim on cover
-    clamped = model.probabilities(ProbeEvidence(-0.006, (True, True, True, True), False))
+    clamped = model.probabilities(
+        ProbeEvidence(-0.006, (False, False, False, False), False, turn_blocked=True)
+    )
     free = model.probabilities(ProbeEvidence(-0.006, (False, False, False, False), False))
     assert decide(clamped) is ContactState.SUCCESS
     assert decide(free) is ContactState.LOST

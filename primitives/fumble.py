@@ -1,0 +1,91 @@
+"""fumble: from a partial clamp, short-step arcs of growing radius until the sleeve drops (eq. 10).
+
+Like a person fumbling for the head: the sleeve keeps its axial position and
+slides along an Archimedean spiral (fine pitch near the start, where the socket
+can drop over the head) and then straight out; a sudden fall of the axial force
+ΔF_v ≤ −ΔF_v,th ends it, the sleeve is pressed down again, and the active probe
+decides between success and lost.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import numpy as np
+from numpy.typing import NDArray
+
+from primitives.backend import ToolName
+from primitives.contact_model import after_fumble
+from primitives.outcome import Outcome, OutcomeStatus
+from primitives.primitive import Context, Primitive
+from primitives.sleeve_contact import (
+    active_probe,
+    contact_reading,
+    geometry,
+    plane_axes,
+    press,
+    sample_window,
+    slide,
+)
+
+FloatArray = NDArray[np.float64]
+
+
+def spiral(
+    centre: FloatArray, e1: FloatArray, e2: FloatArray, r0: float, pitch: float, r_max: float, step: float
+) -> Iterator[FloatArray]:
+    """Yield points of an Archimedean spiral r = r0 + pitch·θ/2π, ``step`` apart along the arc."""
+    theta = 0.0
+    radius = r0
+    while radius <= r_max:
+        yield centre + radius * (math.cos(theta) * e1 + math.sin(theta) * e2)
+        theta += step / max(radius, step)
+        radius = r0 + pitch * theta / (2 * math.pi)
+
+
+class Fumble(Primitive):
+    """Arc search with growing radius from a part clamp; ends on a sudden axial force drop."""
+
+    name = "fumble"
+    tool = ToolName.NUT_RUNNER
+
+    def _run(self, ctx: Context) -> Outcome:
+        reading = ctx.reading(ctx.args[0])
+        if reading.pose is None:
+            return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
+        geo = geometry(ctx, reading)
+        cfg = ctx.config.nut_runner
+        th = ctx.config.contact
+        start = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+        e1, e2 = plane_axes(ctx)
+        ctx.guard.spindle(cfg.engage_speed, cfg.engage_torque)
+        path = list(spiral(start, e1, e2, 0.0002, 0.0003, 0.0022, 0.0004))
+        end = path[-1]
+        outward = (end - start) / max(float(np.linalg.norm(end - start)), 1e-9)
+        reach = geo.socket_radius + geo.dims.corner_radius + 0.004
+        path += [end + d * outward for d in np.arange(0.001, reach, 0.001)]
+        recent: list[float] = [ctx.backend.sleeve_force()]
+        delta = 0.0
+        previous = start
+        for point in path:
+            slide(ctx, point)
+            ctx.backend.step(0.002)
+            force = ctx.backend.sleeve_force()
+            ctx.sample_forces()
+            delta = force - max(recent[-5:])
+            recent.append(force)
+            if delta <= -th.drop:
+                ctx.memory.of(reading.fastener_id).last_sweep = tuple(point - previous)
+                break
+            previous = point
+        ctx.guard.spindle(0.0, cfg.engage_torque)
+        press(ctx, geo)
+        window = sample_window(ctx, th.window)
+        state = after_fumble(delta, window.c_s, th, len(window.fz))
+        _, probs = active_probe(ctx, geo)
+        top = max(probs, key=lambda s: probs[s])
+        reason = f"eq. 10: {state} (ΔF_v={delta:+.1f} N); probe: {top} ({probs[top]:.2f})"
+        return Outcome(
+            OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, probs),)
+        )

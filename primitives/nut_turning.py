@@ -1,0 +1,87 @@
+"""Rotate–release unfastening of a grasped nut (tactile paper, Algorithm 2 steps 5–13).
+
+Each cycle turns the grasped nut by θ = π/3 while the gripper retracts by P/6
+(so a travelling nut is not pulled against its thread), releases, turns back
+and grasps again; then a small lift with a low force guard checks whether the
+nut has left the stud (the paper's constant +z force). A nut whose turn is
+stopped by the force guard with no travel is seized; one whose lift keeps
+failing while it turns freely, stripped.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from primitives.approach import axis_of
+from primitives.frames import compose
+from primitives.geometry import Pose
+from primitives.hex_sizes import hex_dims
+from primitives.observation import FastenerReading, Fault
+from primitives.outcome import Outcome, OutcomeStatus
+from primitives.primitive import Context
+
+THETA = math.pi / 3
+LIFT = 0.0015
+LIFT_FORCE = 8.0  # N, what a free nut's lift may cost
+TURN_FORCE = 60.0  # N at the wrist that stops a turn (a stuck nut)
+MAX_LENGTH_DIAMETERS = 2.5
+
+
+def _turned(pose: Pose, angle: float, rise: float) -> Pose:
+    """Return ``pose`` turned about its own z axis by ``angle`` and raised by ``rise`` along it."""
+    half = angle / 2
+    step = Pose((0.0, 0.0, rise), (0.0, 0.0, math.sin(half), math.cos(half)))
+    return compose(pose, step)
+
+
+def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
+    """Run rotate–release cycles until the lift test passes, or a fault is seen."""
+    dims = hex_dims(reading.size)
+    length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
+    cycles = math.ceil(length / dims.pitch * 6) + 6
+    rise = dims.pitch / 6
+    travel = 0.0
+    stuck = 0
+    for cycle in range(cycles):
+        grip = ctx.backend.tool_pose()
+        result = ctx.guard.move(_turned(grip, THETA, rise), speed=0.01, force_limit=TURN_FORCE)
+        ctx.sample_forces()
+        if result.stopped_by_force:
+            stuck += 1
+            ctx.guard.move(grip, speed=0.01, force_limit=1e4)
+            if stuck >= 2:
+                return _fault(ctx, reading, travel, Fault.SEIZED, "seized: the grasped nut does not turn")
+            continue
+        travel += rise
+        ctx.guard.grip(dims.s + 0.008, ctx.config.grip_force)
+        ctx.backend.step(0.15)
+        ctx.guard.move(_turned(ctx.backend.tool_pose(), -THETA, 0.0), speed=0.02, force_limit=1e4)
+        ctx.guard.grip(0.0, ctx.config.grip_force)
+        ctx.backend.step(0.25)
+        if _lift_test(ctx):
+            done = reading.updated(travel_mm=travel * 1000, engaged_length_mm=travel * 1000, grasp_prob=None)
+            return Outcome(OutcomeStatus.SUCCEEDED, reason=f"free after {cycle + 1} cycles", readings=(done,))
+    return _fault(
+        ctx, reading, 0.0, Fault.STRIPPED, f"stripped: turned {cycles} × 60° without leaving the stud"
+    )
+
+
+def _lift_test(ctx: Context) -> bool:
+    """Lift a little with a low force guard: a free nut comes along, a threaded one stops the lift."""
+    pose = ctx.backend.tool_pose()
+    up = np.asarray(pose.position) + LIFT * axis_of(pose)
+    target = Pose((float(up[0]), float(up[1]), float(up[2])), pose.orientation)
+    result = ctx.guard.move(target, speed=0.01, force_limit=LIFT_FORCE)
+    if result.stopped_by_force:
+        ctx.guard.move(pose, speed=0.01, force_limit=1e4)
+        return False
+    return True
+
+
+def _fault(ctx: Context, reading: FastenerReading, travel: float, fault: Fault, why: str) -> Outcome:
+    """Release the nut and report the fault."""
+    ctx.guard.grip(hex_dims(reading.size).s + 0.008, ctx.config.grip_force)
+    faulty = reading.updated(travel_mm=travel * 1000, fault=fault, fault_reason=why, grasp_prob=None)
+    return Outcome(OutcomeStatus.FAULT, reason=why, readings=(faulty,))

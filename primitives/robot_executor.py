@@ -1,0 +1,128 @@
+"""RobotExecutor: the :class:`~primitives.executor.Executor` that runs PDDL actions as robot skills.
+
+The registry is an explicit dict from PDDL action name to primitive class
+(convention 5); a test checks it against ``domain/disassembly.pddl`` both ways.
+The executor also keeps what only the dispatch history knows: which fastener the
+tool is committed to, which one it holds, and the obstacles seen so far.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Set
+from types import MappingProxyType
+
+from domain.errors import lookup
+from primitives.backend import RobotBackend
+from primitives.cell_config import CellConfig
+from primitives.change_tool import ChangeTool
+from primitives.deposit import Deposit
+from primitives.explore import Explore
+from primitives.fumble import Fumble
+from primitives.grasp import Grasp
+from primitives.hand_over import HandOver
+from primitives.insert import Insert
+from primitives.locate import Locate
+from primitives.mate import Mate
+from primitives.observation import FastenerKind, FastenerReading, Observation, ToolReading
+from primitives.outcome import Outcome, OutcomeStatus
+from primitives.primitive import Primitive
+from primitives.probe import Probe
+from primitives.push import Push
+from primitives.reinsert import ReInsert
+from primitives.retract import Retract
+from primitives.search import Search
+from primitives.skill_memory import SkillMemory
+from primitives.unfasten import Unfasten
+
+PRIMITIVES: Mapping[str, type[Primitive]] = MappingProxyType(
+    {
+        "change-tool": ChangeTool,
+        "locate": Locate,
+        "push": Push,
+        "mate": Mate,
+        "insert": Insert,
+        "probe": Probe,
+        "fumble": Fumble,
+        "search": Search,
+        "re-insert": ReInsert,
+        "explore": Explore,
+        "grasp": Grasp,
+        "unfasten": Unfasten,
+        "deposit": Deposit,
+        "retract": Retract,
+        "hand-over": HandOver,
+    }
+)
+
+COMMITS = frozenset({"mate", "explore"})
+RELEASES = frozenset({"deposit", "retract"})
+
+
+class RobotExecutor:
+    """Dispatch PDDL actions to skills on a robot backend, tracking tool commitment and holding."""
+
+    def __init__(
+        self,
+        backend: RobotBackend,
+        config: CellConfig | None = None,
+        registry: Mapping[str, type[Primitive]] = PRIMITIVES,
+    ) -> None:
+        self.backend = backend
+        self.config = config or CellConfig()
+        self.memory = SkillMemory()
+        self.skills: dict[str, Primitive] = {
+            name: cls(backend, self.config, self.memory) for name, cls in registry.items()
+        }
+        self.committed: str | None = None
+        self.holding: str | None = None
+        self.obstacles: tuple[str, ...] = ()
+
+    def action_names(self) -> Set[str]:
+        """Return the PDDL actions with a registered skill."""
+        return frozenset(self.skills)
+
+    def initial_observation(self) -> Observation:
+        """Return the pack drawing's fasteners (nothing located yet) and the mounted tool."""
+        readings = {
+            p.fastener_id: FastenerReading(p.fastener_id, FastenerKind(p.kind), p.size)
+            for p in self.backend.priors()
+        }
+        return Observation(readings, self._tool(), self.obstacles, self.backend.time())
+
+    def execute(self, action: str, args: tuple[str, ...], observation: Observation) -> Outcome:
+        """Run the skill registered under ``action``; raise UnknownNameError for unknown names."""
+        skill = lookup(self.skills, action, "action")
+        outcome = skill.run(args, observation)
+        self._track(action, args, outcome)
+        return Outcome(
+            status=outcome.status,
+            reason=outcome.reason,
+            readings=outcome.readings,
+            tool=self._tool(),
+            obstacles=self.obstacles,
+            telemetry=outcome.telemetry,
+            sim_seconds=outcome.sim_seconds,
+        )
+
+    def time(self) -> float:
+        """Return the backend clock."""
+        return self.backend.time()
+
+    def _track(self, action: str, args: tuple[str, ...], outcome: Outcome) -> None:
+        """Update commitment, holding and the obstacle list from what the skill did."""
+        fastener = args[-1] if args else None
+        if outcome.obstacles is not None:
+            self.obstacles = tuple(sorted(set(self.obstacles) | set(outcome.obstacles)))
+        if action in COMMITS and outcome.status is not OutcomeStatus.FAILED:
+            self.committed = fastener
+        if action == "unfasten" and outcome.ok:
+            self.holding = fastener
+        if action in RELEASES and outcome.status is not OutcomeStatus.FAILED:
+            self.committed = None
+            self.holding = None
+        if action == "deposit" and outcome.status is OutcomeStatus.FAILED:
+            self.holding = None  # the part fell elsewhere: the hand is empty, the fastener is not removed
+            self.committed = None
+
+    def _tool(self) -> ToolReading:
+        return ToolReading(self.backend.mounted_tool(), self.holding, 1.0, self.committed)
