@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 import typer
 
 from api.commands import bench_api as bench_api_commands
+from api.commands import bench_sim
 from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
 from api.commands import serve as serve_commands
@@ -34,6 +35,7 @@ REGISTRARS: tuple[Registrar, ...] = (
     rehearse_commands.register,
     serve_commands.register,
     bench_api_commands.register,
+    bench_sim.register,
 )
 
 for _register in REGISTRARS:

@@ -34,6 +34,7 @@ from domain.errors import BackendError
 from primitives.backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
 from primitives.geometry import CameraFrame, Pose, Wrench
 from sim import frames
+from sim.activation import Activation
 from sim.camera import EyeInHandCamera
 from sim.force_sensor import ForceSensor, contact_wrench
 from sim.frames import Transform
@@ -71,11 +72,18 @@ class PyBulletBackend:
         self._touched: set[int] = set()
         self._by_body = {f.body: f for f in world.fasteners.values() if f.body >= 0}
         self._coupling = SocketCoupling(self._p)
+        self._activation = Activation(self._p)
+        self._tools: list[NutRunner | Gripper] = [*world.runners.values(), world.gripper]
 
     # -- clock, tools --------------------------------------------------------------------------------
     def priors(self) -> tuple[FastenerPrior, ...]:
         """Return the fasteners of the pack drawing (nominal poses a few mm off the truth)."""
         return self.world.priors
+
+    @property
+    def physics_steps(self) -> int:
+        """Physics steps taken so far (fast-forwarded stretches take none)."""
+        return self._steps
 
     def time(self) -> float:
         """Return sim time in seconds."""
@@ -97,12 +105,13 @@ class PyBulletBackend:
         self._park(self._body())
         self._tool = ToolName(tool)
         self._body().carrier.teleport((self.world.scenario.tool.start_position, frames.IDENTITY))
+        self._activation.forget(self._body().body)
         self._settle_tool()
         self._extra += self.world.scenario.tool.change_seconds
 
     def _park(self, body: NutRunner | Gripper) -> None:
-        bodies: list[NutRunner | Gripper] = [*self.world.runners.values(), self.world.gripper]
-        body.carrier.teleport(park_pose(bodies.index(body)))
+        body.carrier.teleport(park_pose(self._tools.index(body)))
+        self._activation.forget(body.body)
 
     def _settle_tool(self) -> None:
         body = self._body()
@@ -125,6 +134,7 @@ class PyBulletBackend:
         self._park(old)
         runner.drive(old.velocity, old.torque_limit)
         runner.carrier.teleport(pose)
+        self._activation.forget(runner.body)
         runner.settle(angle)
         self._runner = runner
 
@@ -178,6 +188,7 @@ class PyBulletBackend:
     def _teleport(self, pose: Transform, seconds: float) -> None:
         body = self._body()
         body.carrier.teleport(pose)
+        self._activation.forget(body.body)
         if isinstance(body, NutRunner):
             body.settle(body.spindle_state()[0] + body.velocity * seconds)
         else:
@@ -201,6 +212,7 @@ class PyBulletBackend:
                 if f.mem.state in _THREADED and _dist(f.frame[0], tool_pos) < NEAR]
         for f in near:
             f.hold()
+        self._sleep_idle(body, near)
         self._coupling.pre_step(self.dt)
         if runner is not None:
             runner.pre_step()
@@ -221,6 +233,13 @@ class PyBulletBackend:
             self._drive_gripped(contacts, pose)
         if self._holding is not None:
             self.world.fasteners[self._holding].follow(pose)
+
+    def _sleep_idle(self, body: NutRunner | Gripper, near: list[ThreadedFastener]) -> None:
+        """Let everything the tool cannot be touching sleep."""
+        for tool in self._tools:
+            self._activation.set(tool.body, tool is body)
+        for f in self._by_body.values():
+            self._activation.set(f.body, f in near or f.mem.state in (ThreadState.TURNING, ThreadState.HELD))
 
     def _drive_coupled(self, runner: NutRunner, near: list[ThreadedFastener], pose: Transform) -> None:
         if not near and self._coupling.fastener is None:
@@ -310,6 +329,7 @@ class PyBulletBackend:
         finally:
             self._p.restoreState(state)
             self._p.removeState(state)
+            self._activation.forget()
             self._restore(memo)
 
     def _memento(self) -> dict[str, Any]:

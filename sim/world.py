@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import pybullet as p
 
 from primitives.backend import FastenerPrior
 from primitives.geometry import Pose
@@ -88,8 +89,8 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
         fastener = ThreadedFastener(client, shapes, spec, scenario.cover(spec.cover), yaw)
         fasteners[spec.id] = fastener
         if fastener.body >= 0:
-            for cover_id in covers.values():
-                client.setCollisionFilterPair(fastener.body, cover_id, 1, -1, 0)
+            for plate in (*covers.values(), tray):
+                client.setCollisionFilterPair(fastener.body, plate, 1, -1, 0)
     obstacles = {o.id: build_obstacle(client, shapes, o, fasteners[o.over]) for o in scenario.obstacles}
     home = (scenario.tool.start_position, frames.IDENTITY)
     sizes = sorted({f.size for f in scenario.fasteners}, key=lambda s: hex_size(s).s) or ["M10"]
@@ -102,6 +103,9 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
     first.teleport(home)
     for _ in range(round(SETTLE_SECONDS / scenario.physics.time_step)) if obstacles else ():
         client.stepSimulation()
+    for body in obstacles.values():  # resting contacts cost half a step; contact with the tool wakes them
+        client.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING)
+        client.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_SLEEP)
     return world
 
 

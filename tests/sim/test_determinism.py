@@ -1,7 +1,6 @@
-from sim_driving import seat, unfasten
-
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario
+from sim.scripted_unfastening import seat, unfasten
 from sim.world import build_backend
 
 

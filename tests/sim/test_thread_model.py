@@ -1,10 +1,10 @@
 import math
 
 import pytest
-from sim_driving import RPM_120, seat, unfasten
 
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario
+from sim.scripted_unfastening import RPM_120, seat, unfasten
 from sim.thread_model import ThreadState
 from sim.world import build_backend
 

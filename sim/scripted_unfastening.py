@@ -1,4 +1,9 @@
-"""Helpers that drive the sim through the RobotBackend protocol, reading ground truth only to aim."""
+"""A reference unfastening aimed with ground truth: what benchmarks and sim tests drive.
+
+Not a primitive (primitives never see truth): it seats the socket by a slow low-torque search
+and then runs the cooperated motion of the vision paper, spindle at ω while retracting at
+v = ω/360·P (P per turn, ω in °/s), until the fastener comes free.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +12,11 @@ import math
 from primitives.geometry import Pose
 from sim import frames
 from sim.backend import PyBulletBackend
+from sim.iso_table import hex_size
 
 RPM_120 = 120 * 2 * math.pi / 60
+SEARCH_SPEED = 1.0  # rad/s
+SEARCH_TORQUE = 0.5  # N·m: at 2 N·m the ribs wedge on the flats
 
 
 def along_axis(pose: Pose, distance: float) -> Pose:
@@ -18,24 +26,25 @@ def along_axis(pose: Pose, distance: float) -> Pose:
     return Pose((x, y, z), pose.orientation)
 
 
-def seat(backend: PyBulletBackend, fastener_id: str) -> None:
-    """Put the socket on a fastener: hover, then descend while the spindle searches slowly."""
+def seat(backend: PyBulletBackend, fastener_id: str, *, direction: float = 1.0) -> bool:
+    """Put the socket on a fastener: hover out along its axis, descend while the spindle searches."""
     head = backend.truth().fasteners[fastener_id].pose
     backend.move_tool(along_axis(head, 0.12), speed=0.2)
     backend.move_tool(along_axis(head, 0.03), speed=0.2)
-    backend.set_spindle(1.0, 0.5)  # low search torque: at 2 N·m the ribs wedge on the flats
+    backend.set_spindle(direction * SEARCH_SPEED, SEARCH_TORQUE)
     for _ in range(4):
         backend.move_tool(along_axis(head, -0.008), speed=0.01, force_limit=30.0)
         backend.step(0.2)
         if backend.spindle().velocity == 0.0:  # stalled on the held head: the socket is on
-            return
+            return True
+    return False
 
 
 def unfasten(backend: PyBulletBackend, fastener_id: str, *, seconds: float = 6.0,
-             velocity_sign: float = 1.0) -> float:
-    """Spin at 120 rpm retracting at v = ω/360·P (per degree); return spindle turns until it came free."""
-    pitch = {"M10": 1.5e-3, "M6": 1.0e-3, "M8": 1.25e-3}[backend.truth().fasteners[fastener_id].size]
-    backend.set_spindle(velocity_sign * RPM_120, 60.0)
+             velocity_sign: float = 1.0, torque_limit: float = 60.0) -> float:
+    """Spin at 120 rpm retracting at v = ω/360·P; return the spindle turns until it came free."""
+    pitch = hex_size(backend.truth().fasteners[fastener_id].size).pitch
+    backend.set_spindle(velocity_sign * RPM_120, torque_limit)
     start = backend.spindle().angle
     speed = math.degrees(RPM_120) / 360 * pitch
     chunk = 0.05
@@ -43,4 +52,5 @@ def unfasten(backend: PyBulletBackend, fastener_id: str, *, seconds: float = 6.0
         backend.move_tool(along_axis(backend.tool_pose(), speed * chunk), speed=speed, force_limit=80.0)
         if backend.truth().fasteners[fastener_id].removed:
             break
+    backend.set_spindle(0.0, torque_limit)
     return (backend.spindle().angle - start) / (2 * math.pi)

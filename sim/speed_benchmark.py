@@ -1,0 +1,101 @@
+"""Sim speed for ``unfasten bench sim``: steps/s and RTF unfastening, frame time, scene build time."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+from sim.scenario import library, load_scenario
+from sim.scripted_unfastening import along_axis, seat, unfasten
+from sim.world import build_backend
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    """One measurement with its target (``target`` is an upper bound unless ``at_least``)."""
+
+    metric: str
+    scenario: str
+    value: float
+    unit: str
+    target: float | None = None
+    at_least: bool = False
+    detail: str = ""
+
+    @property
+    def ok(self) -> bool | None:
+        """Whether the target is met (None without a target)."""
+        if self.target is None:
+            return None
+        return self.value >= self.target if self.at_least else self.value <= self.target
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-ready row."""
+        return {**asdict(self), "ok": self.ok}
+
+
+def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0) -> list[BenchRow]:
+    """Steps/s and real-time factor over the contact-rich part: seated socket to fastener free."""
+    backend = build_backend(load_scenario(scenario), seed)
+    seat(backend, fastener_id)
+    steps0, sim0, wall0 = backend.physics_steps, backend.time(), time.perf_counter()
+    turns = unfasten(backend, fastener_id)
+    wall = time.perf_counter() - wall0
+    steps, sim = backend.physics_steps - steps0, backend.time() - sim0
+    removed = backend.truth().fasteners[fastener_id].removed
+    backend.close()
+    detail = f"{steps} steps, {sim:.2f} s sim, {turns:.2f} turns, {'free' if removed else 'NOT free'}"
+    return [BenchRow("physics steps/s (unfastening)", f"{scenario}:{fastener_id}", steps / wall, "1/s",
+                     detail=detail),
+            BenchRow("real-time factor (unfastening)", f"{scenario}:{fastener_id}", sim / wall, "×", 5.0,
+                     at_least=True, detail=detail)]
+
+
+def camera_rows(scenario: str = "pack16", frames: int = 10) -> list[BenchRow]:
+    """Mean wall time of a noisy RGB-D frame at 320×240 and 640×480 looking at the pack."""
+    backend = build_backend(load_scenario(scenario))
+    target = backend.priors()[0].nominal_pose
+    backend.move_tool(along_axis(target, 0.15), speed=0.3)
+    rows = []
+    for width, height, limit in ((320, 240, 50.0), (640, 480, None)):
+        backend.camera_frame(width, height)
+        start = time.perf_counter()
+        for _ in range(frames):
+            backend.camera_frame(width, height)
+        ms = (time.perf_counter() - start) / frames * 1e3
+        rows.append(BenchRow(f"RGB-D frame {width}×{height}", scenario, ms, "ms", limit,
+                             detail=f"mean of {frames}, tiny renderer"))
+    backend.close()
+    return rows
+
+
+def build_rows() -> list[BenchRow]:
+    """Wall seconds to build each library scenario (the 16-fastener pack must take ≤ 1 s)."""
+    rows = []
+    for name in library():
+        scenario = load_scenario(name)
+        start = time.perf_counter()
+        backend = build_backend(scenario)
+        wall = time.perf_counter() - start
+        backend.close()
+        count = len(scenario.fasteners)
+        rows.append(BenchRow("scene build", name, wall, "s", 1.0 if count >= 16 else None,
+                             detail=f"{count} fasteners, {len(scenario.obstacles)} obstacles"))
+    return rows
+
+
+def run_sim_bench(progress: Progress | None = None) -> list[BenchRow]:
+    """Run every sim speed measurement."""
+    say = progress or (lambda _label: None)
+    say("M10 unfastening (single screw)")
+    rows = unfastening_rows("m10_single", "s1")
+    say("M10 unfastening inside pack16")
+    rows += unfastening_rows("pack16", "t1")
+    say("camera frames")
+    rows += camera_rows()
+    say("scene builds")
+    rows += build_rows()
+    return rows
