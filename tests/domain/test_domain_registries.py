@@ -50,3 +50,13 @@ def test_unknown_name_suggests_the_closest():
     with pytest.raises(UnknownNameError) as info:
         lookup(GROUNDINGS, "locatd", "predicate")
     assert "did you mean 'located'" in str(info.value)
+
+
+def test_robot_primitive_registry_matches_the_domain_both_ways(parsed):
+    from primitives.robot_executor import PRIMITIVES
+
+    actions = {a.name for a in parsed.actions}
+    assert set(PRIMITIVES) == actions, (
+        f"missing primitives: {sorted(actions - set(PRIMITIVES))}, "
+        f"not in the domain: {sorted(set(PRIMITIVES) - actions)}"
+    )
