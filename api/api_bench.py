@@ -9,6 +9,7 @@ median latency at one client over the in-process median.
 from __future__ import annotations
 
 import asyncio
+import json
 import os
 import socket
 import statistics
@@ -138,23 +139,64 @@ def wait_ready(base: str, process: subprocess.Popen[bytes], timeout: float = 60.
     raise RuntimeError(f"server at {base} not ready within {timeout} s")
 
 
+class LoopbackClient:
+    """A minimal HTTP/1.1 keep-alive client on one connection (a load generator, like wrk).
+
+    httpx's own per-request work is about as large as the server's on this machine, so the
+    benchmark speaks HTTP with asyncio streams to measure the service rather than the client.
+    """
+
+    def __init__(self, host: str, port: int) -> None:
+        self.host = host
+        self.port = port
+        self.reader: asyncio.StreamReader | None = None
+        self.writer: asyncio.StreamWriter | None = None
+
+    async def __aenter__(self) -> LoopbackClient:
+        self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
+        return self
+
+    async def __aexit__(self, *exc: object) -> None:
+        if self.writer is not None:
+            self.writer.close()
+            await self.writer.wait_closed()
+
+    async def post(self, path: str, body: bytes) -> tuple[int, bytes]:
+        """Send one POST and return the status and body."""
+        assert self.reader is not None and self.writer is not None
+        head = (
+            f"POST {path} HTTP/1.1\r\nHost: {self.host}\r\nContent-Type: application/json\r\n"
+            f"Content-Length: {len(body)}\r\n\r\n"
+        )
+        self.writer.write(head.encode() + body)
+        await self.writer.drain()
+        status_line = await self.reader.readline()
+        length = 0
+        while (line := await self.reader.readline()) not in (b"\r\n", b""):
+            name, _, value = line.partition(b":")
+            if name.strip().lower() == b"content-length":
+                length = int(value)
+        return int(status_line.split()[1]), await self.reader.readexactly(length)
+
+
 async def _load(base: str, body: dict[str, Any], clients: int, seconds: float) -> tuple[list[float], int]:
     latencies: list[float] = []
     errors = 0
-    limits = httpx.Limits(max_connections=clients, max_keepalive_connections=clients)
-    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=30.0) as client:
-        deadline = time.perf_counter() + seconds
+    host, port = base.removeprefix("http://").rsplit(":", 1)
+    payload = json.dumps(body).encode()
+    deadline = time.perf_counter() + seconds
 
-        async def one_client() -> None:
-            nonlocal errors
+    async def one_client() -> None:
+        nonlocal errors
+        async with LoopbackClient(host, int(port)) as client:
             while time.perf_counter() < deadline:
                 start = time.perf_counter()
-                response = await client.post("/v1/plans", json=body)
+                status, answer = await client.post("/v1/plans", payload)
                 latencies.append(time.perf_counter() - start)
-                if response.status_code != 200 or not response.json().get("solved"):
+                if status != 200 or b'"solved":true' not in answer:
                     errors += 1
 
-        await asyncio.gather(*(one_client() for _ in range(clients)))
+    await asyncio.gather(*(one_client() for _ in range(clients)))
     return latencies, errors
 
 

@@ -43,6 +43,17 @@ UP_VALIDATOR = "unified-planning sequential_plan_validator"
 TEMPLATE_VALIDATOR = "unified-planning validator per fastener template + STRIPS check of the composed plan"
 
 
+class TemplateMissError(Exception):
+    """A cached-only plan request needed a template that is not in the cache yet."""
+
+
+class _CachedOnlyPlanner(PackPlanner):
+    """A pack planner that never calls an engine: it raises on a template cache miss."""
+
+    def _solve_template(self, signature: tuple[str, frozenset[Fact]], names: Mapping[str, str]) -> Template:
+        raise TemplateMissError(signature[0])
+
+
 @dataclass(frozen=True)
 class _Timer:
     start: float
@@ -87,8 +98,12 @@ class PlanService:
             timings=_timings(read, planned, clock.lap()),
         )
 
-    def plan_state(self, request: StatePlanCreate) -> PlanPublic:
-        """Plan a disassembly state: decomposed for ``done`` goals, one engine call otherwise."""
+    def plan_state(self, request: StatePlanCreate, cached_only: bool = False) -> PlanPublic:
+        """Plan a disassembly state: decomposed for ``done`` goals, one engine call otherwise.
+
+        With ``cached_only`` no engine is called: TemplateMissError is raised instead, so that a
+        caller on an event loop can plan inline when the cache is warm and off-loop when not.
+        """
         clock = _Timer(time.perf_counter())
         state, goal = self._state_of(request)
         facts = initial_facts(state, SENSED_BY)
@@ -97,7 +112,9 @@ class PlanService:
         limit = self.limit(request.options.time_limit)
         targets = [g.args[0] for g in goal if g.predicate == "done"]
         if len(targets) == len(goal):
-            public = self._plan_pack(state, facts, targets, engine, limit)
+            public = self._plan_pack(state, facts, targets, engine, limit, cached_only)
+        elif cached_only:
+            raise TemplateMissError("a goal other than done needs an engine call")
         else:
             problem = self.model.build(facts, pack_objects(state), goal)
             result = solve(problem, engine, limit)
@@ -115,9 +132,16 @@ class PlanService:
         )
 
     def _plan_pack(
-        self, state: State, facts: frozenset[Fact], targets: list[str], engine: str, limit: float
+        self,
+        state: State,
+        facts: frozenset[Fact],
+        targets: list[str],
+        engine: str,
+        limit: float,
+        cached_only: bool,
     ) -> PlanPublic:
-        planner = PackPlanner(self.model, SENSED_BY, engine, limit)
+        kind = _CachedOnlyPlanner if cached_only else PackPlanner
+        planner = kind(self.model, SENSED_BY, engine, limit)
         planner.templates = self.templates.setdefault(engine, {})
         packed = planner.plan(state, targets)
         solved = packed.solved
