@@ -23,10 +23,12 @@ class Activation:
         """Wake or put ``body`` to sleep (no call if it is already so)."""
         if self._awake.get(body) is awake:
             return
-        if body not in self._awake:
+        if awake:  # and never let bullet deactivate it by itself: motor commands would not wake it
+            self._p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
+            self._p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP)
+        else:
             self._p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING)
-        state = p.ACTIVATION_STATE_WAKE_UP if awake else p.ACTIVATION_STATE_SLEEP
-        self._p.changeDynamics(body, -1, activationState=state)
+            self._p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_SLEEP)
         self._awake[body] = awake
 
     def forget(self, body: int | None = None) -> None:

@@ -45,7 +45,7 @@ from sim.thread_model import ThreadedFastener, ThreadState
 from sim.truth import FastenerTruth, WorldTruth
 from sim.world import World, park_pose
 
-ANGULAR_SPEED = 1.0  # rad/s of the stage's wrist
+ANGULAR_SPEED = 2.0  # rad/s of the stage's wrist
 NEAR = 0.05  # m: fasteners this close to the tool point are held while fastened
 CHUNK = 0.01  # m per fast-forward check
 TOOL_REACH = {ToolName.NUT_RUNNER: 0.035, ToolName.GRIPPER: 0.06}
@@ -379,7 +379,9 @@ class PyBulletBackend:
         pos, orn = f.head_pose()
         over = tuple(k for k, b in self.world.obstacles.items() if self._covers_head(b, f))
         del obstacles
-        return FastenerTruth(f.spec.id, f.spec.kind, f.spec.size, Pose(pos, orn), f.travel() * 1e3,
+        out = f.mem.state in (ThreadState.FREE, ThreadState.HELD, ThreadState.IN_BIN)
+        travel = f.spec.engaged_length_mm if out else f.travel() * 1e3
+        return FastenerTruth(f.spec.id, f.spec.kind, f.spec.size, Pose(pos, orn), travel,
                              f.spec.engaged_length_mm, f.mem.state, f.spec.fault, over)
 
     def _covers_head(self, body: int, f: ThreadedFastener) -> bool:
@@ -433,7 +435,7 @@ def _axial_torque(contacts: Any, f: ThreadedFastener) -> float:
         if c[2] != f.body:
             continue
         n, fn, d1, f1, d2, f2 = c[7], c[9], c[11], c[10], c[13], c[12]
-        force = [-(n[i] * fn + d1[i] * f1 + d2[i] * f2) for i in range(3)]  # on the fastener
+        force = [d1[i] * f1 + d2[i] * f2 - n[i] * fn for i in range(3)]  # on the fastener
         r = (c[6][0] - cx, c[6][1] - cy, c[6][2] - cz)
         torque = (r[1] * force[2] - r[2] * force[1], r[2] * force[0] - r[0] * force[2],
                   r[0] * force[1] - r[1] * force[0])

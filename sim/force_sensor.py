@@ -24,11 +24,12 @@ def contact_wrench(contacts: Sequence[Any], tool: Transform) -> tuple[list[float
     touched: set[int] = set()
     px, py, pz = tool[0]
     for c in contacts:
+        # bullet reports the normal on B (towards A) and the friction force along its directions on B
         n, fn = c[7], c[9]
         d1, f1, d2, f2 = c[11], c[10], c[13], c[12]
-        fx = n[0] * fn + d1[0] * f1 + d2[0] * f2
-        fy = n[1] * fn + d1[1] * f1 + d2[1] * f2
-        fz = n[2] * fn + d1[2] * f1 + d2[2] * f2
+        fx = n[0] * fn - d1[0] * f1 - d2[0] * f2
+        fy = n[1] * fn - d1[1] * f1 - d2[1] * f2
+        fz = n[2] * fn - d1[2] * f1 - d2[2] * f2
         rx, ry, rz = c[5][0] - px, c[5][1] - py, c[5][2] - pz
         w[0] += fx
         w[1] += fy

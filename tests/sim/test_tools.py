@@ -1,0 +1,147 @@
+import math
+
+import numpy as np
+import pytest
+
+from domain.errors import BackendError
+from primitives.backend import RobotBackend, ToolName
+from primitives.geometry import Pose
+from sim import frames
+from sim.backend import PyBulletBackend
+from sim.scenario import load_scenario, parse_scenario
+from sim.scripted_unfastening import along_axis
+from sim.thread_model import ThreadState
+from sim.world import build_backend
+
+NUT = """\
+name: short_nut
+tool: {start: gripper}
+covers: [{id: top, center: [0.0, 0.0, 0.1]}]
+fasteners:
+  - {id: n1, kind: nut, size: M8, cover: top, engaged_length_mm: 1.0, breakaway_torque: 0.15,
+     running_torque: 0.03}
+"""
+
+
+def test_backend_satisfies_the_protocol(m10: PyBulletBackend) -> None:
+    assert isinstance(m10, RobotBackend)
+
+
+def rotate_release(backend: PyBulletBackend, fastener_id: str, cycles: int) -> None:
+    """Tactile paper's grasp, rotate 90°, release, rotate back; rising by the pitch as it turns."""
+    height = 0.0068
+    for _ in range(cycles):
+        nut = backend.truth().fasteners[fastener_id]
+        backend.move_tool(along_axis(nut.pose, -0.7 * height), speed=0.05, force_limit=30.0)
+        backend.set_gripper(0.0, 20.0)
+        backend.step(0.15)
+        pose = backend.tool_pose()
+        turned = frames.quat_mul(frames.quat_axis_angle(frames.z_axis(pose.orientation), math.pi / 2),
+                                 pose.orientation)
+        backend.move_tool(along_axis(Pose(pose.position, turned), 0.00125 / 4), speed=0.01, force_limit=80.0)
+        if backend.truth().fasteners[fastener_id].removed:
+            return
+        backend.set_gripper(0.03, 20.0)
+        backend.step(0.15)
+        pose = backend.tool_pose()
+        back = frames.quat_mul(frames.quat_axis_angle(frames.z_axis(pose.orientation), -math.pi / 2),
+                               pose.orientation)
+        backend.move_tool(Pose(pose.position, back), speed=0.05)
+
+
+def test_gripper_unfastens_a_nut_by_rotate_release_and_deposits_it() -> None:
+    backend = build_backend(parse_scenario(NUT))
+    assert backend.mounted_tool() is ToolName.GRIPPER
+    backend.set_gripper(0.03, 20.0)
+    backend.move_tool(along_axis(backend.truth().fasteners["n1"].pose, 0.05), speed=0.2)
+    rotate_release(backend, "n1", cycles=8)
+    truth = backend.truth()
+    assert truth.fasteners["n1"].state is ThreadState.HELD
+    assert truth.holding == "n1"
+    with pytest.raises(BackendError, match="deposit"):
+        backend.change_tool(ToolName.NUT_RUNNER)
+    before = backend.time()
+    assert backend.deposit()
+    assert backend.time() > before
+    truth = backend.truth()
+    assert truth.holding is None and truth.in_bin == ("n1",)
+    assert not backend.deposit()
+
+
+def test_tool_change_takes_time_and_swaps_sensors(m10: PyBulletBackend) -> None:
+    assert m10.mounted_tool() is ToolName.NUT_RUNNER
+    start = m10.time()
+    m10.change_tool(ToolName.GRIPPER)
+    assert m10.mounted_tool() is ToolName.GRIPPER
+    assert m10.time() - start == pytest.approx(m10.world.scenario.tool.change_seconds)
+    assert m10.sleeve_force() == 0.0
+    m10.set_gripper(0.02, 10.0)
+    m10.step(0.3)
+    assert m10.gripper().width == pytest.approx(0.02, abs=1e-3)
+
+
+def test_guarded_move_stops_on_the_cover_and_the_wrist_feels_it(m10: PyBulletBackend) -> None:
+    m10.change_tool(ToolName.GRIPPER)
+    m10.set_gripper(0.0, 20.0)
+    m10.move_tool(Pose((0.08, 0.05, 0.15)), speed=0.2)
+    result = m10.move_tool(Pose((0.08, 0.05, 0.05)), speed=0.02, force_limit=15.0)
+    assert result.stopped_by_force
+    assert result.pose.position[2] == pytest.approx(0.1, abs=0.003)
+    assert m10.wrench().force[2] > 5.0  # the cover pushes the tool back (+z of the tool frame)
+
+
+def test_sleeve_compresses_on_a_head_it_cannot_enter(m10: PyBulletBackend) -> None:
+    head = m10.truth().fasteners["s1"].pose
+    m10.set_spindle(0.0, 5.0)  # a spindle holding still (a free one would let the ribs turn it in)
+    m10.move_tool(along_axis(head, 0.03), speed=0.2)
+    # corners at the ribs: turn the tool 15° off the 12-point entry angles
+    off = frames.quat_mul(head.orientation, frames.quat_axis_angle((0.0, 0.0, 1.0), math.radians(15)))
+    m10.move_tool(Pose(along_axis(head, 0.03).position, off), speed=0.2)
+    result = m10.move_tool(Pose(along_axis(head, -0.004).position, off), speed=0.01, force_limit=200.0)
+    assert not result.stopped_by_force
+    k = m10.world.scenario.tool.sleeve_stiffness
+    assert m10.sleeve_force() == pytest.approx(k * 0.004, rel=0.25)
+
+
+def test_pushing_the_foam_clears_the_fastener() -> None:
+    backend = build_backend(load_scenario("foam_over_m10"))
+    assert backend.truth().fasteners["s1"].obstacles_over == ("foam1",)
+    backend.change_tool(ToolName.GRIPPER)
+    backend.set_gripper(0.0, 20.0)
+    x, y, z = backend.truth().fasteners["s1"].pose.position
+    backend.move_tool(Pose((x - 0.06, y, z + 0.012)), speed=0.2)
+    backend.move_tool(Pose((x + 0.06, y, z + 0.012)), speed=0.05, force_limit=60.0)
+    backend.step(0.5)
+    assert backend.truth().fasteners["s1"].obstacles_over == ()
+    assert backend.truth().obstacles["foam1"].position[0] > x + 0.02
+
+
+def test_camera_depth_is_metric_with_holes_and_noise(m10: PyBulletBackend) -> None:
+    head = m10.truth().fasteners["s1"].pose
+    tool = Pose((head.position[0], head.position[1] - 0.075, head.position[2] + 0.12))
+    m10.move_tool(tool, speed=0.2)
+    frame = m10.camera_frame(320, 240, segmentation=True)
+    assert frame.rgb.shape == (240, 320, 3) and frame.depth.shape == (240, 320)
+    cam = np.asarray(frame.camera_pose.position)
+    assert cam == pytest.approx(np.asarray(m10.camera_pose(m10.tool_pose()).position), abs=1e-6)
+    expected = cam[2] - head.position[2]
+    centre = frame.depth[118:122, 158:162]
+    assert np.median(centre) == pytest.approx(expected, rel=0.03)
+    assert frame.segmentation is not None
+    assert frame.segmentation[120, 160] == m10.world.fasteners["s1"].body
+    valid = frame.depth[frame.depth > 0].astype(np.float64) * 1000
+    assert np.abs(valid - np.round(valid)).max() < 1e-3  # 1 mm quantisation
+    assert (frame.depth == 0).any()  # edge holes around the head
+
+
+def test_priors_are_near_the_truth_and_include_missing_fasteners() -> None:
+    backend = build_backend(load_scenario("pack16"))
+    truth = backend.truth()
+    priors = {p.fastener_id: p for p in backend.priors()}
+    assert set(priors) == set(truth.fasteners)
+    offsets = [np.linalg.norm(np.subtract(p.nominal_pose.position, truth.fasteners[k].pose.position))
+               for k, p in priors.items()]
+    assert 0.0 < np.mean(offsets) < 0.01
+    assert truth.fasteners["v3"].state is ThreadState.MISSING
+    again = {p.fastener_id: p for p in build_backend(load_scenario("pack16")).priors()}
+    assert again == priors
