@@ -4,7 +4,7 @@ Semantics primitives can rely on (all SI units, world frame z up):
 
 * Tool frame: origin at the tool point (socket mouth / fingertip centre), z axis from the work
   back to the flange. A tool pose with a fastener's orientation is coaxial with it; approach is −z.
-* ``move_tool`` is a guarded straight line (position lerp, orientation slerp, ≤ 1 rad/s) at
+* ``move_tool`` is a guarded straight line (position lerp, orientation slerp, ≤ 2 rad/s) at
   ``speed`` m/s; it stops, holding the pose it reached, once |filtered wrist force| > ``force_limit``.
   Stretches far from everything are fast-forwarded (no physics, same sim time). With the
   nut-runner mounted, the socket for the drawing fastener nearest the target is fitted first.
@@ -12,7 +12,15 @@ Semantics primitives can rely on (all SI units, world frame z up):
 * ``set_spindle(velocity, torque_limit)``: velocity control about tool +z (positive loosens a
   right-hand thread when coaxial), motor force = torque limit. ``spindle()`` is the cumulative
   angle, velocity and measured motor torque (with noise). ``sleeve_force()`` is k·x of the sleeve.
-* ``wrench()``: force on the tool and torque about the tool point, tool frame, 100 Hz low-pass.
+* ``wrench()``: force on the tool and torque about the tool point, tool frame, 100 Hz low-pass
+  (pressing down on a part reads +z). Contact is stiff: a guard at 15 N may stop at a few hundred.
+* Seating: search for the 12-point entry angle with a slow spindle (≈1 rad/s) at a low torque
+  limit (≤ 0.5 N·m; at 2 N·m the ribs wedge on the flats). Once the head is inside the socket the
+  spindle stalls on a fastened head (``spindle().velocity == 0``, torque ramps to the limit) and
+  breaks it away when the limit reaches the breakaway torque. Retracting while nothing turns
+  lifts the socket off the head.
+* Camera: mounted 75 mm along tool +y and 100 mm behind the tool point, looking along −z (the
+  tool itself is out of view); ``camera_pose(tool_pose)`` says where it will be for a tool pose.
 * A fastener that travels its engaged length while the tool touches it is carried by the tool
   (magnetic socket / grasp) until ``deposit()``; ``change_tool`` goes to the rack and back to the
   home pose and refuses while something is held.
@@ -127,7 +135,7 @@ class PyBulletBackend:
         if near is None or _dist(near.nominal_pose.position, target[0]) > 0.04:
             return
         runner = self.world.runners[near.size]
-        if runner is self._runner or self._touched:
+        if runner is self._runner or self._p.getContactPoints(bodyA=self._runner.body):
             return
         old, pose = self._runner, self._runner.carrier.pose()
         angle = old.spindle_state()[0]
@@ -280,6 +288,12 @@ class PyBulletBackend:
         """Return the filtered, noisy wrist wrench (tool frame)."""
         w = self._sensor.filtered
         return Wrench((float(w[0]), float(w[1]), float(w[2])), (float(w[3]), float(w[4]), float(w[5])))
+
+    def joint_torques(self) -> tuple[float, ...]:
+        """Return the stage's six joint efforts (N for slides, N·m for the wrist) with seeded noise."""
+        states = self._p.getJointStates(self._body().body, range(6))
+        noise = self.world.streams.spindle.normal(0.0, self.world.scenario.noise.torque_std, 6)
+        return tuple(float(s[3] + n) for s, n in zip(states, noise, strict=True))
 
     def sleeve_force(self) -> float:
         """Return the sleeve's axial force k·x (0 with the gripper mounted)."""

@@ -29,7 +29,13 @@ def along_axis(pose: Pose, distance: float) -> Pose:
 def seat(backend: PyBulletBackend, fastener_id: str, *, direction: float = 1.0) -> bool:
     """Put the socket on a fastener: hover out along its axis, descend while the spindle searches."""
     head = backend.truth().fasteners[fastener_id].pose
-    backend.move_tool(along_axis(head, 0.12), speed=0.2)
+    approach = along_axis(head, 0.12)
+    here = backend.tool_pose()
+    safe = max(here.position[2], approach.position[2]) + 0.05
+    backend.move_tool(Pose((here.position[0], here.position[1], safe), here.orientation), speed=0.3)
+    above = Pose((approach.position[0], approach.position[1], safe), approach.orientation)
+    backend.move_tool(above, speed=0.3)
+    backend.move_tool(approach, speed=0.3)
     backend.move_tool(along_axis(head, 0.03), speed=0.2)
     backend.set_spindle(direction * SEARCH_SPEED, SEARCH_TORQUE)
     for _ in range(4):

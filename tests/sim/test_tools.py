@@ -145,3 +145,10 @@ def test_priors_are_near_the_truth_and_include_missing_fasteners() -> None:
     assert truth.fasteners["v3"].state is ThreadState.MISSING
     again = {p.fastener_id: p for p in build_backend(load_scenario("pack16")).priors()}
     assert again == priors
+
+
+def test_joint_torques_carry_gravity_and_noise(m10: PyBulletBackend) -> None:
+    m10.step(0.05)
+    efforts = m10.joint_torques()
+    assert len(efforts) == 6
+    assert efforts[2] > 10.0  # the z slide holds the tool up against gravity
