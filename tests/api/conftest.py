@@ -135,3 +135,11 @@ def fuzz_base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     app = create_app(settings_for(folder, planner_time_limit=2.0, max_queued_runs=8))
     with serve_in_thread(app) as base:
         yield base
+
+
+@pytest.fixture(scope="module")
+def module_client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[httpx.Client]:
+    """Return a client of one live app shared by a test module (generous planner cap)."""
+    folder = tmp_path_factory.mktemp("module")
+    with client_for(create_app(settings_for(folder, planner_time_limit=60.0))) as client:
+        yield client
