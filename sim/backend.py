@@ -118,7 +118,7 @@ class PyBulletBackend:
         self._extra += self.world.scenario.tool.change_seconds
 
     def _park(self, body: NutRunner | Gripper) -> None:
-        body.carrier.teleport(park_pose(self._tools.index(body)))
+        body.carrier.park(park_pose(self._tools.index(body)))
         self._activation.forget(body.body)
 
     def _settle_tool(self) -> None:
@@ -290,9 +290,9 @@ class PyBulletBackend:
         return Wrench((float(w[0]), float(w[1]), float(w[2])), (float(w[3]), float(w[4]), float(w[5])))
 
     def joint_torques(self) -> tuple[float, ...]:
-        """Return the stage's six joint efforts (N for slides, N·m for the wrist) with seeded noise."""
-        states = self._p.getJointStates(self._body().body, range(6))
-        noise = self.world.streams.spindle.normal(0.0, self.world.scenario.noise.torque_std, 6)
+        """Return the carrier's joint efforts (N for slides, N·m for revolutes) with seeded noise."""
+        states = self._p.getJointStates(self._body().body, self._body().carrier.joints)
+        noise = self.world.streams.spindle.normal(0.0, self.world.scenario.noise.torque_std, len(states))
         return tuple(float(s[3] + n) for s, n in zip(states, noise, strict=True))
 
     def sleeve_force(self) -> float:

@@ -10,59 +10,47 @@ fastener's orientation is coaxial with it and approaches along −z.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import pybullet as p
 
 from sim import frames
 from sim.frames import Transform
+from sim.tool_chain import ToolChain
 
-STAGE_JOINTS = (0, 1, 2, 3, 4, 5)
+STAGE_JOINTS: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
 TOOL_LINK = 5
 FORCES = [3000.0] * 3 + [300.0] * 3
 LINK_MASS = 0.5
 
 
-@dataclass
-class StageLinks:
-    """createMultiBody link lists, starting with the six stage links."""
+def stage_chain() -> ToolChain:
+    """Return the six stage links x, y, z, α, β, γ; link 5 is the tool frame."""
+    return ToolChain(
+        masses=[LINK_MASS] * 6, collisions=[-1] * 6, visuals=[-1] * 6, positions=[[0.0, 0.0, 0.0]] * 6,
+        orientations=[[0.0, 0.0, 0.0, 1.0]] * 6, inertial=[[0.0, 0.0, 0.0]] * 6, parents=[0, 1, 2, 3, 4, 5],
+        types=[p.JOINT_PRISMATIC] * 3 + [p.JOINT_REVOLUTE] * 3,
+        axes=[[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 1], [0, 1, 0], [0, 0, 1]],
+        tool_link=TOOL_LINK, carrier_joints=STAGE_JOINTS)
 
-    masses: list[float] = field(default_factory=lambda: [LINK_MASS] * 6)
-    collisions: list[int] = field(default_factory=lambda: [-1] * 6)
-    visuals: list[int] = field(default_factory=lambda: [-1] * 6)
-    positions: list[list[float]] = field(default_factory=lambda: [[0.0, 0.0, 0.0]] * 6)
-    inertial: list[list[float]] = field(default_factory=lambda: [[0.0, 0.0, 0.0]] * 6)
-    parents: list[int] = field(default_factory=lambda: [0, 1, 2, 3, 4, 5])
-    types: list[int] = field(default_factory=lambda: [p.JOINT_PRISMATIC] * 3 + [p.JOINT_REVOLUTE] * 3)
-    axes: list[list[float]] = field(
-        default_factory=lambda: [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 1], [0, 1, 0], [0, 0, 1]])
 
-    def add(self, mass: float, collision: int, joint: int, axis: list[float], *, parent: int = TOOL_LINK,
-            position: tuple[float, float, float] = (0.0, 0.0, 0.0),
-            inertial: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
-        """Append a tool link hanging from link ``parent``; return its link index."""
-        self.masses.append(mass)
-        self.collisions.append(collision)
-        self.visuals.append(-1)
-        self.positions.append(list(position))
-        self.inertial.append(list(inertial))
-        self.parents.append(parent + 1)
-        self.types.append(joint)
-        self.axes.append(axis)
-        return len(self.masses) - 1
+def make_chain(kind: str) -> ToolChain:
+    """Links of the carrier ``kind`` (``stage`` or ``kuka``) to which a tool appends its own."""
+    if kind == "kuka":
+        from sim.arm_carrier import arm_chain
 
-    def create(self, client: Any) -> int:
-        """Create the fixed-base multibody."""
-        n = len(self.masses)
-        return int(client.createMultiBody(
-            baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1, basePosition=[0, 0, 0],
-            linkMasses=self.masses, linkCollisionShapeIndices=self.collisions,
-            linkVisualShapeIndices=self.visuals,
-            linkPositions=self.positions, linkOrientations=[[0, 0, 0, 1]] * n,
-            linkInertialFramePositions=self.inertial, linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
-            linkParentIndices=self.parents, linkJointTypes=self.types, linkJointAxis=self.axes))
+        return arm_chain()
+    return stage_chain()
+
+
+def make_carrier(kind: str, client: Any, body: int, chain: ToolChain, pose: Transform) -> Carrier:
+    """Return the servo of a tool body built on ``make_chain(kind)``."""
+    if kind == "kuka":
+        from sim.arm_carrier import ArmCarrier
+
+        return ArmCarrier(client, body, chain, pose)
+    return StageCarrier(client, body, pose)
 
 
 def zyz(q: frames.Quat, near: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -83,6 +71,26 @@ def zyz(q: frames.Quat, near: tuple[float, float, float]) -> tuple[float, float,
     return a if cost[0] <= cost[1] else b
 
 
+class Carrier(Protocol):
+    """What a tool needs from whatever carries it (stage or arm)."""
+
+    body: int
+    target: Transform
+    joints: tuple[int, ...]
+
+    def command(self, pose: Transform) -> None:
+        """Servo the tool point towards ``pose``."""
+
+    def teleport(self, pose: Transform) -> None:
+        """Put the tool at ``pose`` at rest."""
+
+    def park(self, pose: Transform) -> None:
+        """Put the unmounted tool out of the way at ``pose``."""
+
+    def pose(self) -> Transform:
+        """Measured pose of the tool point."""
+
+
 def _unwrap(angle: float, near: float) -> float:
     return angle + 2 * math.pi * round((near - angle) / (2 * math.pi))
 
@@ -97,6 +105,7 @@ class StageCarrier:
             client.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
                                   localInertiaDiagonal=[1e-3, 1e-3, 1e-3])
         self.target: Transform = pose
+        self.joints = STAGE_JOINTS
         self._joints: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self.teleport(pose)
 
@@ -118,6 +127,10 @@ class StageCarrier:
         for j, q in zip(STAGE_JOINTS, self._joints, strict=True):
             self._p.resetJointState(self.body, j, q, 0.0)
         self.command(pose)
+
+    def park(self, pose: Transform) -> None:
+        """Put the unmounted tool out of the way at ``pose``."""
+        self.teleport(pose)
 
     def pose(self) -> Transform:
         """Measured pose of the tool point."""

@@ -13,13 +13,12 @@ from typing import Any
 
 import pybullet as p
 
-from sim.carrier import StageCarrier, StageLinks
+from sim.carrier import make_carrier, make_chain
 from sim.frames import Transform
 from sim.iso_table import HexSize
 from sim.scenario import ToolSpec
 from sim.shape_cache import ShapeCache
 
-SLEEVE, SPINDLE = 6, 7
 SOCKET_FRICTION = 0.3
 STALL_RAMP = 1000.0  # N·m/s: how fast the motor builds torque against a stalled spindle
 
@@ -28,23 +27,23 @@ class NutRunner:
     """A nut-runner body carrying the socket for one ISO size."""
 
     def __init__(self, client: Any, shapes: ShapeCache, size: HexSize, spec: ToolSpec,
-                 pose: Transform) -> None:
+                 pose: Transform, carrier: str = "stage") -> None:
         self._p = client
         self.size = size
         self.k, self.c, self.preload = spec.sleeve_stiffness, spec.sleeve_damping, spec.sleeve_preload
         # The end plate seats on the head top before the mouth meets the cover.
         self.depth = depth = size.k - 0.001
-        links = StageLinks()
-        links.add(0.1, -1, p.JOINT_PRISMATIC, [0, 0, 1])
-        links.add(0.1, shapes.socket_collision(size, depth), p.JOINT_REVOLUTE, [0, 0, 1], parent=SLEEVE,
-                  inertial=(0.0, 0.0, depth / 2))
+        links = make_chain(carrier)
+        self.sleeve = links.add(0.1, -1, p.JOINT_PRISMATIC, [0, 0, 1])
+        self.spindle = links.add(0.1, shapes.socket_collision(size, depth), p.JOINT_REVOLUTE, [0, 0, 1],
+                                 parent=self.sleeve, inertial=(0.0, 0.0, depth / 2))
         self.body = links.create(client)
-        for link in (SLEEVE, SPINDLE):
+        for link in (self.sleeve, self.spindle):
             client.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
                                   lateralFriction=SOCKET_FRICTION, localInertiaDiagonal=[1e-4, 1e-4, 1e-4])
-        client.changeDynamics(self.body, SLEEVE, jointLowerLimit=0.0, jointUpperLimit=spec.sleeve_travel)
-        client.setJointMotorControl2(self.body, SLEEVE, p.VELOCITY_CONTROL, force=0.0)
-        self.carrier = StageCarrier(client, self.body, pose)
+        client.changeDynamics(self.body, self.sleeve, jointLowerLimit=0.0, jointUpperLimit=spec.sleeve_travel)
+        client.setJointMotorControl2(self.body, self.sleeve, p.VELOCITY_CONTROL, force=0.0)
+        self.carrier = make_carrier(carrier, client, self.body, links, pose)
         self.velocity = 0.0
         self.torque_limit = 0.0
         self.stall_torque: float | None = None  # set while the spindle is stalled on a held head
@@ -54,19 +53,19 @@ class NutRunner:
     def drive(self, velocity: float, torque_limit: float) -> None:
         """Spindle velocity command (rad/s about tool +z) with the torque limit as motor force."""
         self.velocity, self.torque_limit = velocity, torque_limit
-        self._p.setJointMotorControl2(self.body, SPINDLE, p.VELOCITY_CONTROL, targetVelocity=velocity,
+        self._p.setJointMotorControl2(self.body, self.spindle, p.VELOCITY_CONTROL, targetVelocity=velocity,
                                       force=max(torque_limit, 0.0))
 
     def pre_step(self) -> tuple[float, float, float]:
         """Apply the sleeve spring; return (sleeve x, spindle angle, spindle applied torque)."""
-        (x, xd, _, _), (angle, _, _, torque) = self._p.getJointStates(self.body, (SLEEVE, SPINDLE))
-        self._p.setJointMotorControl2(self.body, SLEEVE, p.TORQUE_CONTROL,
+        (x, xd, _, _), (angle, _, _, torque) = self._p.getJointStates(self.body, (self.sleeve, self.spindle))
+        self._p.setJointMotorControl2(self.body, self.sleeve, p.TORQUE_CONTROL,
                                       force=-self.k * x - self.c * xd - self.preload + self.axial_load)
         return x, angle, torque
 
     def spindle_state(self) -> tuple[float, float, float]:
         """Spindle angle, velocity and applied motor torque."""
-        angle, velocity, _, torque = self._p.getJointState(self.body, SPINDLE)
+        angle, velocity, _, torque = self._p.getJointState(self.body, self.spindle)
         if self.stall_torque is not None:
             return float(angle), 0.0, self.stall_torque
         return float(angle), float(velocity), float(torque)
@@ -79,9 +78,9 @@ class NutRunner:
 
     def sleeve_x(self) -> float:
         """Sleeve compression in metres."""
-        return float(self._p.getJointState(self.body, SLEEVE)[0])
+        return float(self._p.getJointState(self.body, self.sleeve)[0])
 
     def settle(self, spin_angle: float) -> None:
         """Reset the sleeve to rest and the spindle to ``spin_angle`` (after a free-space teleport)."""
-        self._p.resetJointState(self.body, SLEEVE, 0.0, 0.0)
-        self._p.resetJointState(self.body, SPINDLE, spin_angle, self.velocity)
+        self._p.resetJointState(self.body, self.sleeve, 0.0, 0.0)
+        self._p.resetJointState(self.body, self.spindle, spin_angle, self.velocity)

@@ -149,7 +149,7 @@ class Scenario(Strict):
     name: str
     description: str = ""
     seed: int = 0
-    carrier: Literal["stage"] = "stage"
+    carrier: Literal["stage", "kuka"] = "stage"
     physics: Physics = Physics()
     tray: Tray = Tray()
     covers: tuple[Cover, ...]

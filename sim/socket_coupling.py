@@ -17,7 +17,7 @@ from typing import Any
 import pybullet as p
 
 from sim import frames
-from sim.nut_runner import SPINDLE, NutRunner
+from sim.nut_runner import NutRunner
 from sim.thread_model import REVOLUTE, ThreadedFastener, ThreadState
 
 LATERAL_TOLERANCE = 0.0015  # m between socket and head axes
@@ -44,7 +44,7 @@ def engaged(runner: NutRunner, fastener: ThreadedFastener, client: Any, *, keep:
 def entry_offset(runner: NutRunner, fastener: ThreadedFastener, client: Any, *,
                  keep: bool = False) -> float | None:
     """Head yaw in the socket from the nearest entry angle (rad), or None if not inside and coaxial."""
-    link = client.getLinkState(runner.body, SPINDLE, computeForwardKinematics=1)
+    link = client.getLinkState(runner.body, runner.spindle, computeForwardKinematics=1)
     socket: frames.Transform = (tuple(link[4]), tuple(link[5]))
     (x, y, z), q = frames.compose(frames.invert(socket), fastener.head_pose())
     lateral, insertion = (KEEP_LATERAL, KEEP_INSERTION) if keep else (LATERAL_TOLERANCE, MIN_INSERTION)
@@ -75,8 +75,8 @@ class SocketCoupling:
         self.release()
         offset = (entry_offset(runner, fastener, self._p) or 0.0) if centre else 0.0
         angle, velocity, _ = runner.spindle_state()
-        self._p.resetJointState(runner.body, SPINDLE, angle + offset, velocity)
-        self._constraint = int(self._p.createConstraint(fastener.body, REVOLUTE, runner.body, SPINDLE,
+        self._p.resetJointState(runner.body, runner.spindle, angle + offset, velocity)
+        self._constraint = int(self._p.createConstraint(fastener.body, REVOLUTE, runner.body, runner.spindle,
                                                         p.JOINT_GEAR, [0, 0, 1], [0, 0, 0], [0, 0, 0]))
         head = fastener.mem.hold[1] if fastener.mem.state is ThreadState.FASTENED else fastener.angle()
         self.relative = head - (angle + offset)
@@ -84,7 +84,7 @@ class SocketCoupling:
         self._p.changeConstraint(self._constraint, gearRatio=-1.0, maxForce=COUPLING_TORQUE, erp=0.0)
         self.runner, self.fastener = runner, fastener
         self.spindle_hold = runner.spindle_state()[0]
-        self._p.setCollisionFilterPair(runner.body, fastener.body, SPINDLE, REVOLUTE, 0)
+        self._p.setCollisionFilterPair(runner.body, fastener.body, runner.spindle, REVOLUTE, 0)
         self._penetration = self._plate_penetration()
 
     def release(self) -> None:
@@ -94,7 +94,8 @@ class SocketCoupling:
         if self.runner is not None and self.fastener is not None:
             self.runner.stall_torque = None
             self.runner.axial_load = 0.0
-            self._p.setCollisionFilterPair(self.runner.body, self.fastener.body, SPINDLE, REVOLUTE, 1)
+            self._p.setCollisionFilterPair(self.runner.body, self.fastener.body, self.runner.spindle,
+                                           REVOLUTE, 1)
         self._constraint, self.runner, self.fastener = -1, None, None
 
     def pre_step(self, dt: float) -> None:
@@ -106,18 +107,18 @@ class SocketCoupling:
         runner.axial_load = max(0.0, PLATE_STIFFNESS * pen + PLATE_DAMPING * (pen - self._penetration) / dt)
         self._penetration = pen
         if fastener.mem.state is ThreadState.FASTENED:
-            self._p.resetJointState(runner.body, SPINDLE, self.spindle_hold, 0.0)
+            self._p.resetJointState(runner.body, runner.spindle, self.spindle_hold, 0.0)
             runner.stall(dt)
         else:
             runner.stall_torque = None
-            spin, spin_rate = self._p.getJointState(runner.body, SPINDLE)[:2]
+            spin, spin_rate = self._p.getJointState(runner.body, runner.spindle)[:2]
             fastener.realign(spin + self.relative, spin_rate)
 
     def _plate_penetration(self) -> float:
         """How far the head top is past the socket's end plate (m, positive = pressing)."""
         if self.runner is None or self.fastener is None:
             return 0.0
-        link = self._p.getLinkState(self.runner.body, SPINDLE, computeForwardKinematics=1)
+        link = self._p.getLinkState(self.runner.body, self.runner.spindle, computeForwardKinematics=1)
         head = self._p.getLinkState(self.fastener.body, REVOLUTE, computeForwardKinematics=1)
         axis = frames.z_axis(link[5])
         top = self.fastener.height

@@ -37,7 +37,8 @@ class BenchRow:
         return {**asdict(self), "ok": self.ok}
 
 
-def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0) -> list[BenchRow]:
+def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0,
+                     target: float | None = 5.0) -> list[BenchRow]:
     """Steps/s and real-time factor over the contact-rich part: seated socket to fastener free."""
     backend = build_backend(load_scenario(scenario), seed)
     seat(backend, fastener_id)
@@ -50,7 +51,7 @@ def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0) -> list[Ben
     detail = f"{steps} steps, {sim:.2f} s sim, {turns:.2f} turns, {'free' if removed else 'NOT free'}"
     return [BenchRow("physics steps/s (unfastening)", f"{scenario}:{fastener_id}", steps / wall, "1/s",
                      detail=detail),
-            BenchRow("real-time factor (unfastening)", f"{scenario}:{fastener_id}", sim / wall, "×", 5.0,
+            BenchRow("real-time factor (unfastening)", f"{scenario}:{fastener_id}", sim / wall, "×", target,
                      at_least=True, detail=detail)]
 
 
@@ -94,6 +95,8 @@ def run_sim_bench(progress: Progress | None = None) -> list[BenchRow]:
     rows = unfastening_rows("m10_single", "s1")
     say("M10 unfastening inside pack16")
     rows += unfastening_rows("pack16", "t1")
+    say("M10 unfastening on the KUKA arm carrier")
+    rows += unfastening_rows("m10_arm", "s1", target=None)[1:]
     say("camera frames")
     rows += camera_rows()
     say("scene builds")

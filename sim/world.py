@@ -94,9 +94,12 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
     obstacles = {o.id: build_obstacle(client, shapes, o, fasteners[o.over]) for o in scenario.obstacles}
     home = (scenario.tool.start_position, frames.IDENTITY)
     sizes = sorted({f.size for f in scenario.fasteners}, key=lambda s: hex_size(s).s) or ["M10"]
-    runners = {size: NutRunner(client, shapes, hex_size(size), scenario.tool, park_pose(i))
-               for i, size in enumerate(sizes)}
-    gripper = Gripper(client, shapes, park_pose(len(sizes)))
+    kind = scenario.carrier
+    runners = {size: NutRunner(client, shapes, hex_size(size), scenario.tool, home, kind) for size in sizes}
+    gripper = Gripper(client, shapes, home, kind)
+    tools: tuple[NutRunner | Gripper, ...] = (*runners.values(), gripper)
+    for i, tool in enumerate(tools):
+        tool.carrier.park(park_pose(i))
     world = World(client, scenario, seed, streams, shapes, tray, covers, fasteners, obstacles, runners,
                   gripper, _priors(scenario, fasteners, streams.priors))
     first = gripper.carrier if scenario.tool.start == "gripper" else runners[sizes[0]].carrier

@@ -55,7 +55,7 @@ def test_cross_threaded_screw_runs_with_high_torque() -> None:
     assert backend.spindle().torque > 10.0
 
 
-@pytest.mark.parametrize("name", ["m10_vertical", "m10_tilted", "m10_left_hand"])
+@pytest.mark.parametrize("name", ["m10_vertical", "m10_tilted", "m10_left_hand", "m10_arm"])
 def test_screws_off_axis_and_left_hand_come_free(name: str) -> None:
     backend = build_backend(load_scenario(name))
     seat(backend, "s1")
