@@ -55,6 +55,24 @@ def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0,
                      at_least=True, detail=detail)]
 
 
+def tour_rows(scenario: str = "pack16") -> list[BenchRow]:
+    """Wall seconds per fastener for the reference unfastening of every plain screw of a pack."""
+    backend = build_backend(load_scenario(scenario))
+    start, removed, tried = time.perf_counter(), 0, 0
+    for spec in backend.world.scenario.fasteners:
+        covered = backend.truth().fasteners[spec.id].obstacles_over
+        if spec.kind != "screw" or spec.fault.value != "none" or covered:
+            continue
+        tried += 1
+        seat(backend, spec.id)
+        unfasten(backend, spec.id)
+        removed += backend.deposit()
+    wall = time.perf_counter() - start
+    backend.close()
+    return [BenchRow("wall per fastener (reference tour)", scenario, wall / max(tried, 1), "s", 3.0,
+                     detail=f"{removed}/{tried} plain screws removed, seat + unfasten + deposit")]
+
+
 def camera_rows(scenario: str = "pack16", frames: int = 10) -> list[BenchRow]:
     """Mean wall time of a noisy RGB-D frame at 320×240 and 640×480 looking at the pack."""
     backend = build_backend(load_scenario(scenario))
@@ -97,6 +115,8 @@ def run_sim_bench(progress: Progress | None = None) -> list[BenchRow]:
     rows += unfastening_rows("pack16", "t1")
     say("M10 unfastening on the KUKA arm carrier")
     rows += unfastening_rows("m10_arm", "s1", target=None)[1:]
+    say("reference tour of pack16")
+    rows += tour_rows()
     say("camera frames")
     rows += camera_rows()
     say("scene builds")
