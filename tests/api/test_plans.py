@@ -195,3 +195,18 @@ def test_openapi_documents_problem_details(client: httpx.Client) -> None:
     responses = spec["paths"]["/v1/plans"]["post"]["responses"]
     assert "application/problem+json" in responses["422"]["content"]
     assert client.get("/docs").status_code == 200
+
+
+def test_unexpected_faults_answer_500_without_internals(
+    client: httpx.Client, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import api.plan_service
+
+    def explode(*args: object) -> None:
+        raise RuntimeError("secret internals at /srv/unfasten")
+
+    monkeypatch.setattr(api.plan_service, "explain_plan", explode)
+    response = client.post("/v1/plans", json={"kind": "pddl", "domain": DOMAIN_TEXT, "problem": ONE_SCREW})
+    body = assert_problem(response, 500, "internal")
+    assert "secret" not in response.text and "/srv" not in response.text
+    assert body["detail"] == "the service failed; the fault is logged"

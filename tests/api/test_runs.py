@@ -258,3 +258,15 @@ def test_a_library_scenario_runs_in_the_simulator(make_client: Callable[..., htt
     assert outcomes[0]["outcome"] in ("removed", "handed-over")
     trace = client.get(f"/v1/runs/{run_id}/trace").json()
     assert trace["steps"][0]["action"] == "(locate s1)" and trace["sim_seconds"] > 0
+
+
+def test_a_crashing_run_fails_without_leaking_its_fault(make_client: Callable[..., httpx.Client]) -> None:
+    def crash(spec, observer, should_stop):  # type: ignore[no-untyped-def]
+        raise RuntimeError("secret internals")
+
+    client = make_client(program=crash)
+    run_id = client.post("/v1/runs", json={"scenario": "m10_single"}).json()["id"]
+    run = wait_for(client, run_id, ended)
+    assert run["status"] == "failed" and "secret" not in str(run)
+    trace = client.get(f"/v1/runs/{run_id}/trace").json()
+    assert trace["status"] == "failed" and trace["steps"] == []
