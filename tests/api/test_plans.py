@@ -99,6 +99,45 @@ def test_adl_pddl_is_compiled_for_each_engine(client: httpx.Client, engine: str)
     assert result["explanation"]["goals_reached"]
 
 
+COST_DOMAIN = """(define (domain c) (:requirements :strips :typing :action-costs)
+ (:types p) (:predicates (at ?x - p) (link ?a ?b - p)) (:functions (total-cost) - number)
+ (:action go :parameters (?a ?b - p) :precondition (and (at ?a) (link ?a ?b))
+  :effect (and (not (at ?a)) (at ?b) (increase (total-cost) 1))))"""
+COST_PROBLEM = """(define (problem q) (:domain c) (:objects a b c - p)
+ (:init (at a) (link a b) (link b c) (= (total-cost) 0)) (:goal (at c)) (:metric minimize (total-cost)))"""
+NUMERIC_DOMAIN = """(define (domain n) (:requirements :strips :numeric-fluents)
+ (:predicates (done)) (:functions (fuel))
+ (:action burn :parameters () :precondition (> (fuel) 2) :effect (and (decrease (fuel) 3) (done))))"""
+NUMERIC_PROBLEM = "(define (problem m) (:domain n) (:init (= (fuel) 5)) (:goal (done)))"
+
+
+@pytest.mark.parametrize(
+    ("domain", "problem", "engine", "plan"),
+    [
+        (COST_DOMAIN, COST_PROBLEM, "fast-downward", ["(go a b)", "(go b c)"]),
+        (NUMERIC_DOMAIN, NUMERIC_PROBLEM, "tamer", ["(burn)"]),
+    ],
+    ids=["action-costs", "numeric-falls-back-to-tamer"],
+)
+def test_auto_engine_choice(
+    client: httpx.Client, domain: str, problem: str, engine: str, plan: list[str]
+) -> None:
+    response = client.post("/v1/plans", json={"kind": "pddl", "domain": domain, "problem": problem})
+    assert response.status_code == 200, response.text
+    assert (response.json()["engine"], response.json()["plan"]) == (engine, plan)
+
+
+def test_numeric_pddl_for_an_engine_without_numbers_names_the_feature(client: httpx.Client) -> None:
+    body = {
+        "kind": "pddl",
+        "domain": NUMERIC_DOMAIN,
+        "problem": NUMERIC_PROBLEM,
+        "options": {"engine": "pyperplan"},
+    }
+    problem = assert_problem(client.post("/v1/plans", json=body), 422, "unsupported-pddl")
+    assert "NUMERIC" in str(problem["requirement"]).upper()
+
+
 def test_unsolvable_pddl_returns_no_plan(client: httpx.Client) -> None:
     response = client.post("/v1/plans", json={"kind": "pddl", "domain": TOY_DOMAIN, "problem": UNSOLVABLE})
     assert response.status_code == 200
