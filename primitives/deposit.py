@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from primitives.backend import ToolName
+from primitives.observation import Fault
 from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
 
@@ -22,5 +23,7 @@ class Deposit(Primitive):
             in_bin=arrived, contact_probs={}, sleeve_force=0.0, aim_error_mm=None, grasp_prob=None
         )
         if not arrived:
-            return Outcome(OutcomeStatus.FAILED, reason="the bin saw no part arrive", readings=(cleared,))
+            # the part is not where the tool is: a person has to find it, it is never counted removed
+            lost = cleared.updated(fault=Fault.UNREACHABLE, fault_reason="deposit: the bin saw no part arrive")
+            return Outcome(OutcomeStatus.FAILED, reason=lost.fault_reason, readings=(lost,))
         return Outcome(OutcomeStatus.SUCCEEDED, readings=(cleared,))

@@ -54,7 +54,7 @@ class Explore(Primitive):
             yaw = angle - math.pi / 2
             transit(ctx.guard, coaxial(top + reach * out, normal, yaw, 0.01), approach=0.03)
             ctx.guard.move(coaxial(top + reach * out, normal, yaw, -depth), speed=0.03)
-            result = ctx.guard.move(coaxial(top, normal, yaw, -depth), speed=0.01, force_limit=CONTACT_N)
+            result, _ = ctx.guard.touch(coaxial(top, normal, yaw, -depth), CONTACT_N, speed=0.01)
             ctx.sample_forces()
             if result.stopped_by_force:
                 p = np.asarray(result.pose.position) - top

@@ -123,11 +123,7 @@ class HeadMeasurer:
         self, frame: CameraFrame, u: float, v: float, z_hex: float | None, flats_px: float
     ) -> float:
         """Fuse the head-top depth (median, ~1 % bias) with Z = f·S_real/S_image by inverse variance."""
-        radius = max(1.5, 0.3 * flats_px)
-        h, w = frame.depth.shape
-        vs, us = np.mgrid[0:h, 0:w]
-        disk = (us - u) ** 2 + (vs - v) ** 2 <= radius**2
-        depth = frame.depth[disk & (frame.depth > 0)]
+        depth = frame.depth[self._top_face(frame, u, v, flats_px) & (frame.depth > 0)]
         if depth.size == 0:
             return float(z_hex) if z_hex is not None else 0.0
         z_depth = float(np.median(depth))
@@ -136,6 +132,17 @@ class HeadMeasurer:
         var_depth = (0.01 * z_depth) ** 2
         var_hex = (z_hex * 0.08 / max(flats_px / math.sqrt(3.0), 1.0)) ** 2
         return (z_depth / var_depth + z_hex / var_hex) / (1.0 / var_depth + 1.0 / var_hex)
+
+    def _top_face(
+        self, frame: CameraFrame, u: float, v: float, flats_px: float, outer: float = 0.3
+    ) -> NDArray[np.bool_]:
+        """Return the pixels of the head's top face: a disk, or for a nut the ring around its stud."""
+        h, w = frame.depth.shape
+        vs, us = np.mgrid[0:h, 0:w]
+        r2 = (us - u) ** 2 + (vs - v) ** 2
+        if self.kind == "nut":
+            return np.asarray((r2 >= (0.36 * flats_px) ** 2) & (r2 <= (0.45 * flats_px) ** 2))
+        return np.asarray(r2 <= max(1.5, outer * flats_px) ** 2)
 
     def _cover(
         self, frame: CameraFrame, det: Detection, head_cam: FloatArray, rng: np.random.Generator
@@ -159,8 +166,9 @@ class HeadMeasurer:
         self, frame: CameraFrame, u: float, v: float, flats_px: float, head_cam: FloatArray
     ) -> tuple[FloatArray, float]:
         """Return the head top's normal (camera frame) and its std: a plane fit, or 3 points (ablation)."""
+        inside_face = self._top_face(frame, u, v, flats_px, outer=0.4)
         h, w = frame.depth.shape
-        radius = max(2.0, 0.4 * flats_px)
+        radius = max(2.0, 0.45 * flats_px)
         box = (
             max(0, int(u - radius)),
             max(0, int(v - radius)),
@@ -168,8 +176,7 @@ class HeadMeasurer:
             min(h, int(v + radius) + 1),
         )
         points, valid = deproject(frame.depth, frame.intrinsics, box)
-        vs, us = np.mgrid[box[1] : box[3], box[0] : box[2]]
-        inside = valid & ((us - u) ** 2 + (vs - v) ** 2 <= radius**2)
+        inside = valid & inside_face[box[1] : box[3], box[0] : box[2]]
         fallback = np.array([0.0, 0.0, -1.0])
         if self.use_ransac and inside.sum() >= 12:
             return least_squares_plane(points[inside], toward=-head_cam).normal, 0.035
@@ -182,7 +189,10 @@ class HeadMeasurer:
         radius = f * self.footprint_radius / d0
         h, w = frame.depth.shape
         vs, us = np.mgrid[0:h, 0:w]
-        disk = (us - u0) ** 2 + (vs - v0) ** 2 <= radius**2
+        r2 = (us - u0) ** 2 + (vs - v0) ** 2
+        disk = r2 <= radius**2
+        if self.kind == "nut":  # the stud a nut sits on is not an obstacle
+            disk &= r2 > (f * (0.36 * self.dims.s) / d0) ** 2
         depth = frame.depth[disk]
         if depth.size == 0:
             return 0.0

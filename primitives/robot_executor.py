@@ -113,7 +113,7 @@ class RobotExecutor:
         fastener = args[-1] if args else None
         if outcome.obstacles is not None:
             self.obstacles = tuple(sorted(set(self.obstacles) | set(outcome.obstacles)))
-        if action in COMMITS and outcome.status is not OutcomeStatus.FAILED:
+        if action in COMMITS and outcome.ok:
             self.committed = fastener
         if action == "unfasten" and outcome.ok:
             self.holding = fastener
