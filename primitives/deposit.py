@@ -24,6 +24,8 @@ class Deposit(Primitive):
         )
         if not arrived:
             # the part is not where the tool is: a person has to find it, it is never counted removed
-            lost = cleared.updated(fault=Fault.UNREACHABLE, fault_reason="deposit: the bin saw no part arrive")
+            lost = cleared.updated(
+                fault=Fault.UNREACHABLE, fault_reason="deposit: the bin saw no part arrive"
+            )
             return Outcome(OutcomeStatus.FAILED, reason=lost.fault_reason, readings=(lost,))
         return Outcome(OutcomeStatus.SUCCEEDED, readings=(cleared,))
