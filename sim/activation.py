@@ -18,6 +18,7 @@ class Activation:
     def __init__(self, client: Any) -> None:
         self._p = client
         self._awake: dict[int, bool] = {}
+        self.stale = True  # bookkeeping was dropped: the next pass must run
 
     def set(self, body: int, awake: bool) -> None:
         """Wake or put ``body`` to sleep (no call if it is already so)."""
@@ -37,3 +38,4 @@ class Activation:
             self._awake.clear()
         else:
             self._awake.pop(body, None)
+        self.stale = True

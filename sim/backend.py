@@ -60,6 +60,7 @@ TOOL_REACH = {ToolName.NUT_RUNNER: 0.035, ToolName.GRIPPER: 0.06}
 FREE_SPEED = 0.25  # m/s of trips to the bin
 SAFE_HEIGHT = 0.35
 _THREADED = (ThreadState.FASTENED, ThreadState.TURNING)
+SLEEP_EVERY = 8  # physics steps between sleep/wake passes (8 ms: the tool moves < 0.5 mm)
 
 
 class PyBulletBackend:
@@ -79,6 +80,7 @@ class PyBulletBackend:
         self._holding: str | None = None
         self._touched: set[int] = set()
         self._by_body = {f.body: f for f in world.fasteners.values() if f.body >= 0}
+        self._anchors = [(f, f.frame[0]) for f in self._by_body.values()]
         self._coupling = SocketCoupling(self._p)
         self._activation = Activation(self._p)
         self._tools: list[NutRunner | Gripper] = [*world.runners.values(), world.gripper]
@@ -215,12 +217,13 @@ class PyBulletBackend:
         """One physics step: sleeve spring, thread holds, step, sensing, coupling, breakaway, freeing."""
         body = self._body()
         runner = body if isinstance(body, NutRunner) else None
-        tool_pos = body.carrier.target[0]
-        near = [f for f in self._by_body.values()
-                if f.mem.state in _THREADED and _dist(f.frame[0], tool_pos) < NEAR]
+        tx, ty, tz = body.carrier.target[0]
+        near = [f for f, (x, y, z) in self._anchors
+                if (x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2 < NEAR * NEAR and f.mem.state in _THREADED]
         for f in near:
             f.hold()
-        self._sleep_idle(body, near)
+        if self._steps % SLEEP_EVERY == 0 or self._activation.stale:
+            self._sleep_idle(body, near)
         self._coupling.pre_step(self.dt)
         if runner is not None:
             runner.pre_step()
@@ -248,6 +251,7 @@ class PyBulletBackend:
             self._activation.set(tool.body, tool is body)
         for f in self._by_body.values():
             self._activation.set(f.body, f in near or f.mem.state in (ThreadState.TURNING, ThreadState.HELD))
+        self._activation.stale = False
 
     def _drive_coupled(self, runner: NutRunner, near: list[ThreadedFastener], pose: Transform) -> None:
         if not near and self._coupling.fastener is None:
@@ -436,8 +440,9 @@ def _unit(q: tuple[float, ...]) -> frames.Quat:
 
 
 def _lerp(a: Transform, b: Transform, t: float) -> Transform:
-    pos = tuple(x + t * (y - x) for x, y in zip(a[0], b[0], strict=True))
-    return ((pos[0], pos[1], pos[2]), frames.slerp(a[1], b[1], t))
+    (ax, ay, az), (bx, by, bz) = a[0], b[0]
+    orientation = a[1] if a[1] == b[1] else frames.slerp(a[1], b[1], t)
+    return ((ax + t * (bx - ax), ay + t * (by - ay), az + t * (bz - az)), orientation)
 
 
 def _axial_torque(contacts: Any, f: ThreadedFastener) -> float:

@@ -107,11 +107,16 @@ class StageCarrier:
         self.target: Transform = pose
         self.joints = STAGE_JOINTS
         self._joints: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        self._wrist_of: frames.Quat | None = None  # orientation that ``_wrist`` solves
+        self._wrist = (0.0, 0.0, 0.0)
         self.teleport(pose)
 
     def _solve(self, pose: Transform) -> tuple[float, ...]:
-        near = (self._joints[3], self._joints[4], self._joints[5])
-        return (*pose[0], *zyz(pose[1], near))
+        if pose[1] != self._wrist_of:
+            near = (self._joints[3], self._joints[4], self._joints[5])
+            self._wrist = zyz(pose[1], near)
+            self._wrist_of = pose[1]
+        return (*pose[0], *self._wrist)
 
     def command(self, pose: Transform) -> None:
         """Servo the tool point towards ``pose``."""

@@ -42,39 +42,59 @@ def contact_wrench(contacts: Sequence[Any], tool: Transform) -> tuple[list[float
 
 
 class ForceSensor:
-    """Noisy, low-passed wrist wrench updated every physics step."""
+    """Noisy, low-passed wrist wrench updated every physics step (plain floats: this runs 1000×/s)."""
+
+    BLOCK = 1024  # noise samples drawn at a time
 
     def __init__(self, rng: np.random.Generator, force_std: float, torque_std: float, dt: float) -> None:
         self._rng = rng
-        self._std = np.array([force_std] * 3 + [torque_std] * 3)
+        self._std = (force_std,) * 3 + (torque_std,) * 3
         self._alpha = dt / (dt + 1.0 / (2 * math.pi * CUTOFF_HZ))
-        self.filtered = np.zeros(6)
-        self.raw = np.zeros(6)
+        self._noise: list[list[float]] = []
+        self._next = 0
+        self._filtered = [0.0] * 6
+        self.raw = (0.0,) * 6
+
+    def _draw(self) -> list[float]:
+        if self._next >= len(self._noise):
+            block = self._rng.standard_normal((self.BLOCK, 6)) * np.asarray(self._std)
+            self._noise, self._next = block.tolist(), 0
+        self._next += 1
+        return self._noise[self._next - 1]
 
     def update(self, world_wrench: list[float], tool: Transform) -> None:
         """Feed one step's contact wrench (world frame) and filter it in the tool frame."""
-        raw = np.zeros(6)
+        raw = (0.0,) * 6
         if any(world_wrench):
             (a, b, c), (d, e, f), (g, h, i) = frames.rows(tool[1])  # world→tool is the transpose
             fx, fy, fz, tx, ty, tz = world_wrench
-            raw[:] = (a * fx + d * fy + g * fz, b * fx + e * fy + h * fz, c * fx + f * fy + i * fz,
-                      a * tx + d * ty + g * tz, b * tx + e * ty + h * tz, c * tx + f * ty + i * tz)
+            raw = (a * fx + d * fy + g * fz, b * fx + e * fy + h * fz, c * fx + f * fy + i * fz,
+                   a * tx + d * ty + g * tz, b * tx + e * ty + h * tz, c * tx + f * ty + i * tz)
         self.raw = raw
-        noisy = raw + self._rng.normal(0.0, 1.0, 6) * self._std
-        self.filtered += self._alpha * (noisy - self.filtered)
+        k, old = self._alpha, self._filtered
+        self._filtered = [y + k * (r + n - y) for y, r, n in zip(old, raw, self._draw(), strict=True)]
 
     def reset(self) -> None:
         """Forget the filter history (after a teleport with nothing in contact)."""
-        self.filtered = self._rng.normal(0.0, 1.0, 6) * self._std * math.sqrt(self._alpha / (2 - self._alpha))
+        scale = math.sqrt(self._alpha / (2 - self._alpha))  # stationary std of the filtered noise
+        self._filtered = [n * scale for n in self._draw()]
+
+    @property
+    def filtered(self) -> np.ndarray:
+        """The filtered wrench [fx, fy, fz, tx, ty, tz] in the tool frame."""
+        return np.asarray(self._filtered)
 
     def force_norm(self) -> float:
         """Return |filtered force| in newtons (what a guard compares to its limit)."""
-        return float(np.linalg.norm(self.filtered[:3]))
+        fx, fy, fz = self._filtered[:3]
+        return math.sqrt(fx * fx + fy * fy + fz * fz)
 
-    def state(self) -> tuple[float, ...]:
-        """Filter state for snapshots."""
-        return tuple(float(v) for v in self.filtered)
+    def state(self) -> tuple[object, ...]:
+        """Filter and noise-stream state for snapshots."""
+        return (tuple(self._filtered), self._noise, self._next)
 
-    def restore(self, state: tuple[float, ...]) -> None:
+    def restore(self, state: tuple[object, ...]) -> None:
         """Undo to a :meth:`state`."""
-        self.filtered = np.array(state)
+        filtered, noise, index = state
+        self._filtered = list(filtered)  # type: ignore[call-overload]
+        self._noise, self._next = noise, index  # type: ignore[assignment]
