@@ -405,9 +405,10 @@ class PyBulletBackend:
     def _covers_head(self, body: int, f: ThreadedFastener) -> bool:
         if f.body < 0 or f.mem.state in (ThreadState.HELD, ThreadState.IN_BIN):
             return False
-        lo, hi = self._p.getAABB(body)
-        (x, y, z), r = f.head_pose()[0], f.size.apothem
-        return bool(lo[0] - r < x < hi[0] + r and lo[1] - r < y < hi[1] + r and hi[2] > z - 0.002)
+        # lying on the head: within 3 mm of its hex, on the top side (not just beside it)
+        (_, _, top), _ = f.head_pose()
+        near = self._p.getClosestPoints(body, f.body, 0.003, -1, 1)
+        return any(point[6][2] > top - 0.0015 for point in near)
 
     def state_hash(self) -> str:
         """Hash every body's pose and joint state and the thread states (determinism tests)."""

@@ -152,3 +152,17 @@ def test_joint_torques_carry_gravity_and_noise(m10: PyBulletBackend) -> None:
     efforts = m10.joint_torques()
     assert len(efforts) == 6
     assert efforts[2] > 10.0  # the z slide holds the tool up against gravity
+
+
+def test_pushing_the_cable_off_the_head() -> None:
+    backend = build_backend(load_scenario("cable_over_m10"))
+    assert backend.truth().fasteners["s1"].obstacles_over == ("cable1",)
+    backend.change_tool(ToolName.GRIPPER)
+    backend.set_gripper(0.0, 20.0)
+    x, y, z = backend.truth().fasteners["s1"].pose.position
+    # sweep along the cable's normal (it lies at 30°) at the height of the cable
+    nx, ny = -math.sin(math.radians(30)), math.cos(math.radians(30))
+    backend.move_tool(Pose((x - 0.05 * nx, y - 0.05 * ny, z + 0.004)), speed=0.2)
+    backend.move_tool(Pose((x + 0.06 * nx, y + 0.06 * ny, z + 0.004)), speed=0.05, force_limit=60.0)
+    backend.step(0.5)
+    assert backend.truth().fasteners["s1"].obstacles_over == ()
