@@ -245,17 +245,19 @@ def _timings(read: float, planned: float, total: float) -> TimingsPublic:
 
 
 def _explanation_public(explanation: PlanExplanation | None) -> ExplanationPublic | None:
+    """Copy an explanation into response models; its fields are typed already, so skip validation."""
     if explanation is None:
         return None
-    return ExplanationPublic(
+    return ExplanationPublic.model_construct(
         goals=list(explanation.goals),
         goals_reached=explanation.goals_reached,
         steps=[
-            StepPublic(
+            StepPublic.model_construct(
                 index=s.index,
                 action=s.action,
                 preconditions=[
-                    ConditionPublic(condition=c.condition, holds=c.holds) for c in s.preconditions
+                    ConditionPublic.model_construct(condition=c.condition, holds=c.holds)
+                    for c in s.preconditions
                 ],
                 achieves=list(s.achieves),
                 serves=list(s.serves),

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import unified_planning.model as up_model
 from unified_planning.model import FNode
@@ -216,8 +217,16 @@ def explain_strips(
         effects.append(eff)
         states.append(eff.apply(states[-1]))
     steps_done = len(states) - 1
-    changed = [states[i] ^ states[i + 1] for i in range(steps_done)]
-    achieves = [[g for g in goal if g not in states[i] and g in states[i + 1]] for i in range(steps_done)]
+    # what a step changed, from its (small) effect sets rather than by comparing whole states
+    changed = [
+        (e.add - before) | ((e.delete - e.add) & before)
+        for e, before in zip(effects[:steps_done], states[:steps_done], strict=True)
+    ]
+    goals = frozenset(goal)
+    achieves = [
+        [g for g in goal if g in hit and g in states[i + 1]] if (hit := changed[i] & goals) else []
+        for i in range(steps_done)
+    ]
     achieves += [[] for _ in range(len(effects) - steps_done)]
     serves = [set(a) for a in achieves]
     for j in range(steps_done - 1, -1, -1):
@@ -228,23 +237,32 @@ def explain_strips(
             supporter = next((i for i in range(j - 1, -1, -1) if atom in changed[i]), None)
             if supporter is not None:
                 serves[supporter] |= serves[j]
+    text = {g: str(g) for g in goal}
     steps = tuple(
         ActionExplanation(
             index=i,
             action=str(plan[i]),
             preconditions=_strips_checks(eff.pre_pos, eff.pre_neg, states[i]),
-            achieves=tuple(str(g) for g in achieves[i]),
-            serves=tuple(str(g) for g in goal if g in serves[i]),
+            achieves=tuple(text[g] for g in achieves[i]),
+            serves=tuple(text[g] for g in goal if g in serves[i]),
         )
         for i, eff in enumerate(effects)
     )
     reached = steps_done == len(plan) and all(g in states[-1] for g in goal)
-    return PlanExplanation(goals=tuple(str(g) for g in goal), steps=steps, goals_reached=reached)
+    return PlanExplanation(goals=tuple(text[g] for g in goal), steps=steps, goals_reached=reached)
 
 
 def _strips_checks(
     positive: frozenset[Fact], negative: frozenset[Fact], facts: frozenset[Fact]
 ) -> tuple[ConditionCheck, ...]:
-    checks = [ConditionCheck(str(f), f in facts) for f in sorted(positive)]
-    checks += [ConditionCheck(f"(not {f})", f not in facts) for f in sorted(negative)]
-    return tuple(checks)
+    return tuple(
+        ConditionCheck(text, (f in facts) == wanted) for text, f, wanted in _rendered(positive, negative)
+    )
+
+
+@lru_cache(maxsize=4096)
+def _rendered(positive: frozenset[Fact], negative: frozenset[Fact]) -> tuple[tuple[str, Fact, bool], ...]:
+    """Return each precondition's text, fact and wanted truth, sorted (memoised: schemas repeat)."""
+    return tuple(
+        [(str(f), f, True) for f in sorted(positive)] + [(f"(not {f})", f, False) for f in sorted(negative)]
+    )
