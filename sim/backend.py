@@ -21,6 +21,9 @@ Semantics primitives can rely on (all SI units, world frame z up):
   lifts the socket off the head.
 * Camera: mounted 75 mm along tool +y and 100 mm behind the tool point, looking along −z (the
   tool itself is out of view); ``camera_pose(tool_pose)`` says where it will be for a tool pose.
+* Head frames (truth; what vision estimates): origin at the hex top centre, z out of the hole,
+  x normal to a flat (flats every 60°). Gripper fingers close along tool ±x, so a gripper yaw equal
+  to the head yaw (mod 60°) grips two flats; +30° grips corners and a turn then cams the fingers.
 * A fastener that travels its engaged length while the tool touches it is carried by the tool
   (magnetic socket / grasp) until ``deposit()``; ``change_tool`` goes to the rack and back to the
   home pose and refuses while something is held.
