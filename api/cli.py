@@ -11,8 +11,10 @@ import typer
 
 from api.commands import bench_api as bench_api_commands
 from api.commands import bench_sim
+from api.commands import bench_skills as bench_skills_commands
 from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
+from api.commands import run as run_commands
 from api.commands import serve as serve_commands
 
 app = typer.Typer(
@@ -36,6 +38,8 @@ REGISTRARS: tuple[Registrar, ...] = (
     serve_commands.register,
     bench_api_commands.register,
     bench_sim.register,
+    run_commands.register,
+    bench_skills_commands.register,
 )
 
 for _register in REGISTRARS:

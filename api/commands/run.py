@@ -19,6 +19,7 @@ from predicates.grounding import SENSED_BY, ground
 from primitives.outcome import Telemetry
 from primitives.robot_executor import RobotExecutor
 from sim.scenario import load_scenario
+from sim.truth import WorldTruth
 from sim.world import build_backend
 
 console = Console(width=150)
@@ -61,12 +62,20 @@ def summary(trace: Trace) -> dict[str, object]:
 
 def run_scenario(scenario_name: str, seed: int | None = None, observer: _Progress | None = None) -> Trace:
     """Build the scenario's world, run the replan loop over the robot executor, return the trace."""
+    return run_with_truth(scenario_name, seed, observer)[0]
+
+
+def run_with_truth(
+    scenario_name: str, seed: int | None = None, observer: _Progress | None = None
+) -> tuple[Trace, WorldTruth]:
+    """Run like :func:`run_scenario` and also return the world's ground truth at the end (benchmarks)."""
     scenario = load_scenario(scenario_name)
     seed = scenario.seed if seed is None else seed
     backend = build_backend(scenario, seed)
     try:
         config = LoopConfig(scenario=scenario.name, seed=seed)
-        return ReplanLoop(RobotExecutor(backend), ground, SENSED_BY, config, observer=observer).run()
+        trace = ReplanLoop(RobotExecutor(backend), ground, SENSED_BY, config, observer=observer).run()
+        return trace, backend.truth()
     finally:
         backend.close()
 

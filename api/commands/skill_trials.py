@@ -1,0 +1,250 @@
+"""Trials behind ``unfasten bench locate`` and ``bench insert``: random screws, skills, ground truth.
+
+Worlds are generated scenarios (random ISO sizes, positions, small tilts and loose
+travel, on a horizontal and a vertical cover). Each trial runs inside
+``backend.snapshot()`` so that configurations see the same world; truth comes from
+``backend.truth()`` and the sim's socket coupling (this module is the only place
+that looks at it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from primitives.cell_config import CellConfig
+from primitives.frames import rotation, yaw_in_frame
+from primitives.geometry import Pose
+from primitives.hex_pose import wrap_periodic
+from primitives.observation import ContactState, Observation
+from primitives.robot_executor import RobotExecutor
+from sim.backend import PyBulletBackend
+from sim.scenario import Cover, FastenerSpec, Scenario
+from sim.world import build_backend
+
+SIZES = ("M5", "M6", "M8", "M10", "M12")
+PER_WORLD = 10
+LOCATE_CONFIGS: dict[str, tuple[bool, bool]] = {
+    "detector only": (False, False),
+    "detector + Kalman": (True, False),
+    "detector + RANSAC": (False, True),
+    "detector + Kalman + RANSAC": (True, True),
+}
+MAX_ACTIONS = 12
+
+
+@dataclass(frozen=True)
+class LocateTrial:
+    """One screw located with one configuration, and whether the insertion after it clamped."""
+
+    config: str
+    found: bool
+    error_mm: tuple[float, float, float]  # in the fastener frame: in-plane x, y, and along the axis z
+    normal_error: float
+    yaw_error: float
+    views: int
+    wall: float
+    inserted: bool
+
+
+@dataclass(frozen=True)
+class InsertTrial:
+    """One insertion from an offset estimate through the contact MDP."""
+
+    offset_mm: float
+    succeeded: bool
+    reinserts: int
+    actions: int
+    decisions: tuple[tuple[ContactState, ContactState], ...]  # (ground truth, predicted)
+    sim_seconds: float
+    wall: float
+
+
+def random_world(rng: np.random.Generator, index: int) -> Scenario:
+    """Return a scenario of PER_WORLD random screws: eight on the top cover, two on a side cover."""
+    top = Cover(id="top", center=(0.0, 0.0, 0.1), size=(0.5, 0.34))
+    side = Cover(id="side", center=(0.3, 0.0, 0.05), normal="+x", size=(0.3, 0.08))
+    fasteners = []
+    for k in range(PER_WORLD):
+        on_side = k >= 8
+        if on_side:
+            at = (-0.08 + 0.16 * (k - 8) + rng.uniform(-0.01, 0.01), rng.uniform(-0.005, 0.005))
+        else:
+            at = (
+                -0.18 + 0.12 * (k % 4) + rng.uniform(-0.01, 0.01),
+                -0.09 + 0.18 * (k // 4) + rng.uniform(-0.01, 0.01),
+            )
+        tilt = tuple(float(np.clip(rng.normal(0.0, 1.0), -2.5, 2.5)) for _ in range(2))
+        fasteners.append(
+            FastenerSpec(
+                id=f"r{k}",
+                size=str(rng.choice(SIZES)),
+                cover="side" if on_side else "top",
+                at=at,
+                tilt_deg=(tilt[0], tilt[1]),
+                initial_travel_mm=float(rng.uniform(0.0, 2.0)),
+            )
+        )
+    return Scenario(name=f"random-screws-{index}", seed=index, covers=(top, side), fasteners=tuple(fasteners))
+
+
+def worlds(n: int, seed: int) -> Iterator[tuple[PyBulletBackend, list[str]]]:
+    """Yield backends with their screw ids until ``n`` screws have been handed out."""
+    rng = np.random.default_rng(seed)
+    handed, index = 0, 0
+    while handed < n:
+        scenario = random_world(rng, seed * 1000 + index)
+        backend = build_backend(scenario, scenario.seed)
+        ids = [f.id for f in scenario.fasteners][: n - handed]
+        try:
+            yield backend, ids
+        finally:
+            backend.close()
+        handed += len(ids)
+        index += 1
+
+
+def coupled(backend: PyBulletBackend, fid: str) -> bool:
+    """Return whether the sim's socket is coupled to ``fid`` (the success contact state)."""
+    coupling = getattr(backend, "_coupling", None)
+    fastener = getattr(coupling, "fastener", None)
+    return fastener is not None and fastener.spec.id == fid
+
+
+def true_contact(backend: PyBulletBackend, fid: str, stiffness: float) -> ContactState:
+    """Return the ground-truth contact state of the sleeve on screw ``fid``."""
+    if coupled(backend, fid):
+        return ContactState.SUCCESS
+    truth = backend.truth()
+    head = truth.fasteners[fid]
+    rot = rotation(head.pose.orientation)
+    tool = truth.tool_pose
+    rim = np.asarray(tool.position) + backend.sleeve_force() / stiffness * rotation(tool.orientation)[:, 2]
+    offset = float((rim - np.asarray(head.pose.position)) @ rot[:, 2])
+    if backend.sleeve_force() < 1.0:
+        return ContactState.LOST
+    from primitives.hex_sizes import hex_dims
+
+    return ContactState.PART if offset > -0.5 * hex_dims(head.size).k else ContactState.LOST
+
+
+def _frame_error(estimate: Pose, truth: Pose) -> tuple[tuple[float, float, float], float, float]:
+    """Return the position error in the true fastener frame (mm), the normal and the yaw error (rad)."""
+    rot = rotation(truth.orientation)
+    delta = rot.T @ (np.asarray(estimate.position) - np.asarray(truth.position)) * 1000
+    n_est, n_true = rotation(estimate.orientation)[:, 2], rot[:, 2]
+    normal_error = math.acos(max(-1.0, min(1.0, float(n_est @ n_true))))
+    side_true = wrap_periodic(yaw_in_frame(rot[:, 0], n_true) + math.pi / 2)
+    side_est = yaw_in_frame(rotation(estimate.orientation)[:, 0], n_est)
+    yaw_error = abs(wrap_periodic(side_est - side_true))
+    return (float(delta[0]), float(delta[1]), float(delta[2])), normal_error, yaw_error
+
+
+def locate_trials(n: int, seed: int) -> list[LocateTrial]:
+    """Locate ``n`` random screws with every configuration; insert after each (Table I)."""
+    trials: list[LocateTrial] = []
+    for backend, ids in worlds(n, seed):
+        for fid in ids:
+            for name, (kalman, ransac) in LOCATE_CONFIGS.items():
+                with backend.snapshot():
+                    trials.append(_locate_once(backend, fid, name, kalman, ransac))
+    return trials
+
+
+def _locate_once(backend: PyBulletBackend, fid: str, name: str, kalman: bool, ransac: bool) -> LocateTrial:
+    base = CellConfig()
+    config = dataclasses.replace(
+        base, locate=dataclasses.replace(base.locate, use_kalman=kalman, use_ransac=ransac)
+    )
+    executor = RobotExecutor(backend, config)
+    obs = executor.initial_observation()
+    start = time.perf_counter()
+    outcome = executor.execute("locate", (fid,), obs)
+    wall = time.perf_counter() - start
+    obs = obs.with_readings(*outcome.readings)
+    reading = obs.fasteners[fid]
+    views = len(outcome.telemetry.series.get("view_x", ()))
+    if reading.pose is None or not outcome.ok:
+        nan = (math.nan, math.nan, math.nan)
+        return LocateTrial(name, False, nan, math.nan, math.nan, views, wall, False)
+    error, normal_error, yaw_error = _frame_error(reading.pose, backend.truth().fasteners[fid].pose)
+    inserted = False
+    for action in ("mate", "insert"):
+        out = executor.execute(action, (fid,), obs)
+        obs = obs.with_readings(*out.readings)
+        if not out.ok:
+            break
+    else:
+        inserted = coupled(backend, fid)
+    return LocateTrial(name, True, error, normal_error, yaw_error, views, wall, inserted)
+
+
+def insert_trials(n: int, seed: int) -> list[InsertTrial]:
+    """Run ``n`` insertions from estimates 2.5–9.5 mm off through the contact MDP (§IV.C)."""
+    rng = np.random.default_rng(seed + 7)
+    trials: list[InsertTrial] = []
+    for backend, ids in worlds(n, seed):
+        for fid in ids:
+            with backend.snapshot():
+                trials.append(_insert_once(backend, fid, rng))
+    return trials
+
+
+def _offset_observation(
+    executor: RobotExecutor, fid: str, rng: np.random.Generator
+) -> tuple[Observation, float]:
+    """Locate ``fid`` properly, then move its estimate 2.5–9.5 mm off in a random in-plane direction."""
+    obs = executor.initial_observation()
+    obs = obs.with_readings(*executor.execute("locate", (fid,), obs).readings)
+    reading = obs.fasteners[fid]
+    assert reading.pose is not None
+    rot = rotation(reading.pose.orientation)
+    radius, angle = rng.uniform(0.0025, 0.0095), rng.uniform(0.0, 2 * math.pi)
+    shifted = np.asarray(reading.pose.position) + radius * (
+        math.cos(angle) * rot[:, 0] + math.sin(angle) * rot[:, 1]
+    )
+    pose = Pose((float(shifted[0]), float(shifted[1]), float(shifted[2])), reading.pose.orientation)
+    return obs.with_readings(reading.updated(pose=pose)), radius * 1000
+
+
+def _insert_once(backend: PyBulletBackend, fid: str, rng: np.random.Generator) -> InsertTrial:
+    executor = RobotExecutor(backend)
+    stiffness = executor.config.nut_runner.sleeve_stiffness
+    obs, offset = _offset_observation(executor, fid, rng)
+    sim0, start = backend.time(), time.perf_counter()
+    decisions: list[tuple[ContactState, ContactState]] = []
+    reinserts = actions = 0
+    action = "insert"
+    while actions < MAX_ACTIONS:
+        out = executor.execute(action, (fid,), obs)
+        obs = obs.with_readings(*out.readings)
+        actions += 1
+        reinserts += action == "re-insert"
+        probs = obs.fasteners[fid].contact_probs
+        if action == "search":
+            action = "re-insert" if out.ok else "insert"
+            continue
+        if not probs:
+            action = "insert"
+            continue
+        predicted = max(probs, key=lambda s: probs[s])
+        decisions.append((true_contact(backend, fid, stiffness), predicted))
+        if predicted is ContactState.SUCCESS:
+            break
+        action = "fumble" if predicted is ContactState.PART else "search"
+    succeeded = coupled(backend, fid)
+    return InsertTrial(
+        offset,
+        succeeded,
+        reinserts,
+        actions,
+        tuple(decisions),
+        backend.time() - sim0,
+        time.perf_counter() - start,
+    )
+
