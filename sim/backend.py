@@ -24,6 +24,8 @@ Semantics primitives can rely on (all SI units, world frame z up):
 * Head frames (truth; what vision estimates): origin at the hex top centre, z out of the hole,
   x normal to a flat (flats every 60°). Gripper fingers close along tool ±x, so a gripper yaw equal
   to the head yaw (mod 60°) grips two flats; +30° grips corners and a turn then cams the fingers.
+  Grip nuts with ≤ 20 N (enough for 0.3 N·m at μ = 1): above ~25 N the cylinder-on-flat contact
+  develops a spurious lateral friction force (≈ 0.7 N per N of grip) that trips wrist guards.
 * A fastener that travels its engaged length while the tool touches it is carried by the tool
   (magnetic socket / grasp) until ``deposit()``; ``change_tool`` goes to the rack and back to the
   home pose and refuses while something is held.
