@@ -3,7 +3,7 @@
 Each finished step is committed in its own transaction as it happens (with its telemetry and
 events), so a process killed mid-run leaves every step so far; at the next start
 :func:`recover_orphans` marks such runs interrupted. A heartbeat thread proves liveness to
-other processes sharing the store.
+other processes sharing the store, and reaps the runs of processes that died while this one lives.
 """
 
 from __future__ import annotations
@@ -197,8 +197,14 @@ class RunWorker:
         return RunStatus.FAILED
 
     def _beat(self, seconds: float) -> None:
+        """Prove liveness, and reap runs of processes that died since (other workers, other hosts)."""
         while not self._stopping.wait(seconds):
             try:
                 self.store.heartbeat(self.owner)
+                reaped = recover_orphans(self.store, self.owner, seconds)
+                if reaped:
+                    log.warning(
+                        "marked %d runs of dead processes interrupted: %s", len(reaped), ", ".join(reaped)
+                    )
             except Exception:  # noqa: BLE001 - a lost heartbeat is retried at the next beat
                 log.warning("heartbeat failed", exc_info=True)

@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import json
+import socket
 import threading
 import time
 from collections.abc import Callable, Iterator, Set
 from contextlib import AbstractContextManager, contextmanager, nullcontext
+from pathlib import Path
 
 import httpx
 import pytest
 
 from api.run_program import ReplanProgram
+from api.storage.database import make_engine
+from api.storage.run_store import RunStore
 from primitives.executor import Executor
 from primitives.observation import Observation
 from primitives.outcome import Outcome, Telemetry
@@ -270,3 +274,18 @@ def test_a_crashing_run_fails_without_leaking_its_fault(make_client: Callable[..
     assert run["status"] == "failed" and "secret" not in str(run)
     trace = client.get(f"/v1/runs/{run_id}/trace").json()
     assert trace["status"] == "failed" and trace["steps"] == []
+
+
+def test_runs_of_a_dead_process_are_reaped_while_the_service_lives(
+    make_client: Callable[..., httpx.Client], tmp_path: Path
+) -> None:
+    client = make_client()
+    database = next(tmp_path.glob("app*/unfasten.db"))
+    engine = make_engine(f"sqlite:///{database}")
+    store = RunStore(engine)
+    dead_owner = f"{socket.gethostname()}:{2**22 + 7}:gone"  # above any pid this kernel hands out
+    store.create("orphan", "m10_single", "", 1, dead_owner)
+    store.start("orphan", dead_owner)
+    run = wait_for(client, "orphan", ended)
+    assert run["status"] == "interrupted" and dead_owner in str(run["reason"])
+    engine.dispose()
