@@ -38,7 +38,7 @@ bench: install
 	$(BIN)/unfasten bench planner
 
 run: install
-	$(BIN)/unfasten rehearse --fasteners 16 --trace runs/rehearsal-16.json
+	$(BIN)/unfasten run pack16 --trace runs/pack16.json
 
 serve: install
 	$(BIN)/unfasten serve
