@@ -1,6 +1,6 @@
 """The ``unfasten`` command line: one typer app, sub-commands registered explicitly.
 
-Exit codes: 0 success, 1 the job ran but failed (unsolvable, handed over), 2 usage or input errors.
+Exit codes: 0 success (hand-overs included), 1 the job ran but did not finish, 2 usage or input errors.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextC
 from api.trace_summary import print_summary, write_trace
 from domain.errors import UnfastenError
 from planner.replan_loop import LoopConfig, ReplanLoop
-from planner.trace import Trace, TraceStep
+from planner.trace import RunStatus, Trace, TraceStep
 from predicates.grounding import SENSED_BY, ground
 from primitives.outcome import Telemetry
 from primitives.robot_executor import RobotExecutor
@@ -106,8 +106,8 @@ def run(
         print_summary(trace, console, str(path))
         console.print(f"viewer: {path.with_suffix('.html').resolve().as_uri()}", highlight=False)
     pending = len(trace.fasteners) - trace.removed - trace.handed_over
-    if pending or trace.handed_over:
-        raise typer.Exit(1)
+    if pending or trace.status is not RunStatus.COMPLETED:
+        raise typer.Exit(1)  # a hand-over is an honest outcome; an unfinished run is a failure
 
 
 def register(app: typer.Typer, bench: typer.Typer) -> None:
