@@ -15,9 +15,12 @@ def viewer_template() -> str:
     return resources.files("api").joinpath("static/viewer.html").read_text(encoding="utf-8")
 
 
-def render_trace_page(trace: Trace, image_base: str = "") -> str:
-    """Return the viewer page with ``trace`` embedded, safe inside a script element."""
+def render_trace_page(trace: Trace, image_url: str = "{step}/{name}.png") -> str:
+    """Return the viewer page with ``trace`` embedded, safe inside a script element.
+
+    ``image_url`` says where a step's camera frames are: ``{step}`` and ``{name}`` are filled in.
+    """
     data = trace.model_dump(mode="json")
-    data["image_base"] = image_base
+    data["image_url"] = image_url
     text = json.dumps(data).replace("</", "<\\/")
     return viewer_template().replace(PLACEHOLDER, text, 1)

@@ -49,5 +49,6 @@ def write_trace(trace: Trace, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(trace.model_dump_json(indent=1), encoding="utf-8")
     page = path.with_suffix(".html")
-    page.write_text(render_trace_page(trace), encoding="utf-8")
+    images = f"{path.stem}_telemetry/{{step}}/{{name}}.png"
+    page.write_text(render_trace_page(trace, images), encoding="utf-8")
     return page

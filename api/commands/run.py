@@ -11,9 +11,10 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 
+from api.telemetry_files import TelemetryFiles, telemetry_dir
 from api.trace_summary import print_summary, write_trace
 from domain.errors import UnfastenError
-from planner.replan_loop import LoopConfig, ReplanLoop
+from planner.replan_loop import LoopConfig, ReplanLoop, RunObserver
 from planner.trace import RunStatus, Trace, TraceStep
 from predicates.grounding import SENSED_BY, ground
 from primitives.outcome import Telemetry
@@ -60,13 +61,19 @@ def summary(trace: Trace) -> dict[str, object]:
     }
 
 
-def run_scenario(scenario_name: str, seed: int | None = None, observer: _Progress | None = None) -> Trace:
+def default_trace_path(scenario_name: str, seed: int | None) -> Path:
+    """Return ``traces/<scenario>-seed<N>.json`` (the scenario's own seed when none is given)."""
+    scenario = load_scenario(scenario_name)
+    return Path("traces") / f"{scenario.name}-seed{scenario.seed if seed is None else seed}.json"
+
+
+def run_scenario(scenario_name: str, seed: int | None = None, observer: RunObserver | None = None) -> Trace:
     """Build the scenario's world, run the replan loop over the robot executor, return the trace."""
     return run_with_truth(scenario_name, seed, observer)[0]
 
 
 def run_with_truth(
-    scenario_name: str, seed: int | None = None, observer: _Progress | None = None
+    scenario_name: str, seed: int | None = None, observer: RunObserver | None = None
 ) -> tuple[Trace, WorldTruth]:
     """Run like :func:`run_scenario` and also return the world's ground truth at the end (benchmarks)."""
     scenario = load_scenario(scenario_name)
@@ -97,8 +104,8 @@ def run(
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, console=Console(stderr=True), transient=True, disable=as_json) as progress:
         task = progress.add_task("building the world", total=total)
-        trace = run_scenario(scenario, seed, _Progress(progress, task))
-    path = trace_file or Path("traces") / f"{trace.scenario}-seed{trace.seed}.json"
+        path = trace_file or default_trace_path(scenario, seed)
+        trace = run_scenario(scenario, seed, TelemetryFiles(telemetry_dir(path), _Progress(progress, task)))
     write_trace(trace, path)
     if as_json:
         typer.echo(json.dumps(summary(trace)))
