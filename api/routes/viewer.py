@@ -18,7 +18,7 @@ def viewer(run_id: str, store: StoreDep) -> HTMLResponse:
     """Return the viewer page of one run: its trace so far, images from its telemetry."""
     run = load_run(store, run_id)
     trace = assemble_trace(run, store.steps(run_id))
-    return HTMLResponse(render_trace_page(trace, image_base=f"/v1/runs/{run_id}/telemetry/"))
+    return HTMLResponse(render_trace_page(trace, image_url=f"/v1/runs/{run_id}/telemetry/{{step}}/{{name}}"))
 
 
 @router.get("/", include_in_schema=False)

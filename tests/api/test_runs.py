@@ -240,7 +240,7 @@ def test_viewer_page_embeds_the_trace(client: httpx.Client) -> None:
     embedded = page.text.split(opening, 1)[1].split("</script>", 1)[0]
     data = json.loads(embedded)
     assert data["scenario"] == "m10_single" and data["seed"] == 9
-    assert data["image_base"] == f"/v1/runs/{run_id}/telemetry/"
+    assert data["image_url"] == f"/v1/runs/{run_id}/telemetry/{{step}}/{{name}}"
     assert client.get("/viewer/nope").status_code == 404
 
 
