@@ -17,19 +17,25 @@ from numpy.typing import NDArray
 
 from primitives.backend import ToolName
 from primitives.contact_model import after_fumble
+from primitives.geometry import Pose
 from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
 from primitives.sleeve_contact import (
     active_probe,
+    aligned_pose,
     contact_reading,
     geometry,
     plane_axes,
     press,
     sample_window,
-    slide,
 )
 
 FloatArray = NDArray[np.float64]
+# the fine spiral passes within half a pitch of every point: the socket drops over the head only
+# within ~0.2 mm of its axis (rib clearance), the coarse estimates are 0.5–2 mm off
+SPIRAL_START, SPIRAL_PITCH, SPIRAL_END, SPIRAL_STEP = 0.0001, 0.0002, 0.0022, 0.0002
+CLEAR_BEYOND = 0.003  # m from the start beyond which a drop is taken as sliding off the head
+CLEAR_STEP = 0.0015  # m moved on past the edge before pressing down again
 
 
 def spiral(
@@ -59,27 +65,39 @@ class Fumble(Primitive):
         th = ctx.config.contact
         start = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
         e1, e2 = plane_axes(ctx)
-        ctx.guard.spindle(cfg.engage_speed, cfg.engage_torque)
-        path = list(spiral(start, e1, e2, 0.0002, 0.0003, 0.0022, 0.0004))
+        # keep the socket's ribs between the head's corners: the spindle holds, the tool turns to the yaw
+        ctx.guard.spindle(0.0, cfg.engage_torque)
+        aligned = aligned_pose(ctx, geo, start, float((start - geo.head_top) @ geo.normal))
+        path = list(spiral(start, e1, e2, SPIRAL_START, SPIRAL_PITCH, SPIRAL_END, SPIRAL_STEP))
         end = path[-1]
         outward = (end - start) / max(float(np.linalg.norm(end - start)), 1e-9)
         reach = geo.socket_radius + geo.dims.corner_radius + 0.004
         path += [end + d * outward for d in np.arange(0.001, reach, 0.001)]
-        recent: list[float] = [ctx.backend.sleeve_force()]
+        recent: list[float] = []
         delta = 0.0
         previous = start
+        orientation = aligned.orientation
         for point in path:
-            slide(ctx, point)
+            limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise
+            goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
+            result, _ = ctx.guard.touch(goal, limit, speed=0.03)
             ctx.backend.step(0.002)
             force = ctx.backend.sleeve_force()
             ctx.sample_forces()
-            delta = force - max(recent[-5:])
+            delta = force - max(recent[-5:]) if recent else 0.0
             recent.append(force)
             if delta <= -th.drop:
-                ctx.memory.of(reading.fastener_id).last_sweep = tuple(point - previous)
+                step = point - previous
+                ctx.memory.of(reading.fastener_id).last_sweep = tuple(float(v) for v in step)
+                # clear the head's flank the rim slid off (a coupled socket does not mind the move)
+                norm = float(np.linalg.norm(step))
+                if norm > 1e-9 and float(np.linalg.norm(point - start)) > CLEAR_BEYOND:
+                    beyond = point + CLEAR_STEP * step / norm
+                    clear = Pose((float(beyond[0]), float(beyond[1]), float(beyond[2])), orientation)
+                    ctx.guard.touch(clear, limit, speed=0.03)
                 break
-            previous = point
-        ctx.guard.spindle(0.0, cfg.engage_torque)
+            if not result.stopped_by_force:
+                previous = point
         press(ctx, geo)
         window = sample_window(ctx, th.window)
         state = after_fumble(delta, window.c_s, th, len(window.fz))

@@ -98,7 +98,9 @@ class Primitive(ABC):
             outcome = self._run(ctx)
         except SafetyLimitError as exc:
             self._make_safe()
-            outcome = Outcome(OutcomeStatus.LIMIT_STOP, reason=f"{self.name} stopped: {exc}")
+            outcome = Outcome(
+                OutcomeStatus.LIMIT_STOP, reason=f"{self.name} stopped: {exc}", readings=self._after_stop(ctx)
+            )
         return dataclasses.replace(
             outcome, telemetry=recorder.telemetry(), sim_seconds=self.backend.time() - start
         )
@@ -108,6 +110,14 @@ class Primitive(ABC):
         if self.backend.mounted_tool() is ToolName.NUT_RUNNER:
             self.backend.set_spindle(0.0, self.config.limits.tool_torque)
         back_off(SafetyGuard(self.backend, self.config.limits), RECOVERY_BACK_OFF)
+
+    def _after_stop(self, ctx: Context) -> tuple[FastenerReading, ...]:
+        """Return the fastener's reading after a limit stop: the sleeve was backed off, no contact state."""
+        known = [a for a in ctx.args if a in ctx.observation.fasteners]
+        if not known:
+            return ()
+        reading = ctx.reading(known[-1])
+        return (reading.updated(sleeve_force=self.backend.sleeve_force(), contact_probs={}),)
 
     def _start_safe(self, guard: SafetyGuard) -> None:
         """Check the limits before starting; a contact left by an earlier stop is backed off first."""

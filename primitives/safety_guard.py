@@ -16,6 +16,8 @@ from primitives.backend import MotionResult, RobotBackend
 from primitives.executor import SafetyLimits
 from primitives.geometry import Pose, Wrench
 
+TOUCH_SETTLE = 0.03  # s after a designed contact before the limits are checked again
+
 
 class SafetyGuard:
     """Wraps the limited commands of a backend and checks its sensors against the limits."""
@@ -64,7 +66,7 @@ class SafetyGuard:
         wrench = self.backend.wrench()
         if result.stopped_by_force:
             self.backend.move_tool(start, speed=speed, force_limit=1e4)
-            self.backend.step(0.005)
+            self.backend.step(TOUCH_SETTLE)  # the 100 Hz wrist filter lags the released contact
         self.check()
         return result, wrench
 

@@ -10,6 +10,7 @@ the sleeve lifts off: the fastener is repositioned, no longer engaged.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +26,7 @@ from primitives.sleeve_contact import Geometry, geometry, lateral_force, lift, p
 FloatArray = NDArray[np.float64]
 STEP = 0.001  # m, the search's longer step
 SIDE_ANGLES = (math.radians(60), math.radians(-60))
+PLAUSIBLE = 0.015  # m: a bump that puts the head farther than this from the belief is not the head
 
 
 class Search(Primitive):
@@ -48,12 +50,13 @@ class Search(Primitive):
             return Outcome(
                 OutcomeStatus.FAILED, reason="no lateral contact with the head", readings=(cleared,)
             )
-        estimates = [first]
+        bumps = [first]
         for angle in SIDE_ANGLES:
-            side = self._side_bump(ctx, geo, first, -direction, angle)
+            side = self._side_bump(ctx, geo, first.estimate, -direction, angle)
             if side is not None:
-                estimates.append(side)
-        estimate = np.median(np.asarray(estimates), axis=0)
+                bumps.append(side)
+        estimate = combine(bumps, geo)
+        estimates = bumps
         lift(ctx, geo, ctx.config.nut_runner.approach)
         notes.last_sweep = None
         pose = pose_at(estimate, frame_from_normal(geo.normal, geo.yaw))
@@ -81,7 +84,7 @@ class Search(Primitive):
 
     def _side_bump(
         self, ctx: Context, geo: Geometry, centre: FloatArray, outward: FloatArray, angle: float
-    ) -> FloatArray | None:
+    ) -> Bump | None:
         """Go around the head (lifted), land beside it at ``angle`` from ``outward``, bump inwards."""
         n = geo.normal
         rotated = math.cos(angle) * outward + math.sin(angle) * np.cross(n, outward)
@@ -93,7 +96,48 @@ class Search(Primitive):
         return bump(ctx, geo, np.asarray(ctx.backend.tool_pose().position, dtype=np.float64), -rotated)
 
 
-def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) -> FloatArray | None:
+@dataclass(frozen=True)
+class Bump:
+    """One lateral contact: the sleeve centre, the unit force direction on it, and eq. 12's estimate."""
+
+    sleeve: FloatArray
+    direction: FloatArray
+    estimate: FloatArray
+
+
+def hex_support(geo: Geometry, direction: FloatArray) -> float:
+    """Return the hexagon's support h(u) = R·cos(angle to the nearest corner) in direction ``direction``."""
+    base = frame_from_normal(geo.normal)
+    angle = math.atan2(float(direction @ base[:, 1]), float(direction @ base[:, 0]))
+    corner = geo.yaw  # corners lie along the side directions + k·60° (mod 60° the same angle)
+    delta = abs((angle - corner + math.pi / 6) % (math.pi / 3) - math.pi / 6)
+    return geo.dims.corner_radius * math.cos(delta)
+
+
+def combine(bumps: list[Bump], geo: Geometry) -> FloatArray:
+    """Return the head centre from the bumps: eq. 12 for one, else least squares on the hex support.
+
+    Each bump constrains t·B + δ = t·c − r_S − h(t) (c the sleeve centre, t the force direction,
+    h the hexagon's support function with the located yaw, δ a common radial offset).
+    """
+    if len(bumps) < 3:
+        return np.asarray(np.mean([b.estimate for b in bumps], axis=0), dtype=np.float64)
+    base = frame_from_normal(geo.normal)
+    rows, rhs = [], []
+    for b in bumps:
+        t = np.array([b.direction @ base[:, 0], b.direction @ base[:, 1]])
+        c = np.array([b.sleeve @ base[:, 0], b.sleeve @ base[:, 1]])
+        rows.append([t[0], t[1], 1.0])
+        rhs.append(float(t @ c) - geo.socket_radius - hex_support(geo, b.direction))
+    solution, *_ = np.linalg.lstsq(np.asarray(rows), np.asarray(rhs), rcond=None)
+    height = float(bumps[0].estimate @ geo.normal)
+    centre = solution[0] * base[:, 0] + solution[1] * base[:, 1] + height * geo.normal
+    if float(np.linalg.norm(centre - np.mean([b.estimate for b in bumps], axis=0))) > 0.004:
+        return np.asarray(np.mean([b.estimate for b in bumps], axis=0), dtype=np.float64)
+    return np.asarray(centre, dtype=np.float64)
+
+
+def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) -> Bump | None:
     """Slide from ``start`` along ``direction`` until a sudden lateral force; return eq. 12's estimate."""
     th = ctx.config.contact
     reach = 2 * (geo.socket_radius + geo.dims.corner_radius) + 0.01
@@ -116,7 +160,12 @@ def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) 
         ctx.sample_forces()
         rise = force - np.median(np.asarray(baseline[-5:]), axis=0)
         if result.stopped_by_force or float(np.linalg.norm(rise)) >= th.rise:
-            return reposition(sleeve, rise, geo.socket_radius, geo.head_radius)
+            unit = rise / max(float(np.linalg.norm(rise)), 1e-9)
+            estimate = reposition(sleeve, rise, geo.socket_radius, geo.head_radius)
+            if float(np.linalg.norm(estimate - geo.head_top)) <= PLAUSIBLE:
+                return Bump(sleeve, unit, estimate)
+            baseline.clear()  # something else (a neighbour, a cover edge): keep searching
+            force = lateral_force(ctx)
         baseline.append(force)
     return None
 

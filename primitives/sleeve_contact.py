@@ -31,7 +31,8 @@ from primitives.primitive import Context
 FloatArray = NDArray[np.float64]
 SETTLE = 0.01  # s between window samples
 TWELVE_POINT = math.pi / 6  # the socket fits the head every 30°
-TOUCH_N = 1.5  # sleeve force that marks the first touch
+RIGID_MARGIN = 20.0  # N above the expected wrist force that means a rigid contact, not the sleeve
+SEAT_ANGLE = math.radians(5.0)  # the slight rotation that seats the socket
 TURN_TEST_S = 0.08  # s of the low-torque turn test
 
 
@@ -133,37 +134,41 @@ def sample_window(ctx: Context, n: int) -> ForceWindow:
 def descend(ctx: Context, geo: Geometry, centre: FloatArray) -> float | None:
     """Come down coaxially over ``centre`` in small steps until the sleeve force reaches F*.
 
-    The spindle holds its angle (socket ribs between the head's corners) until the
-    first touch, then turns slowly so that the 12-point socket can seat. Returns the
-    sleeve force at the end, or None when nothing was touched within reach.
+    The spindle holds its angle (socket ribs between the head's corners); at F* the
+    socket gets a slight rotation to seat. Returns the sleeve force at the end, or
+    None when nothing was touched within reach.
     """
     cfg = ctx.config.nut_runner
     command = aligned_pose(ctx, geo, centre, cfg.approach)
     ctx.guard.move(command, speed=0.05)
     ctx.guard.spindle(0.0, cfg.engage_torque)
     steps = int((cfg.approach + geo.protrusion + 0.8 * cfg.sleeve_travel) / cfg.descent_step)
-    turning = False
     position = np.asarray(command.position, dtype=np.float64)
     for _ in range(steps):
         position = position - cfg.descent_step * geo.normal
-        ctx.guard.move(
-            Pose((float(position[0]), float(position[1]), float(position[2])), command.orientation),
-            speed=0.02,
-        )
+        target = Pose((float(position[0]), float(position[1]), float(position[2])), command.orientation)
+        result, _ = ctx.guard.touch(target, cfg.contact_force + cfg.sleeve_preload + RIGID_MARGIN, speed=0.02)
+        if result.stopped_by_force:  # something rigid under the rim: the sleeve cannot come further
+            break
         ctx.backend.step(0.004)
-        force = ctx.backend.sleeve_force()
         ctx.sample_forces()
-        if force > TOUCH_N and not turning:
-            ctx.guard.spindle(cfg.engage_speed, cfg.engage_torque)
-            turning = True
-        if force >= cfg.contact_force:
+        if ctx.backend.sleeve_force() >= cfg.contact_force:
             break
     else:
-        ctx.guard.spindle(0.0, cfg.engage_torque)
         return None
-    ctx.backend.step(0.03)  # let the engaging turn seat the socket if it can
-    ctx.guard.spindle(0.0, cfg.engage_torque)
+    seat(ctx)
     return ctx.backend.sleeve_force()
+
+
+def seat(ctx: Context) -> None:
+    """Give the 12-point socket a slight rotation (±SEAT_ANGLE and back) so that it drops over the flats."""
+    cfg = ctx.config.nut_runner
+    swing = SEAT_ANGLE / cfg.engage_speed
+    for direction, seconds in ((1.0, swing), (-1.0, 2 * swing), (1.0, swing)):
+        ctx.guard.spindle(direction * cfg.engage_speed, cfg.engage_torque)
+        ctx.backend.step(seconds)
+    ctx.guard.spindle(0.0, cfg.engage_torque)
+    ctx.backend.step(0.01)
 
 
 def turn_test(ctx: Context) -> bool:
@@ -237,9 +242,15 @@ def press(ctx: Context, geo: Geometry, reach: float = 0.02) -> float:
     cfg = ctx.config.nut_runner
     travelled = 0.0
     force = ctx.backend.sleeve_force()
+    orientation = ctx.backend.tool_pose().orientation
+    point = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
     while force < cfg.contact_force and travelled < reach:
-        pose = ctx.backend.tool_pose()
-        slide(ctx, np.asarray(pose.position) - cfg.descent_step * geo.normal)
+        point = point - cfg.descent_step * geo.normal
+        limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * ctx.config.contact.rise
+        goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
+        result, _ = ctx.guard.touch(goal, limit, speed=0.02)
+        if result.stopped_by_force:
+            break
         travelled += cfg.descent_step
         ctx.backend.step(0.004)
         force = ctx.backend.sleeve_force()

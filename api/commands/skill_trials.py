@@ -226,6 +226,9 @@ def _insert_once(backend: PyBulletBackend, fid: str, rng: np.random.Generator) -
         actions += 1
         reinserts += action == "re-insert"
         probs = obs.fasteners[fid].contact_probs
+        if not out.ok and action != "search":
+            action = "insert"  # a limit stop backed the sleeve off: start again from the estimate
+            continue
         if action == "search":
             action = "re-insert" if out.ok else "insert"
             continue
@@ -247,4 +250,3 @@ def _insert_once(backend: PyBulletBackend, fid: str, rng: np.random.Generator) -
         backend.time() - sim0,
         time.perf_counter() - start,
     )
-
