@@ -17,7 +17,7 @@ class LocateConfig:
     prior_normal_std: float = 0.15
     stop_std: float = 0.00025  # m, stop when the position std is below this
     max_views: int = 6
-    tilt_std: float = 0.03  # rad, prior std of a screw's tilt relative to its cover
+    tilt_std: float = 0.05  # rad, prior std of a screw tilt relative to its cover
     standoff_dither: float = 0.0015  # m
     pixel_std: float = 0.35  # px, centre measurement noise
     use_kalman: bool = True

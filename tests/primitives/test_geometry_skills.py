@@ -1,0 +1,68 @@
+import math
+
+import numpy as np
+import pytest
+
+from primitives.frames import frame_from_normal
+from primitives.hex_sizes import hex_dims
+from primitives.nut_contour import hypotrochoid, pratt_circle, scaled_icp
+from primitives.search import Bump, combine, hex_support
+from primitives.sleeve_contact import Geometry
+from primitives.unfasten import retract_speed, theta_total
+
+
+def test_cooperated_motion_formulas_of_the_vision_paper() -> None:
+    # v_r = ω/360·P: 120 rpm = 720 °/s on an M10 (P = 1.5 mm) retracts 3 mm/s
+    assert retract_speed(720.0, 0.0015) == pytest.approx(0.003)
+    # θ_t = L_s/P·360 + θ_s: 10 mm engaged, 1.5 mm pitch, 960° safety
+    assert theta_total(0.010, 0.0015, 960.0) == pytest.approx(10 / 1.5 * 360 + 960)
+
+
+def test_pratt_circle_fit() -> None:
+    rng = np.random.default_rng(2)
+    t = rng.uniform(0, 2 * math.pi, 40)
+    pts = np.column_stack([3 + 2 * np.cos(t), -1 + 2 * np.sin(t)]) + rng.normal(0, 0.01, (40, 2))
+    centre, radius = pratt_circle(pts)
+    assert centre == pytest.approx([3, -1], abs=0.02)
+    assert radius == pytest.approx(2, abs=0.02)
+
+
+def test_hypotrochoid_is_six_lobed() -> None:
+    r = np.linalg.norm(hypotrochoid(360), axis=1)
+    lobes = np.sum((r > np.roll(r, 1)) & (r > np.roll(r, -1)))
+    assert lobes == 6
+
+
+def test_scaled_icp_recovers_rotation_modulo_sixty_degrees() -> None:
+    model = hypotrochoid(72)
+    angle = 0.37
+    rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    points = (model[::3] * 0.009) @ rot.T + np.array([0.002, -0.001])
+    found, scale, shift = scaled_icp(points, model)
+    assert (found - angle + math.pi / 6) % (math.pi / 3) - math.pi / 6 == pytest.approx(0.0, abs=0.03)
+    assert scale == pytest.approx(0.009, rel=0.05)
+    assert shift == pytest.approx([0.002, -0.001], abs=0.0003)
+
+
+def test_hex_support_spans_apothem_to_corner_radius() -> None:
+    dims = hex_dims("M10")
+    geo = Geometry(np.zeros(3), np.array([0, 0, 1.0]), 0.0, dims, dims.k, dims.k - 0.001, 0.0098, 0.0086)
+    values = [
+        hex_support(geo, np.array([math.cos(a), math.sin(a), 0.0])) for a in np.linspace(0, math.pi, 61)
+    ]
+    assert min(values) == pytest.approx(dims.s / 2, abs=1e-5)
+    assert max(values) == pytest.approx(dims.corner_radius, abs=1e-5)
+
+
+def test_three_bumps_locate_the_head_by_its_support_function() -> None:
+    dims = hex_dims("M10")
+    yaw = 0.2
+    geo = Geometry(np.zeros(3), np.array([0, 0, 1.0]), yaw, dims, dims.k, dims.k - 0.001, 0.0098, 0.0086)
+    head = np.array([0.003, -0.002, 0.0])
+    bumps = []
+    for angle in (0.3, 2.4, 4.3):
+        t = np.array([math.cos(angle), math.sin(angle), 0.0])
+        sleeve = head + (geo.socket_radius + hex_support(geo, t)) * t
+        bumps.append(Bump(sleeve, t, sleeve - (geo.socket_radius + geo.head_radius) * t))
+    assert combine(bumps, geo) == pytest.approx(head, abs=1e-6)
+    assert frame_from_normal(geo.normal)[:, 2] == pytest.approx([0, 0, 1])
