@@ -1,11 +1,11 @@
 """Rotate–release unfastening of a grasped nut (tactile paper, Algorithm 2 steps 5–13).
 
-Each cycle turns the grasped nut by θ = π/3 while the gripper retracts by P/6
-(so a travelling nut is not pulled against its thread), releases, turns back
-and grasps again; then a small lift with a low force guard checks whether the
-nut has left the stud (the paper's constant +z force). A nut whose turn is
-stopped by the force guard with no travel is seized; one whose lift keeps
-failing while it turns freely, stripped.
+Each stroke turns the grasped nut by θ = π/3 while the gripper retracts by P/6
+(so a travelling nut is not pulled against its thread); still grasped, a small
+lift with a low force guard checks whether the nut has left the stud (the
+paper's constant +z force); then the fingers release, turn back and grasp
+again. A nut whose strokes keep being stopped is seized; one whose lift keeps
+failing over more turns than its thread can have, stripped.
 """
 
 from __future__ import annotations
@@ -23,17 +23,28 @@ from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context
 
 THETA = math.pi / 3
+LIFT_EVERY = 3  # strokes between lift tests
+MAX_STUCK = 3  # stopped strokes in a row that mean seized
 LIFT = 0.0015
 LIFT_FORCE = 8.0  # N, what a free nut's lift may cost
 TURN_FORCE = 60.0  # N at the wrist that stops a turn (a stuck nut)
 MAX_LENGTH_DIAMETERS = 2.5
 
 
-def _turned(pose: Pose, angle: float, rise: float) -> Pose:
-    """Return ``pose`` turned about its own z axis by ``angle`` and raised by ``rise`` along it."""
+def _turned(pose: Pose, angle: float, rise: float, pivot: np.ndarray | None = None) -> Pose:
+    """Return ``pose`` turned by ``angle`` about its z axis through ``pivot`` (default: tool point)."""
     half = angle / 2
     step = Pose((0.0, 0.0, rise), (0.0, 0.0, math.sin(half), math.cos(half)))
-    return compose(pose, step)
+    turned = compose(pose, step)
+    if pivot is None:
+        return turned
+    axis = axis_of(pose)
+    c, s = math.cos(angle), math.sin(angle)
+    arm = np.asarray(pose.position, dtype=np.float64) - pivot
+    arm = arm - (arm @ axis) * axis
+    swung = c * arm + s * np.cross(axis, arm)
+    moved = np.asarray(turned.position, dtype=np.float64) - arm + swung
+    return Pose((float(moved[0]), float(moved[1]), float(moved[2])), turned.orientation)
 
 
 def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
@@ -46,26 +57,36 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
     stuck = 0
     for cycle in range(cycles):
         grip = ctx.backend.tool_pose()
-        result = ctx.guard.move(_turned(grip, THETA, rise), speed=0.01, force_limit=TURN_FORCE)
+        target = _turned(grip, THETA, rise)
+        result, _ = ctx.guard.touch(target, TURN_FORCE, speed=0.01)
         ctx.sample_forces()
         if result.stopped_by_force:
             stuck += 1
-            ctx.guard.move(grip, speed=0.01, force_limit=1e4)
-            if stuck >= 2:
+            _regrip(ctx, reading, grip)
+            if stuck >= MAX_STUCK:
                 return _fault(ctx, reading, travel, Fault.SEIZED, "seized: the grasped nut does not turn")
             continue
+        stuck = 0
         travel += rise
-        ctx.guard.grip(dims.s + 0.008, ctx.config.grip_force)
-        ctx.backend.step(0.15)
-        ctx.guard.move(_turned(ctx.backend.tool_pose(), -THETA, 0.0), speed=0.02, force_limit=1e4)
-        ctx.guard.grip(0.0, ctx.config.grip_force)
-        ctx.backend.step(0.25)
-        if _lift_test(ctx):
+        if _lift_test(ctx):  # still grasped: a nut that left its stud comes along
             done = reading.updated(travel_mm=travel * 1000, engaged_length_mm=travel * 1000, grasp_prob=None)
-            return Outcome(OutcomeStatus.SUCCEEDED, reason=f"free after {cycle + 1} cycles", readings=(done,))
+            why = f"free after {cycle + 1} strokes"
+            return Outcome(OutcomeStatus.SUCCEEDED, reason=why, readings=(done,))
+        # release, turn back and grasp again (the fingers re-centre the nut)
+        back = _turned(ctx.backend.tool_pose(), -THETA, 0.0)
+        _regrip(ctx, reading, back)
     return _fault(
         ctx, reading, 0.0, Fault.STRIPPED, f"stripped: turned {cycles} × 60° without leaving the stud"
     )
+
+
+def _regrip(ctx: Context, reading: FastenerReading, grip: Pose) -> None:
+    """Release, turn back to the stroke's start and grasp again (Algorithm 2's release step)."""
+    ctx.guard.grip(hex_dims(reading.size).s + 0.008, ctx.config.grip_force)
+    ctx.backend.step(0.15)
+    ctx.guard.move(grip, speed=0.02, force_limit=1e4)
+    ctx.guard.grip(0.0, ctx.config.grip_force)
+    ctx.backend.step(0.25)
 
 
 def _lift_test(ctx: Context) -> bool:
@@ -73,11 +94,8 @@ def _lift_test(ctx: Context) -> bool:
     pose = ctx.backend.tool_pose()
     up = np.asarray(pose.position) + LIFT * axis_of(pose)
     target = Pose((float(up[0]), float(up[1]), float(up[2])), pose.orientation)
-    result = ctx.guard.move(target, speed=0.01, force_limit=LIFT_FORCE)
-    if result.stopped_by_force:
-        ctx.guard.move(pose, speed=0.01, force_limit=1e4)
-        return False
-    return True
+    result, _ = ctx.guard.touch(target, LIFT_FORCE, speed=0.01)
+    return not result.stopped_by_force
 
 
 def _fault(ctx: Context, reading: FastenerReading, travel: float, fault: Fault, why: str) -> Outcome:
