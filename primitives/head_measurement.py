@@ -74,7 +74,10 @@ class HeadMeasurer:
         point_cam = pixel_ray(frame.intrinsics, u, v) * z
         position = to_world(frame, point_cam)
         obstruction = self._obstruction(frame, u, v, float(point_cam[2]))
-        cover_cam, protrusion = self._cover(frame, detection, point_cam, rng)
+        # the protrusion compares depth with depth: the camera's scale error only scales it
+        depth_only = self._depth_only(frame, u, v, f * self.dims.s / d0)
+        depth_point = pixel_ray(frame.intrinsics, u, v) * (depth_only if depth_only > 0 else z)
+        cover_cam, protrusion = self._cover(frame, detection, depth_point, rng)
         head_cam, normal_std = self._head_normal(frame, u, v, f * self.dims.s / z, point_cam)
         normal = direction_to_world(frame, head_cam)
         cover = None if cover_cam is None else direction_to_world(frame, cover_cam)
@@ -118,6 +121,11 @@ class HeadMeasurer:
         ):
             return det.centre_px[0], det.centre_px[1], None, None
         return est.centre_px[0] + x0, est.centre_px[1] + y0, est.yaw, est.distance(self.dims.side, f)
+
+    def _depth_only(self, frame: CameraFrame, u: float, v: float, flats_px: float) -> float:
+        """Return the median depth of the head's top face (0 when it has no valid pixel)."""
+        depth = frame.depth[self._top_face(frame, u, v, flats_px) & (frame.depth > 0)]
+        return float(np.median(depth)) if depth.size else 0.0
 
     def _fuse_depth(
         self, frame: CameraFrame, u: float, v: float, z_hex: float | None, flats_px: float

@@ -31,6 +31,7 @@ from primitives.primitive import Context, Primitive
 from primitives.transit import transit
 
 FloatArray = NDArray[np.float64]
+DRAWING_HEIGHT_STD = 0.0003  # m, the cover plane's height in the pack drawing
 OBSTRUCTED = 0.12  # fraction of the tool footprint above the head that means "something lies over it"
 
 
@@ -105,8 +106,32 @@ class Locate(Primitive):
                 yaws.append(view.yaw)
             if kalman.converged(cfg.stop_std) and len(views) >= 2:
                 break
+        if cfg.use_ransac:
+            self._fuse_drawing_height(ctx, reading, kalman, views)
         yaw = periodic_mean(np.array(yaws)) if yaws else None
         return LocateResult(kalman, views, yaw)
+
+    @staticmethod
+    def _fuse_drawing_height(
+        ctx: Context, reading: FastenerReading, kalman: PoseKalman, views: list[HeadView]
+    ) -> None:
+        """Fuse the head height from the drawing's cover plane plus the measured protrusion.
+
+        The depth camera's scale error (about 1 % of distance) shifts a head's absolute depth by
+        over a millimetre, but only scales its few-millimetre protrusion above the RANSAC cover
+        plane; the drawing gives where that cover plane lies along the normal.
+        """
+        protrusions = [v.protrusion for v in views if v.found and v.protrusion is not None]
+        prior = next((p for p in ctx.backend.priors() if p.fastener_id == reading.fastener_id), None)
+        if not protrusions or prior is None:
+            return
+        normal = kalman.normal
+        nominal = np.asarray(prior.nominal_pose.position, dtype=np.float64)
+        cover = float(nominal @ normal) - hex_dims(reading.size).height(reading.kind.value)
+        height = cover + float(np.median(protrusions))
+        position = kalman.position + (height - float(kalman.position @ normal)) * normal
+        noise = measurement_noise(1.0, DRAWING_HEIGHT_STD, 1.0, normal)
+        kalman.update(np.concatenate([position, normal]), noise)
 
     def report(self, ctx: Context, reading: FastenerReading, result: LocateResult) -> Outcome:
         """Turn the loop's result into a reading: pose, its std, and whether the target is clear."""
