@@ -3,9 +3,10 @@
 Each stroke turns the grasped nut by θ = π/3 while the gripper retracts by P/6
 (so a travelling nut is not pulled against its thread); still grasped, a small
 lift with a low force guard checks whether the nut has left the stud (the
-paper's constant +z force); then the fingers release, turn back and grasp
-again. A nut whose strokes keep being stopped is seized; one whose lift keeps
-failing over more turns than its thread can have, stripped.
+paper's constant +z force); then the fingers release and grasp again (the
+paper also turns back by −θ, which the arm's wrist limits need and the stage
+does not). A nut whose strokes keep being stopped is seized; one whose lift
+keeps failing over more turns than its thread can have, stripped.
 """
 
 from __future__ import annotations
@@ -72,9 +73,9 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
             done = reading.updated(travel_mm=travel * 1000, engaged_length_mm=travel * 1000, grasp_prob=None)
             why = f"free after {cycle + 1} strokes"
             return Outcome(OutcomeStatus.SUCCEEDED, reason=why, readings=(done,))
-        # release, turn back and grasp again (the fingers re-centre the nut)
-        back = _turned(ctx.backend.tool_pose(), -THETA, 0.0)
-        _regrip(ctx, reading, back)
+        # release and grasp again where the stroke ended (the fingers re-centre the nut); the paper
+        # turns back first because of the arm's wrist limits, the stage has none
+        _regrip(ctx, reading, target)
     return _fault(
         ctx, reading, 0.0, Fault.STRIPPED, f"stripped: turned {cycles} × 60° without leaving the stud"
     )
@@ -94,7 +95,7 @@ def _lift_test(ctx: Context) -> bool:
     pose = ctx.backend.tool_pose()
     up = np.asarray(pose.position) + LIFT * axis_of(pose)
     target = Pose((float(up[0]), float(up[1]), float(up[2])), pose.orientation)
-    result, _ = ctx.guard.touch(target, LIFT_FORCE, speed=0.01)
+    result, _ = ctx.guard.touch(target, LIFT_FORCE, speed=0.02)
     return not result.stopped_by_force
 
 
