@@ -6,7 +6,8 @@ Semantics primitives can rely on (all SI units, world frame z up):
   back to the flange. A tool pose with a fastener's orientation is coaxial with it; approach is −z.
 * ``move_tool`` is a guarded straight line (position lerp, orientation slerp, ≤ 2 rad/s) at
   ``speed`` m/s; it stops, holding the pose it reached, once |filtered wrist force| > ``force_limit``.
-  Stretches far from everything are fast-forwarded (no physics, same sim time). With the
+  Stretches where the tool stays > 3 mm from everything are fast-forwarded (no physics, same sim
+  time; measured by closest points, re-checked every 25 steps near things). With the
   nut-runner mounted, the socket for the drawing fastener nearest the target is fitted first.
 * ``step(seconds)`` advances physics at the scenario's fixed step with all commands held.
 * ``set_spindle(velocity, torque_limit)``: velocity control about tool +z (positive loosens a
@@ -60,7 +61,10 @@ from sim.world import World, park_pose
 
 ANGULAR_SPEED = 2.0  # rad/s of the stage's wrist
 NEAR = 0.05  # m: fasteners this close to the tool point are held while fastened
-CHUNK = 0.01  # m per fast-forward check
+CLEARANCE_QUERY = 0.05  # m: how far fast-forward looks for obstacles around the tool
+CLEARANCE_MARGIN = 0.003  # m kept between the tool and anything when fast-forwarding
+MIN_SKIP = 10  # steps: shorter free stretches are simulated
+RECHECK_STEPS = 25  # physics steps between clearance checks near things
 TOOL_REACH = {ToolName.NUT_RUNNER: 0.035, ToolName.GRIPPER: 0.06}
 FREE_SPEED = 0.25  # m/s of trips to the bin
 SAFE_HEIGHT = 0.35
@@ -169,14 +173,14 @@ class PyBulletBackend:
         dist, turn = _dist(start[0], goal[0]), frames.angle_between(start[1], goal[1])
         n = max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt))
         peak, i = 0.0, 0
+        per_step = (dist + turn * TOOL_REACH[self._tool]) / n  # how far any tool point moves per step
         while i < n:
-            chunk = max(1, int(CHUNK / max(dist / n, 1e-9))) if dist > 0 else n
-            end = min(n, i + chunk)
-            if self._free_between(_lerp(start, goal, i / n), _lerp(start, goal, end / n)):
-                self._teleport(_lerp(start, goal, end / n), (end - i) * self.dt)
-                i = end
+            skip = self._free_steps(per_step, n - i)
+            if skip:
+                self._teleport(_lerp(start, goal, (i + skip) / n), skip * self.dt)
+                i += skip
                 continue
-            for j in range(i + 1, end + 1):
+            for j in range(i + 1, min(n, i + RECHECK_STEPS) + 1):
                 carrier.command(_lerp(start, goal, j / n))
                 self._tick()
                 force = self._sensor.force_norm()
@@ -184,21 +188,33 @@ class PyBulletBackend:
                 if force > force_limit:
                     carrier.command(carrier.pose())
                     return MotionResult(self.tool_pose(), True, peak)
-            i = end
+                i = j
         return MotionResult(self.tool_pose(), False, peak)
 
-    def _free_between(self, a: Transform, b: Transform) -> bool:
-        """Whether the tool's swept box between two poses overlaps nothing but itself."""
-        if self._touched:
-            return False
-        reach = TOOL_REACH[self._tool]
-        lo = [min(x, y) - reach for x, y in zip(a[0], b[0], strict=True)]
-        hi = [max(x, y) + reach for x, y in zip(a[0], b[0], strict=True)]
-        mine = {self._body().body}
+    def _free_steps(self, per_step: float, left: int) -> int:
+        """How many steps of the move can be fast-forwarded: the tool stays clear of everything."""
+        if self._touched or per_step <= 0.0:
+            return left if not self._touched else 0
+        clear = self._clearance() - CLEARANCE_MARGIN
+        steps = min(left, int(clear / per_step)) if clear > 0 else 0
+        return steps if steps >= MIN_SKIP or steps == left else 0
+
+    def _clearance(self) -> float:
+        """Distance from the mounted tool to the nearest other body (capped at ``CLEARANCE_QUERY``)."""
+        body = self._body()
+        (x, y, z), _ = body.carrier.pose()
+        r = CLEARANCE_QUERY + TOOL_REACH[self._tool]
+        mine = {body.body}
         if self._holding is not None:
             mine.add(self.world.fasteners[self._holding].body)
-        hits = self._p.getOverlappingObjects(lo, hi) or ()
-        return all(body in mine for body, _ in hits)
+        best = CLEARANCE_QUERY
+        around = self._p.getOverlappingObjects([x - r, y - r, z - r], [x + r, y + r, z + r]) or ()
+        for other, link in set(around):
+            if other in mine:
+                continue
+            for point in self._p.getClosestPoints(body.body, other, CLEARANCE_QUERY, linkIndexB=link):
+                best = min(best, point[8])
+        return best
 
     def _teleport(self, pose: Transform, seconds: float) -> None:
         body = self._body()
