@@ -54,6 +54,7 @@ def create_app(settings: Settings | None = None, program: RunProgram | None = No
             settings.run_capacity,
             settings.heartbeat_seconds,
             owner,
+            settings.database_url if settings.run_isolation == "process" else None,
         )
         app.state.settings = settings
         app.state.store = store

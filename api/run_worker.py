@@ -1,4 +1,7 @@
-"""Runs execute here, in a pool of worker threads, never in a request handler.
+"""Runs execute here, never in a request handler: a bounded pool of worker threads.
+
+Each thread runs its run in place or (the default) in a child process of its own
+(:mod:`api.run_execution`).
 
 Each finished step is committed in its own transaction as it happens (with its telemetry and
 events), so a process killed mid-run leaves every step so far; at the next start
@@ -8,25 +11,24 @@ other processes sharing the store, and reaps the runs of processes that died whi
 
 from __future__ import annotations
 
-import json
 import logging
+import multiprocessing
 import os
 import socket
 import threading
 import uuid
-from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from datetime import timedelta
 
+from api.run_execution import INTERNAL_FAULT, execute_run, run_in_child
 from api.run_program import RunProgram, RunSpec
-from api.storage.records import EventKind, RunRecord, RunStatus, StepCommit, StepRecord, TelemetryItem, now
+from api.storage.records import RunRecord, RunStatus, now
 from api.storage.run_store import RunStore
-from domain.errors import UnfastenError
-from planner.trace import RunStatus as TraceStatus
-from planner.trace import Trace, TraceStep
-from primitives.outcome import Telemetry
 
 log = logging.getLogger("unfasten.api.runs")
+# Children fork from a single-threaded server that has imported the planner and the simulator once.
+_CONTEXT = multiprocessing.get_context("forkserver")
+_CONTEXT.set_forkserver_preload(["api.run_program"])
 
 
 class WorkerFullError(Exception):
@@ -66,41 +68,6 @@ def recover_orphans(store: RunStore, me: str, heartbeat_seconds: float) -> list[
     return store.recover(lambda run: is_orphaned(run, me, stale))
 
 
-class StepRecorder:
-    """The loop's observer: commits each step and forwards events to the store."""
-
-    def __init__(self, store: RunStore, run_id: str) -> None:
-        self.store = store
-        self.run_id = run_id
-
-    def on_step(self, trace: Trace, step: TraceStep, telemetry: Telemetry) -> None:
-        """Commit the step, its telemetry and a step-finished event in one transaction."""
-        items = [TelemetryItem(step.index, name, "image/png", png) for name, png in telemetry.images.items()]
-        items += [
-            TelemetryItem(step.index, name, "application/json", json.dumps(list(values)).encode())
-            for name, values in telemetry.series.items()
-        ]
-        finished = {
-            "index": step.index,
-            "action": step.action,
-            "fastener": step.fastener,
-            "outcome": step.outcome,
-            "reason": step.outcome_reason,
-            "replan_cause": step.replan_cause,
-        }
-        record = StepRecord(
-            step.index, step.action or "", step.outcome or "done", step.model_dump(mode="json")
-        )
-        self.store.commit_step(
-            self.run_id, StepCommit(record, tuple(items), ((EventKind.STEP_FINISHED, finished),))
-        )
-
-    def on_event(self, kind: str, payload: Mapping[str, object]) -> None:
-        """Store replan, fastener-outcome and step-started events (run-finished comes with the status)."""
-        if kind != EventKind.RUN_FINISHED:
-            self.store.append_event(self.run_id, kind, dict(payload))
-
-
 class RunWorker:
     """A bounded pool of run threads with a heartbeat, owned by one service process."""
 
@@ -112,11 +79,14 @@ class RunWorker:
         capacity: int,
         heartbeat_seconds: float,
         owner: str | None = None,
+        database_url: str | None = None,
     ) -> None:
+        """Run in threads, or, given ``database_url``, each run in a child process of its own."""
         self.store = store
         self.program = program
         self.capacity = capacity
         self.owner = owner or make_owner()
+        self.database_url = database_url
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="unfasten-run")
         self._active: set[str] = set()
         self._lock = threading.Lock()
@@ -163,38 +133,33 @@ class RunWorker:
         try:
             if self._stopping.is_set() or not self.store.start(spec.run_id, self.owner):
                 return
-            self._run(spec)
+            if self.database_url is None:
+                execute_run(self.store, self.program, spec, self._stopping.is_set)
+            else:
+                self._execute_in_child(spec, self.database_url)
         except Exception:  # noqa: BLE001 - a run must never take the worker thread down
             log.exception("run %s failed", spec.run_id)
-            self.store.finish(
-                spec.run_id, RunStatus.FAILED, "the run failed inside the service; the fault is logged"
-            )
+            self.store.finish(spec.run_id, RunStatus.FAILED, INTERNAL_FAULT)
         finally:
             self.release(spec.run_id)
 
-    def _run(self, spec: RunSpec) -> None:
-        recorder = StepRecorder(self.store, spec.run_id)
-
-        def should_stop() -> bool:
-            return self._stopping.is_set() or self.store.cancel_requested(spec.run_id)
-
-        try:
-            trace = self.program(spec, recorder, should_stop)
-        except UnfastenError as error:
-            self.store.finish(spec.run_id, RunStatus.FAILED, str(error))
-            return
-        status = self._status_of(trace, spec.run_id)
-        summary = trace.model_dump(mode="json", exclude={"steps"})
-        self.store.finish(spec.run_id, status, trace.message, summary)
-
-    def _status_of(self, trace: Trace, run_id: str) -> RunStatus:
-        if trace.status is TraceStatus.COMPLETED:
-            return RunStatus.SUCCEEDED
-        if trace.status is TraceStatus.INTERRUPTED:
-            if self._stopping.is_set():
-                return RunStatus.INTERRUPTED
-            return RunStatus.CANCELLED if self.store.cancel_requested(run_id) else RunStatus.INTERRUPTED
-        return RunStatus.FAILED
+    def _execute_in_child(self, spec: RunSpec, database_url: str) -> None:
+        """Run in a forked-server child; SIGTERM it when the service stops; a crash fails the run."""
+        child = _CONTEXT.Process(
+            target=run_in_child,
+            args=(spec, self.program, database_url, os.getpid()),
+            name=f"unfasten-run-{spec.run_id[:8]}",
+        )
+        child.start()
+        terminated = False
+        while child.exitcode is None:
+            child.join(timeout=0.25)
+            if self._stopping.is_set() and not terminated and child.exitcode is None:
+                child.terminate()
+                terminated = True
+        if child.exitcode != 0:
+            status = RunStatus.INTERRUPTED if self._stopping.is_set() else RunStatus.FAILED
+            self.store.finish(spec.run_id, status, f"the run's process ended with exit code {child.exitcode}")
 
     def _beat(self, seconds: float) -> None:
         """Prove liveness, and reap runs of processes that died since (other workers, other hosts)."""

@@ -34,6 +34,9 @@ class Settings(BaseSettings):
     executor: Literal["sim", "scripted"] = Field(
         default="sim", description="what runs drive: the PyBullet simulator, or the scripted test-double cell"
     )
+    run_isolation: Literal["process", "thread"] = Field(
+        default="process", description="each run in a child process of its own, or in a worker thread"
+    )
     migrate_on_start: bool = Field(default=True, description="apply alembic migrations when the app starts")
 
     @property

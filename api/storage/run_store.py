@@ -24,6 +24,10 @@ from api.storage.records import (
 from api.storage.tables import EventRow, RunRow, StepRow, TelemetryRow
 
 
+class RunEndedError(Exception):
+    """A write for a run that already ended."""
+
+
 class RunStore:
     """Runs, steps, events and telemetry over one SQLAlchemy engine (SQLite or PostgreSQL)."""
 
@@ -69,9 +73,20 @@ class RunStore:
         return bool(changed)
 
     def commit_step(self, run_id: str, commit: StepCommit) -> None:
-        """Store a finished step with its telemetry and events, in one transaction."""
+        """Store a finished step with its telemetry and events, in one transaction.
+
+        Raise RunEndedError if the run is no longer running (reaped as interrupted, say): a run
+        that ended keeps exactly the steps it had.
+        """
         step = commit.step
         with self._session.begin() as session:
+            running = session.execute(
+                update(RunRow)
+                .where(RunRow.id == run_id, RunRow.status == RunStatus.RUNNING.value)
+                .values(steps_done=RunRow.steps_done + 1, heartbeat_at=now())
+            ).rowcount  # type: ignore[attr-defined]
+            if not running:
+                raise RunEndedError(f"run {run_id} is no longer running")
             session.add(
                 StepRow(
                     run_id=run_id,
@@ -94,11 +109,6 @@ class RunStore:
                 )
             for kind, data in commit.events:
                 self._append(session, run_id, kind, data)
-            session.execute(
-                update(RunRow)
-                .where(RunRow.id == run_id)
-                .values(steps_done=RunRow.steps_done + 1, heartbeat_at=now())
-            )
 
     def append_event(self, run_id: str, kind: str, data: Mapping[str, Any]) -> int:
         """Store one event; return its sequence number."""

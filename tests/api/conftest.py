@@ -95,6 +95,7 @@ def settings_for(directory: Path, **overrides: object) -> Settings:
         "database_url": sqlite_url(directory),
         "heartbeat_seconds": 0.5,
         "executor": "scripted",
+        "run_isolation": "thread",  # test programs are closures: they cannot cross into a child process
         **overrides,
     }
     return Settings(**values)  # type: ignore[arg-type]

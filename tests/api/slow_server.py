@@ -1,6 +1,7 @@
 """A service process whose cell is slowed down, so a test can kill it mid-run (run as a script).
 
-Usage: ``python tests/api/slow_server.py PORT`` with ``UNFASTEN_DATABASE_URL`` set.
+Usage: ``python tests/api/slow_server.py PORT`` with ``UNFASTEN_DATABASE_URL`` set. Runs execute
+in child processes (the service default), so the kill also tests that they die with the server.
 """
 
 from __future__ import annotations
@@ -48,5 +49,8 @@ def slow_factory(scenario: Scenario, seed: int) -> AbstractContextManager[Execut
 
 
 if __name__ == "__main__":
-    app = create_app(program=ReplanProgram(slow_factory))
+    # by module name, not __main__: each run's child process imports the factory to unpickle it
+    import slow_server
+
+    app = create_app(program=ReplanProgram(slow_server.slow_factory))
     uvicorn.run(app, host="127.0.0.1", port=int(sys.argv[1]), log_level="warning")

@@ -15,6 +15,8 @@ import httpx
 import pytest
 
 from api.api_bench import free_port, wait_ready
+from api.storage.database import make_engine
+from api.storage.run_store import RunStore
 
 SLOW_SERVER = Path(__file__).with_name("slow_server.py")
 CLI = ["-c", "from api.cli import main; main()", "serve", "--log-level", "warning"]
@@ -27,6 +29,14 @@ def scenario_text(fasteners: int) -> str:
     )
     cover = "  - {id: top, center: [0, 0, 0.1], size: [0.6, 0.2]}"
     return f"name: long-pack\nseed: 2\ncovers:\n{cover}\nfasteners:\n{rows}"
+
+
+def steps_in_store(database_url: str, run_id: str) -> int:
+    engine = make_engine(database_url)
+    try:
+        return len(RunStore(engine).steps(run_id))
+    finally:
+        engine.dispose()
 
 
 @contextmanager
@@ -66,12 +76,14 @@ def test_sigkill_mid_run_leaves_an_interrupted_run_with_its_steps(database_url: 
         os.kill(process.pid, signal.SIGKILL)
         process.wait(timeout=10)
         assert process.returncode == -signal.SIGKILL
+        time.sleep(1.0)  # a run's child process that outlived the server would commit more steps
+        frozen = steps_in_store(database_url, run_id)
     with server([*CLI, "--port", "PORT"], database_url) as (_, client):
         run = client.get(f"/v1/runs/{run_id}").json()
         assert run["status"] == "interrupted" and "stopped after" in run["reason"]
         trace = client.get(f"/v1/runs/{run_id}/trace").json()
         assert trace["status"] == "interrupted"
-        assert len(trace["steps"]) == run["progress"]["steps"] >= seen
+        assert len(trace["steps"]) == run["progress"]["steps"] == frozen >= seen
         assert [s["index"] for s in trace["steps"]] == list(range(len(trace["steps"])))
         with client.stream("GET", f"/v1/runs/{run_id}/events") as stream:
             lines = [line for line in stream.iter_lines() if line.startswith("event:")]

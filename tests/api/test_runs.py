@@ -13,7 +13,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from api.run_program import ReplanProgram
+from api.run_program import ReplanProgram, scripted_executor
 from api.storage.database import make_engine
 from api.storage.run_store import RunStore
 from primitives.executor import Executor
@@ -289,3 +289,21 @@ def test_runs_of_a_dead_process_are_reaped_while_the_service_lives(
     run = wait_for(client, "orphan", ended)
     assert run["status"] == "interrupted" and dead_owner in str(run["reason"])
     engine.dispose()
+
+
+@pytest.mark.slow
+def test_runs_in_child_processes_finish_and_cancel(make_client: Callable[..., httpx.Client]) -> None:
+    scripted = make_client(program=ReplanProgram(scripted_executor), run_isolation="process")
+    done = scripted.post("/v1/runs", json={"scenario": "m10_single", "seed": 4}).json()["id"]
+    with events_of(scripted, done) as events:
+        kinds = [kind for _, kind, _ in events]
+    assert kinds[0] == "run-started" and kinds[-1] == "run-finished" and "step-finished" in kinds
+    assert scripted.get(f"/v1/runs/{done}").json()["status"] == "succeeded"
+    simulated = make_client(executor="sim", run_isolation="process")
+    long = simulated.post("/v1/runs", json={"scenario": "m10_single"}).json()["id"]
+    wait_for(simulated, long, lambda r: r["progress"]["steps"] >= 1)  # type: ignore[index]
+    simulated.post(f"/v1/runs/{long}/cancel")
+    final = wait_for(simulated, long, ended)
+    assert final["status"] == "cancelled"
+    steps = simulated.get(f"/v1/runs/{long}/trace").json()["steps"]
+    assert len(steps) == final["progress"]["steps"]  # type: ignore[index]
