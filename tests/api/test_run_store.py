@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import threading
 
+import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import Engine, inspect
 
 from api.storage.database import downgrade, upgrade
 from api.storage.records import EventKind, RunQuery, RunStatus, StepCommit, StepRecord, TelemetryItem
-from api.storage.run_store import RunStore
+from api.storage.run_store import RunEndedError, RunStore
 from api.storage.tables import Base
 
 
@@ -115,3 +116,15 @@ def test_concurrent_event_writers_get_distinct_numbers(store: RunStore) -> None:
         t.join()
     seqs = [e.seq for e in store.events_after("r", -1)]
     assert seqs == list(range(40))
+
+
+def test_a_run_that_ended_takes_no_more_steps(store: RunStore) -> None:
+    store.create("r", "pack4", "", 1, "me")
+    store.start("r", "me")
+    store.commit_step("r", step(0))
+    store.finish("r", RunStatus.INTERRUPTED, "reaped")
+    with pytest.raises(RunEndedError):
+        store.commit_step("r", step(1))
+    run = store.get("r")
+    assert run is not None and run.steps_done == 1 and len(store.steps("r")) == 1
+    assert store.telemetry("r", 1, "camera") is None
