@@ -42,9 +42,10 @@ def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0,
     """Steps/s and real-time factor over the contact-rich part: seated socket to fastener free."""
     backend = build_backend(load_scenario(scenario), seed)
     seat(backend, fastener_id)
-    steps0, sim0, wall0 = backend.physics_steps, backend.time(), time.perf_counter()
+    steps0, sim0 = backend.physics_steps, backend.time()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     turns = unfasten(backend, fastener_id)
-    wall = time.perf_counter() - wall0
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     steps, sim = backend.physics_steps - steps0, backend.time() - sim0
     removed = backend.truth().fasteners[fastener_id].removed
     backend.close()
@@ -52,7 +53,9 @@ def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0,
     return [BenchRow("physics steps/s (unfastening)", f"{scenario}:{fastener_id}", steps / wall, "1/s",
                      detail=detail),
             BenchRow("real-time factor (unfastening)", f"{scenario}:{fastener_id}", sim / wall, "×", target,
-                     at_least=True, detail=detail)]
+                     at_least=True, detail=detail),
+            BenchRow("real-time factor per CPU second", f"{scenario}:{fastener_id}", sim / max(cpu, 1e-9),
+                     "×", target, at_least=True, detail="sim s / process CPU s (other load aside)")]
 
 
 def tour_rows(scenario: str = "pack16") -> list[BenchRow]:
