@@ -34,15 +34,11 @@ Semantics primitives can rely on (all SI units, world frame z up):
 
 from __future__ import annotations
 
-import hashlib
 import math
-import struct
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import replace
 from typing import Any
-
-import numpy as np
 
 from domain.errors import BackendError
 from primitives.backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
@@ -50,13 +46,13 @@ from primitives.geometry import CameraFrame, Pose, Wrench
 from sim import frames
 from sim.activation import Activation
 from sim.camera import EyeInHandCamera
-from sim.force_sensor import ForceSensor, contact_wrench
+from sim.force_sensor import ForceSensor, axial_torque, contact_wrench
 from sim.frames import Transform
 from sim.gripper import Gripper
 from sim.nut_runner import NutRunner
 from sim.socket_coupling import SocketCoupling
 from sim.thread_model import ThreadedFastener, ThreadState
-from sim.truth import FastenerTruth, WorldTruth
+from sim.truth import WorldTruth, state_hash, world_truth
 from sim.world import World, park_pose
 
 ANGULAR_SPEED = 2.0  # rad/s of the stage's wrist
@@ -294,7 +290,7 @@ class PyBulletBackend:
             if f is None:
                 continue
             if f.mem.state is ThreadState.FASTENED:
-                f.load(_axial_torque(contacts, f))
+                f.load(axial_torque(contacts, f.body, f.frame))
             elif f.check_free() and self._holding is None and self.gripper().force > 1.0:
                 f.grab(pose)
                 self._holding = f.spec.id
@@ -407,45 +403,12 @@ class PyBulletBackend:
     # -- ground truth (not part of RobotBackend) -------------------------------------------------------
     def truth(self) -> WorldTruth:
         """Return the ground truth of the world, for tests and benchmarks only."""
-        obstacles = {k: Pose(*map(tuple, self._p.getBasePositionAndOrientation(b)))
-                     for k, b in self.world.obstacles.items()}
-        fasteners = {k: self._fastener_truth(f, obstacles) for k, f in self.world.fasteners.items()}
-        in_bin = tuple(k for k, f in fasteners.items() if f.state is ThreadState.IN_BIN)
-        return WorldTruth(self.time(), fasteners, obstacles, self._tool, self.tool_pose(),
-                          self._runner.size.name, self._holding, in_bin)
-
-    def _fastener_truth(self, f: ThreadedFastener, obstacles: dict[str, Pose]) -> FastenerTruth:
-        pos, orn = f.head_pose()
-        over = tuple(k for k, b in self.world.obstacles.items() if self._covers_head(b, f))
-        del obstacles
-        out = f.mem.state in (ThreadState.FREE, ThreadState.HELD, ThreadState.IN_BIN)
-        travel = f.spec.engaged_length_mm if out else f.travel() * 1e3
-        return FastenerTruth(f.spec.id, f.spec.kind, f.spec.size, Pose(pos, orn), travel,
-                             f.spec.engaged_length_mm, f.mem.state, f.spec.fault, over)
-
-    def _covers_head(self, body: int, f: ThreadedFastener) -> bool:
-        if f.body < 0 or f.mem.state in (ThreadState.HELD, ThreadState.IN_BIN):
-            return False
-        # lying on the head: within 3 mm of its hex, on the top side (not just beside it)
-        (_, _, top), _ = f.head_pose()
-        near = self._p.getClosestPoints(body, f.body, 0.003, -1, 1)
-        return any(point[6][2] > top - 0.0015 for point in near)
+        return world_truth(self.world, self.time(), self._tool, self.tool_pose(), self._runner.size.name,
+                           self._holding)
 
     def state_hash(self) -> str:
         """Hash every body's pose and joint state and the thread states (determinism tests)."""
-        h = hashlib.sha256(struct.pack("<qd", self._steps, self._extra))
-        for body in range(self._p.getNumBodies()):
-            uid = self._p.getBodyUniqueId(body)
-            pos, orn = self._p.getBasePositionAndOrientation(uid)
-            h.update(struct.pack("<7d", *pos, *orn))
-            joints = self._p.getNumJoints(uid)
-            if joints:
-                for q, qd, _, _ in self._p.getJointStates(uid, range(joints)):
-                    h.update(struct.pack("<2d", q, qd))
-        for f in self.world.fasteners.values():
-            h.update(f.mem.state.value.encode())
-        h.update(np.asarray(self._sensor.filtered).tobytes())
-        return h.hexdigest()
+        return state_hash(self.world, self._steps, self._extra, self._sensor.filtered.tolist())
 
     def close(self) -> None:
         """Disconnect the physics client."""
@@ -465,20 +428,3 @@ def _lerp(a: Transform, b: Transform, t: float) -> Transform:
     (ax, ay, az), (bx, by, bz) = a[0], b[0]
     orientation = a[1] if a[1] == b[1] else frames.slerp(a[1], b[1], t)
     return ((ax + t * (bx - ax), ay + t * (by - ay), az + t * (bz - az)), orientation)
-
-
-def _axial_torque(contacts: Any, f: ThreadedFastener) -> float:
-    """Torque the tool's contacts apply to ``f`` about its outward axis (gripper path)."""
-    (cx, cy, cz), orn = f.frame
-    axis = frames.rotate(orn, (0.0, 0.0, 1.0))
-    total = 0.0
-    for c in contacts:
-        if c[2] != f.body:
-            continue
-        n, fn, d1, f1, d2, f2 = c[7], c[9], c[11], c[10], c[13], c[12]
-        force = [d1[i] * f1 + d2[i] * f2 - n[i] * fn for i in range(3)]  # on the fastener
-        r = (c[6][0] - cx, c[6][1] - cy, c[6][2] - cz)
-        torque = (r[1] * force[2] - r[2] * force[1], r[2] * force[0] - r[0] * force[2],
-                  r[0] * force[1] - r[1] * force[0])
-        total += sum(t * a for t, a in zip(torque, axis, strict=True))
-    return total

@@ -41,6 +41,21 @@ def contact_wrench(contacts: Sequence[Any], tool: Transform) -> tuple[list[float
     return w, touched
 
 
+def axial_torque(contacts: Sequence[Any], body: int, frame: Transform) -> float:
+    """Torque the tool's contacts apply to ``body`` about the z axis of ``frame`` (the gripper path)."""
+    (cx, cy, cz), orn = frame
+    ax, ay, az = frames.z_axis(orn)
+    total = 0.0
+    for c in contacts:
+        if c[2] != body:
+            continue
+        n, fn, d1, f1, d2, f2 = c[7], c[9], c[11], c[10], c[13], c[12]
+        fx, fy, fz = (d1[i] * f1 + d2[i] * f2 - n[i] * fn for i in range(3))  # on the fastener
+        rx, ry, rz = c[6][0] - cx, c[6][1] - cy, c[6][2] - cz
+        total += ax * (ry * fz - rz * fy) + ay * (rz * fx - rx * fz) + az * (rx * fy - ry * fx)
+    return total
+
+
 class ForceSensor:
     """Noisy, low-passed wrist wrench updated every physics step (plain floats: this runs 1000×/s)."""
 

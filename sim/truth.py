@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import hashlib
+import struct
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 from primitives.backend import ToolName
 from primitives.geometry import Pose
 from sim.scenario import FaultKind
-from sim.thread_model import ThreadState
+from sim.thread_model import ThreadedFastener, ThreadState
+
+if TYPE_CHECKING:
+    from sim.world import World
+
+_OUT = (ThreadState.FREE, ThreadState.HELD, ThreadState.IN_BIN)
 
 
 @dataclass(frozen=True)
@@ -48,3 +56,49 @@ class WorldTruth:
     def __post_init__(self) -> None:
         object.__setattr__(self, "fasteners", MappingProxyType(dict(self.fasteners)))
         object.__setattr__(self, "obstacles", MappingProxyType(dict(self.obstacles)))
+
+
+def world_truth(world: World, time: float, tool: ToolName, tool_pose: Pose, socket: str,
+                holding: str | None) -> WorldTruth:
+    """Read the truth of every fastener and obstacle from the physics client."""
+    client = world.client
+    obstacles = {k: Pose(*map(tuple, client.getBasePositionAndOrientation(b)))
+                 for k, b in world.obstacles.items()}
+    fasteners = {k: _fastener_truth(world, f) for k, f in world.fasteners.items()}
+    in_bin = tuple(k for k, f in fasteners.items() if f.state is ThreadState.IN_BIN)
+    return WorldTruth(time, fasteners, obstacles, tool, tool_pose, socket, holding, in_bin)
+
+
+def _fastener_truth(world: World, f: ThreadedFastener) -> FastenerTruth:
+    pos, orn = f.head_pose()
+    over = tuple(k for k, b in world.obstacles.items() if _lies_on_head(world, b, f))
+    travel = f.spec.engaged_length_mm if f.mem.state in _OUT else f.travel() * 1e3
+    return FastenerTruth(f.spec.id, f.spec.kind, f.spec.size, Pose(pos, orn), travel,
+                         f.spec.engaged_length_mm, f.mem.state, f.spec.fault, over)
+
+
+def _lies_on_head(world: World, body: int, f: ThreadedFastener) -> bool:
+    """Within 3 mm of the hex and on its top side, not just beside it (horizontal covers only)."""
+    if f.body < 0 or f.mem.state in (ThreadState.HELD, ThreadState.IN_BIN):
+        return False
+    (_, _, top), _ = f.head_pose()
+    near = world.client.getClosestPoints(body, f.body, 0.003, -1, 1)
+    return any(point[6][2] > top - 0.0015 for point in near)
+
+
+def state_hash(world: World, steps: int, extra: float, wrench: Sequence[float]) -> str:
+    """Hash every body's pose and joint state, the clock, thread states and the wrist filter."""
+    client = world.client
+    h = hashlib.sha256(struct.pack("<qd", steps, extra))
+    for index in range(client.getNumBodies()):
+        uid = client.getBodyUniqueId(index)
+        pos, orn = client.getBasePositionAndOrientation(uid)
+        h.update(struct.pack("<7d", *pos, *orn))
+        joints = client.getNumJoints(uid)
+        if joints:
+            for q, qd, _, _ in client.getJointStates(uid, range(joints)):
+                h.update(struct.pack("<2d", q, qd))
+    for f in world.fasteners.values():
+        h.update(f.mem.state.value.encode())
+    h.update(struct.pack(f"<{len(wrench)}d", *wrench))
+    return h.hexdigest()
