@@ -258,7 +258,7 @@ class PyBulletBackend:
         if runner is not None:
             self._drive_coupled(runner, near, pose)
         else:
-            self._drive_gripped(contacts, pose)
+            self._drive_gripped(contacts, pose, near)
         if self._holding is not None:
             self.world.fasteners[self._holding].follow(pose)
 
@@ -284,16 +284,17 @@ class PyBulletBackend:
                 coupled.grab(pose)
                 self._holding = coupled.spec.id
 
-    def _drive_gripped(self, contacts: Any, pose: Transform) -> None:
-        for b in self._touched:
-            f = self._by_body.get(b)
-            if f is None:
-                continue
+    def _drive_gripped(self, contacts: Any, pose: Transform, near: list[ThreadedFastener]) -> None:
+        for f in near:
             if f.mem.state is ThreadState.FASTENED:
-                f.load(axial_torque(contacts, f.body, f.frame))
-            elif f.check_free() and self._holding is None and self.gripper().force > 1.0:
-                f.grab(pose)
-                self._holding = f.spec.id
+                touched = f.body in self._touched
+                f.load_contact(axial_torque(contacts, f.body, f.frame) if touched else 0.0, self.dt)
+        for b in self._touched:
+            turning = self._by_body.get(b)
+            if turning is not None and turning.mem.state is ThreadState.TURNING and turning.check_free() \
+                    and self._holding is None and self.gripper().force > 1.0:
+                turning.grab(pose)
+                self._holding = turning.spec.id
 
     # -- sensors and effectors -----------------------------------------------------------------------
     def camera_frame(self, width: int = 320, height: int = 240, *, segmentation: bool = False) -> CameraFrame:

@@ -29,6 +29,7 @@ STEEL = (0.62, 0.64, 0.68, 1.0)
 STUD = (0.45, 0.45, 0.48, 1.0)
 HEAD_INERTIA = 1e-3  # kg·m², inflated (≥ 1e-5, issue 3) so the coupled solve converges at 100 iterations
 LOCK_FORCE = 5000.0
+CONTACT_TORQUE_TAU = 0.02  # s
 
 
 class ThreadState(StrEnum):
@@ -49,6 +50,7 @@ class ThreadMemory:
     state: ThreadState
     hold: tuple[float, float]  # (travel m, angle rad) while fastened
     grip: Transform | None = None  # base pose relative to the tool while held
+    contact_torque: float = 0.0  # low-passed loosening torque through finger contacts
 
 
 def fastener_frame(spec: FastenerSpec, cover: Cover) -> Transform:
@@ -152,6 +154,16 @@ class ThreadedFastener:
         if self.mem.state is ThreadState.FASTENED and loosening_torque * self.hand >= self.breakaway:
             self.mem.state = ThreadState.TURNING
             self.apply_memory()
+
+    def load_contact(self, loosening_torque: float, dt: float) -> None:
+        """Report the torque finger contacts put on the head, low-passed over ``CONTACT_TORQUE_TAU``.
+
+        Rigid contacts give one-step impulse spikes (a 4 N touch can carry 100 N for 1 ms); a
+        thread breaks away on a sustained torque, so the spikes are filtered out first.
+        """
+        mem = self.mem
+        mem.contact_torque += (loosening_torque - mem.contact_torque) * min(1.0, dt / CONTACT_TORQUE_TAU)
+        self.load(mem.contact_torque)
 
     def check_free(self) -> bool:
         """Free the fastener once it has travelled its engaged length; return whether it just came free."""

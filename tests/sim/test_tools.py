@@ -166,3 +166,17 @@ def test_pushing_the_cable_off_the_head() -> None:
     backend.move_tool(Pose((x + 0.06 * nx, y + 0.06 * ny, z + 0.004)), speed=0.05, force_limit=60.0)
     backend.step(0.5)
     assert backend.truth().fasteners["s1"].obstacles_over == ()
+
+
+def test_a_light_side_touch_does_not_break_a_nut_away() -> None:
+    backend = build_backend(load_scenario("nut_m8_single"))
+    nut = backend.truth().fasteners["n1"].pose
+    backend.set_gripper(0.0, 20.0)
+    x, y, z = nut.position
+    for dx, dy in ((0.03, 0.0), (0.0, 0.03), (-0.02, 0.02)):
+        backend.move_tool(Pose((x + dx, y + dy, z + 0.01)), speed=0.2)
+        backend.move_tool(Pose((x + dx, y + dy, z - 0.003)), speed=0.03)
+        touch = backend.move_tool(Pose((x, y, z - 0.003)), speed=0.01, force_limit=4.0)
+        assert touch.stopped_by_force
+        backend.move_tool(Pose((x + dx, y + dy, z + 0.01)), speed=0.03, force_limit=1e4)
+    assert backend.truth().fasteners["n1"].state is ThreadState.FASTENED
