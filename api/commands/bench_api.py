@@ -14,7 +14,10 @@ from api.api_bench import run_api_bench
 console = Console(width=150)
 err_console = Console(stderr=True)
 
-TARGET = "targets: ≥ 200 req/s and p99 ≤ 100 ms at 8 clients (4 fasteners); overhead ≤ 2× at the median"
+TARGET = (
+    "targets: ≥ 200 req/s and p99 ≤ 100 ms at 8 clients (4 fasteners); service overhead ≤ 2× in-process"
+    " at the median (the 1-client rows; with more clients the ratio includes queueing behind the others)"
+)
 
 
 def bench_api(
@@ -46,7 +49,7 @@ def bench_api(
         "p50 ms",
         "p99 ms",
         "in-process p50 ms",
-        "overhead",
+        "p50 / in-process",
     ):
         table.add_column(column, justify="right")
     for r in rows:
