@@ -41,6 +41,7 @@ from planner.strips_model import GroundAction
 GLOBAL_PREDICATES = frozenset({"mounted", "hand-empty", "tool-idle"})
 TOOL_OF_KIND = {"screw": "nut-runner", "nut": "gripper"}
 Signature = tuple[str, frozenset[Fact]]
+PROVEN = frozenset({PlanGenerationResultStatus.UNSOLVABLE_PROVEN})
 
 
 @dataclass(frozen=True)
@@ -144,7 +145,8 @@ class PackPlanner:
         problem = self.model.build(canonical_facts, objects, [Fact("done", ("f",))], name="fastener")
         result = solve(problem, self.engine, self.time_limit)
         template = Template(result.plan, result.status, result.reason)
-        self.templates[signature] = template
+        if result.solved or result.status in PROVEN:
+            self.templates[signature] = template  # a timeout may succeed with more time: not cached
         return template
 
 

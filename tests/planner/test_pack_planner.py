@@ -103,3 +103,10 @@ def test_signature_renames_fastener_and_obstacles():
     (kind, sig), back = signature_of(facts, "s9")
     assert Fact("obstructs", ("o1", "f")) in sig and Fact("tool-idle") in sig
     assert back == {"f": "s9", "o1": "cable"}
+
+
+def test_a_timed_out_template_is_not_cached(model):
+    planner = PackPlanner(model, SENSED_BY, "pyperplan", time_limit=1e-4)
+    first = planner.plan(pack(1))
+    assert not first.solved and "time limit" in first.unsolvable["f0"]
+    assert planner.templates == {}
