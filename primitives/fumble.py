@@ -22,7 +22,7 @@ from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
 from primitives.sleeve_contact import (
     active_probe,
-    aligned_pose,
+    align_spindle,
     contact_reading,
     geometry,
     plane_axes,
@@ -65,9 +65,9 @@ class Fumble(Primitive):
         th = ctx.config.contact
         start = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
         e1, e2 = plane_axes(ctx)
-        # keep the socket's ribs between the head's corners: the spindle holds, the tool turns to the yaw
+        # turn the socket's ribs between the head's corners, then hold the spindle there
         ctx.guard.spindle(0.0, cfg.engage_torque)
-        aligned = aligned_pose(ctx, geo, start, float((start - geo.head_top) @ geo.normal))
+        align_spindle(ctx, geo)
         path = list(spiral(start, e1, e2, SPIRAL_START, SPIRAL_PITCH, SPIRAL_END, SPIRAL_STEP))
         end = path[-1]
         outward = (end - start) / max(float(np.linalg.norm(end - start)), 1e-9)
@@ -76,7 +76,7 @@ class Fumble(Primitive):
         recent: list[float] = []
         delta = 0.0
         previous = start
-        orientation = aligned.orientation
+        orientation = ctx.backend.tool_pose().orientation
         for point in path:
             limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise
             goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)

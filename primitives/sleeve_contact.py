@@ -21,7 +21,7 @@ from primitives.contact_model import (
     clamp_coefficient,
     contact_coefficient,
 )
-from primitives.frames import rotation
+from primitives.frames import rotation, yaw_in_frame
 from primitives.geometry import Pose
 from primitives.hex_pose import wrap_periodic
 from primitives.hex_sizes import HexDims
@@ -34,6 +34,7 @@ TWELVE_POINT = math.pi / 6  # the socket fits the head every 30°
 RIGID_MARGIN = 20.0  # N above the expected wrist force that means a rigid contact, not the sleeve
 SEAT_ANGLE = math.radians(5.0)  # the slight rotation that seats the socket
 TURN_TEST_S = 0.08  # s of the low-torque turn test
+STALL_ANGLE = math.radians(1.0)  # a coupled socket does not turn at all; a rubbing rib slips
 
 
 @dataclass(frozen=True)
@@ -172,14 +173,31 @@ def seat(ctx: Context) -> None:
 
 
 def turn_test(ctx: Context) -> bool:
-    """Turn the socket slowly with a small torque limit; return whether it stalled (clamped)."""
+    """Turn the socket both ways with a small torque limit; return whether it stalled both ways (clamped).
+
+    A socket over the flats cannot turn either way; a rib rubbing on a corner slips one way.
+    """
     cfg = ctx.config.nut_runner
-    before = ctx.backend.spindle().angle
-    ctx.guard.spindle(cfg.engage_speed * 2, cfg.engage_torque)
-    ctx.backend.step(TURN_TEST_S)
-    turned = abs(ctx.backend.spindle().angle - before)
+    stalled = True
+    for direction, seconds in ((1.0, TURN_TEST_S), (-1.0, 2 * TURN_TEST_S)):
+        before = ctx.backend.spindle().angle
+        ctx.guard.spindle(direction * cfg.engage_speed * 2, cfg.engage_torque)
+        ctx.backend.step(seconds)
+        stalled &= abs(ctx.backend.spindle().angle - before) < STALL_ANGLE
     ctx.guard.spindle(0.0, cfg.engage_torque)
-    return turned < 0.25 * cfg.engage_speed * 2 * TURN_TEST_S
+    return stalled
+
+
+def align_spindle(ctx: Context, geo: Geometry) -> None:
+    """Turn the spindle (not the tool) until the socket's ribs sit between the head's corners."""
+    cfg = ctx.config.nut_runner
+    pose = ctx.backend.tool_pose()
+    tool_yaw = yaw_in_frame(rotation(pose.orientation)[:, 0], geo.normal)
+    delta = wrap_periodic(geo.yaw - tool_yaw - ctx.backend.spindle().angle, TWELVE_POINT)
+    if abs(delta) > math.radians(0.5):
+        ctx.guard.spindle(math.copysign(cfg.engage_speed, delta), cfg.engage_torque)
+        ctx.backend.step(abs(delta) / cfg.engage_speed)
+    ctx.guard.spindle(0.0, cfg.engage_torque)
 
 
 def active_probe(ctx: Context, geo: Geometry) -> tuple[ProbeEvidence, dict[ContactState, float]]:

@@ -35,7 +35,7 @@ LOCATE_CONFIGS: dict[str, tuple[bool, bool]] = {
     "detector + RANSAC": (False, True),
     "detector + Kalman + RANSAC": (True, True),
 }
-MAX_ACTIONS = 12
+MAX_ACTIONS = 20  # the MDP keeps trying until clamped (paper), within a budget
 
 
 @dataclass(frozen=True)
