@@ -278,7 +278,7 @@ class PyBulletBackend:
             return
         if coupled.mem.state is ThreadState.FASTENED:
             coupled.load(runner.spindle_state()[2])
-        elif coupled.check_free():
+        elif coupled.check_free():  # state is FREE now, so the release keeps the pair filter off
             self._coupling.release()
             if self._holding is None:
                 coupled.grab(pose)

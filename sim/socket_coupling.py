@@ -30,6 +30,7 @@ COUPLING_TORQUE = 1e4  # N·m: the constraint never slips; the motor limit bound
 CHECK_EVERY = 4  # physics steps between engagement checks (4 ms)
 PLATE_STIFFNESS = 2e4  # N/m of the end plate on the head top
 PLATE_DAMPING = 40.0  # N·s/m
+JAM_DEPTH = 0.002  # m past the plate (sleeve bottomed, ~40 N): the thread cannot advance, the spindle stalls
 
 
 def engaged(runner: NutRunner, fastener: ThreadedFastener, client: Any, *, keep: bool = False) -> bool:
@@ -69,6 +70,7 @@ class SocketCoupling:
         self.spindle_hold = 0.0
         self.relative = 0.0  # head angle − spindle angle while coupled
         self._penetration = 0.0
+        self._jam: float | None = None  # spindle angle where a rising head jammed on the plate
 
     def couple(self, runner: NutRunner, fastener: ThreadedFastener, *, centre: bool = True) -> None:
         """Centre the socket on ``fastener``'s flats (ribs clear) and lock the spindle to its head."""
@@ -88,15 +90,17 @@ class SocketCoupling:
         self._penetration = self._plate_penetration()
 
     def release(self) -> None:
-        """Remove the coupling."""
+        """Remove the coupling (socket–head contact comes back only for a fastener still in its thread)."""
         if self._constraint >= 0:
             self._p.removeConstraint(self._constraint)
         if self.runner is not None and self.fastener is not None:
             self.runner.stall_torque = None
             self.runner.axial_load = 0.0
-            self._p.setCollisionFilterPair(self.runner.body, self.fastener.body, self.runner.spindle,
-                                           REVOLUTE, 1)
-        self._constraint, self.runner, self.fastener = -1, None, None
+            if self.fastener.mem.state in (ThreadState.FASTENED, ThreadState.TURNING):
+                # a pair filter overrides the group mask: never re-enable it for a free or carried part
+                self._p.setCollisionFilterPair(self.runner.body, self.fastener.body, self.runner.spindle,
+                                               REVOLUTE, 1)
+        self._constraint, self.runner, self.fastener, self._jam = -1, None, None, None
 
     def pre_step(self, dt: float) -> None:
         """Stall the spindle while the coupled fastener has not broken away."""
@@ -109,9 +113,19 @@ class SocketCoupling:
         if fastener.mem.state is ThreadState.FASTENED:
             self._p.resetJointState(runner.body, runner.spindle, self.spindle_hold, 0.0)
             runner.stall(dt)
+            return
+        spin, spin_rate = self._p.getJointState(runner.body, runner.spindle)[:2]
+        rising = runner.velocity * fastener.hand > 0.0
+        if self._jam is None and rising and pen > JAM_DEPTH:
+            self._jam = spin  # the head is screwed into the end plate with the sleeve bottomed
+        elif self._jam is not None and (not rising or pen < JAM_DEPTH / 2):
+            self._jam = None
+        if self._jam is not None:
+            self._p.resetJointState(runner.body, runner.spindle, self._jam, 0.0)
+            fastener.realign(self._jam + self.relative, 0.0)
+            runner.stall(dt)
         else:
             runner.stall_torque = None
-            spin, spin_rate = self._p.getJointState(runner.body, runner.spindle)[:2]
             fastener.realign(spin + self.relative, spin_rate)
 
     def _plate_penetration(self) -> float:

@@ -2,6 +2,7 @@ import math
 
 import pytest
 
+from primitives.geometry import Pose
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario
 from sim.scripted_unfastening import RPM_120, seat, unfasten
@@ -65,3 +66,14 @@ def test_screws_off_axis_and_left_hand_come_free(name: str) -> None:
     turns = unfasten(backend, "s1", velocity_sign=-1.0 if hand == "left" else 1.0)
     assert backend.truth().fasteners["s1"].state is ThreadState.HELD
     assert abs(abs(turns) - 8.0) < 0.4
+
+
+def test_a_carried_screw_does_not_push_on_the_socket(m10: PyBulletBackend) -> None:
+    seat(m10, "s1")
+    unfasten(m10, "s1")
+    assert m10.truth().holding == "s1"
+    pose = m10.tool_pose()
+    x, y, z = pose.position
+    result = m10.move_tool(Pose((x + 0.05, y, z + 0.05), pose.orientation), speed=0.05, force_limit=5.0)
+    assert not result.stopped_by_force
+    assert max(abs(f) for f in m10.wrench().force) < 2.0
