@@ -28,7 +28,8 @@ Semantics primitives can rely on (all SI units, world frame z up):
   Grip nuts with ≤ 20 N (enough for 0.3 N·m at μ = 1): above ~25 N the cylinder-on-flat contact
   develops a spurious lateral friction force (≈ 0.7 N per N of grip) that trips wrist guards.
 * A fastener that travels its engaged length while the tool touches it is carried by the tool
-  (magnetic socket / grasp) until ``deposit()``; ``change_tool`` goes to the rack and back to the
+  (magnetic socket / grasp; a free nut is also picked up when the fingers close on it later) until
+  ``deposit()`` (opening the gripper does not drop it); ``change_tool`` goes to the rack and back to the
   home pose and refuses while something is held.
 """
 
@@ -290,11 +291,15 @@ class PyBulletBackend:
                 touched = f.body in self._touched
                 f.load_contact(axial_torque(contacts, f.body, f.frame) if touched else 0.0, self.dt)
         for b in self._touched:
-            turning = self._by_body.get(b)
-            if turning is not None and turning.mem.state is ThreadState.TURNING and turning.check_free() \
-                    and self._holding is None and self.gripper().force > 1.0:
-                turning.grab(pose)
-                self._holding = turning.spec.id
+            part = self._by_body.get(b)
+            if part is None:
+                continue
+            if part.mem.state is ThreadState.TURNING:
+                part.check_free()
+            # a free nut is carried once the fingers hold it (also if it came free between grasps)
+            if part.mem.state is ThreadState.FREE and self._holding is None and self.gripper().force > 1.0:
+                part.grab(pose)
+                self._holding = part.spec.id
 
     # -- sensors and effectors -----------------------------------------------------------------------
     def camera_frame(self, width: int = 320, height: int = 240, *, segmentation: bool = False) -> CameraFrame:

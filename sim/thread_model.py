@@ -125,10 +125,14 @@ class ThreadedFastener:
         ratio = -self.hand * 2 * math.pi / self.size.pitch
         c.changeConstraint(self.gear, gearRatio=ratio, maxForce=1e4 if threaded else 0.0,
                            relativePositionTarget=self.mem.hold[1] + ratio * self.mem.hold[0], erp=0.2)
+        out = state in (ThreadState.FREE, ThreadState.HELD, ThreadState.IN_BIN)
+        # a free part rests on the end of its thread (the head–plate contact is filtered, so an
+        # unlocked slide would let it fall through the cover); carried parts keep their shape
         c.setJointMotorControl2(b, REVOLUTE, p.VELOCITY_CONTROL, targetVelocity=0.0,
-                                force=self.running if threaded or self._stripped_turning() else 0.0)
+                                force=LOCK_FORCE if state in (ThreadState.HELD, ThreadState.IN_BIN)
+                                else self.running if threaded or self._stripped_turning() or out else 0.0)
         c.setJointMotorControl2(b, PRISMATIC, p.VELOCITY_CONTROL, targetVelocity=0.0,
-                                force=LOCK_FORCE if self._stripped_turning() else 0.0)
+                                force=LOCK_FORCE if self._stripped_turning() or out else 0.0)
         enabled = 0 if state in (ThreadState.HELD, ThreadState.IN_BIN) else 1
         c.setCollisionFilterGroupMask(b, REVOLUTE, enabled, enabled)
 
