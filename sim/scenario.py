@@ -197,6 +197,9 @@ def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
     except yaml.MarkedYAMLError as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark is not None else None
         raise ScenarioError(f"not YAML: {exc.problem}", source=source, line=line) from exc
+    except yaml.YAMLError as exc:  # e.g. ReaderError: a control character in the text
+        line = text.count("\n", 0, getattr(exc, "position", 0)) + 1
+        raise ScenarioError(f"not YAML: {exc}", source=source, line=line) from exc
     if not isinstance(data, dict):
         raise ScenarioError("top level must be a mapping", source=source, line=1)
     try:

@@ -65,3 +65,12 @@ def test_pack16_has_every_fault_two_planes_nuts_and_obstacles() -> None:
     assert {f.fault for f in pack.fasteners} == set(FaultKind)
     assert any(f.kind == "nut" for f in pack.fasteners)
     assert {o.kind for o in pack.obstacles} == {"cable", "foam"}
+
+
+def test_control_character_is_a_scenario_error_with_its_line():
+    from domain.errors import ScenarioError
+    from sim.scenario import parse_scenario
+
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario("name: x\nseed: 1\nbad: \x07\n", source="ctl.yaml")
+    assert "ctl.yaml:3" in str(info.value) and "not YAML" in str(info.value)
