@@ -72,12 +72,33 @@ def retract_speed(omega_deg: float, pitch: float) -> float:
 
 
 def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
-    """Turn and retract together until free, seized, stripped or θ_t is reached."""
+    """Loosen right-hand first; a stall without rotation is retried left-hand before it counts as seized.
+
+    The drawing does not say the thread's hand; a right-hand screw that is seized stalls both ways.
+    """
+    outcome = turn_off(ctx, reading, 1.0)
+    if (
+        outcome.status is OutcomeStatus.FAULT
+        and outcome.readings
+        and outcome.readings[0].fault is Fault.SEIZED
+    ):
+        left = turn_off(ctx, reading, -1.0)
+        if left.status is not OutcomeStatus.FAULT or left.readings[0].fault is not Fault.SEIZED:
+            return left
+        why = left.reason + " either way (right- and left-hand)"
+        return Outcome(
+            OutcomeStatus.FAULT, reason=why, readings=(left.readings[0].updated(fault_reason=why),)
+        )
+    return outcome
+
+
+def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
+    """Turn (``hand`` +1 loosens right-hand, −1 left-hand) and retract until free, seized, stripped or θ_t."""
     cfg = ctx.config.nut_runner
     dims = hex_dims(reading.size)
     length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
     theta_t = math.radians(theta_total(length, dims.pitch, ctx.config.theta_safety_deg))
-    limit = ctx.guard.spindle(cfg.spin_speed, ctx.config.limits.tool_torque)
+    limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.config.limits.tool_torque)
     ctx.recorder.sample(
         theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), dims.pitch)
     )
@@ -91,7 +112,7 @@ def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
     while log.angle < theta_t:
         ctx.backend.step(TICK)
         spindle = ctx.backend.spindle()
-        log.angle = spindle.angle - angle0
+        log.angle = hand * (spindle.angle - angle0)
         retract = FOLLOW * max(log.angle, 0.0) / (2 * math.pi) * dims.pitch
         try:
             slide(ctx, origin + retract * axis, force_limit=1e4)
