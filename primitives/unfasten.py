@@ -85,7 +85,10 @@ def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
         left = turn_off(ctx, reading, -1.0)
         if left.status is not OutcomeStatus.FAULT or left.readings[0].fault is not Fault.SEIZED:
             return left
-        why = left.reason + " either way (right- and left-hand)"
+        why = (
+            f"seized: no rotation at the {ctx.config.limits.tool_torque:.0f} N·m tool limit either way"
+            " (seized, or tighter than the tool may turn)"
+        )
         return Outcome(
             OutcomeStatus.FAULT, reason=why, readings=(left.readings[0].updated(fault_reason=why),)
         )

@@ -257,9 +257,16 @@ def _pack_scenario(name: str, rows: dict[str, _KindRow]) -> None:
 
 
 def _wrong_reason(fault: FaultKind, reason: str) -> bool:
-    """Return whether a hand-over reason names a fault the fastener does not have."""
-    said = next((k for k in (FaultKind.SEIZED, FaultKind.STRIPPED) if reason.startswith(k.value)), None)
-    return said is not None and said is not fault
+    """Return whether a hand-over reason is false (stripped of a sound screw, seized of a turning one).
+
+    "No rotation at the tool limit" of a sound screw tighter than the limit is true: it counts as
+    handed over, not as wrongly reported.
+    """
+    if reason.startswith(FaultKind.STRIPPED.value):
+        return fault is not FaultKind.STRIPPED
+    if reason.startswith(FaultKind.SEIZED.value):
+        return fault is FaultKind.STRIPPED
+    return False
 
 
 def register(app: typer.Typer, bench: typer.Typer) -> None:
