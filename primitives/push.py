@@ -25,7 +25,8 @@ from primitives.transit import transit
 
 FloatArray = NDArray[np.float64]
 MARGIN = 0.03  # m pushed beyond the obstacle's far edge
-KEEP_OUT = 0.025  # m, other fasteners' radius the push must not sweep
+KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of another fastener
+TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
 
 
 class Push(Primitive):
@@ -113,13 +114,16 @@ class Push(Primitive):
         for k in range(8):
             angle = k * math.pi / 4
             d = math.cos(angle) * base[:, 0] + math.sin(angle) * base[:, 1]
-            extent = float(np.max((blob - centre) @ d)) + MARGIN
+            along = (blob - centre) @ d
+            extent = float(np.max(along)) + MARGIN
+            # where the pushed obstacle's far edge ends, plus the reach of a tool working beside it
+            far = extent + float(np.max(along) - np.min(along)) + TOOL_REACH
             score = float(offset @ d) * 10 - extent
             for other in others:
                 rel = other - centre
                 t = float(rel @ d)
                 if (
-                    -0.02 < t < extent + 0.02
+                    -0.02 < t < far
                     and np.linalg.norm(rel - t * d - (rel @ normal) * normal) < KEEP_OUT
                 ):
                     score -= 100.0
