@@ -122,10 +122,7 @@ class Push(Primitive):
             for other in others:
                 rel = other - centre
                 t = float(rel @ d)
-                if (
-                    -0.02 < t < far
-                    and np.linalg.norm(rel - t * d - (rel @ normal) * normal) < KEEP_OUT
-                ):
+                if -0.02 < t < far and np.linalg.norm(rel - t * d - (rel @ normal) * normal) < KEEP_OUT:
                     score -= 100.0
             if score > best_score:
                 best, best_score = d, score
