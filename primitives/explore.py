@@ -13,11 +13,11 @@ import math
 
 import numpy as np
 
+from domain.iso_hex import hex_size
 from primitives.approach import coaxial
 from primitives.backend import ToolName
 from primitives.frames import frame_from_normal, pose_at, rotation
 from primitives.hex_pose import wrap_periodic
-from primitives.hex_sizes import hex_dims
 from primitives.nut_contour import hypotrochoid, pratt_circle, scaled_icp
 from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
@@ -38,7 +38,7 @@ class Explore(Primitive):
         reading = ctx.reading(ctx.args[0])
         if reading.pose is None:
             return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
-        dims = hex_dims(reading.size)
+        dims = hex_size(reading.size)
         top = np.asarray(reading.pose.position, dtype=np.float64)
         normal = rotation(reading.pose.orientation)[:, 2]
         base = frame_from_normal(normal)

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
+from domain.iso_hex import hex_size
 from primitives.approach import coaxial
 from primitives.backend import ToolName
 from primitives.frames import rotation
-from primitives.hex_sizes import hex_dims
 from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
 from primitives.transit import transit
@@ -27,7 +27,7 @@ class Grasp(Primitive):
         reading = ctx.reading(ctx.args[0])
         if reading.pose is None:
             return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
-        dims = hex_dims(reading.size)
+        dims = hex_size(reading.size)
         top = np.asarray(reading.pose.position, dtype=np.float64)
         normal = rotation(reading.pose.orientation)[:, 2]
         side_yaw = ctx.memory.of(reading.fastener_id).yaw or 0.0

@@ -15,12 +15,12 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.iso_hex import HexSize
 from primitives.camera_model import direction_to_world, focal, pixel_ray, project, to_world
 from primitives.detector import Detection, ScrewDetector
 from primitives.frames import yaw_in_frame
 from primitives.geometry import CameraFrame
 from primitives.hex_pose import estimate_hex, wrap_periodic
-from primitives.hex_sizes import HexDims
 from primitives.plane_fit import (
     deproject,
     expand_box,
@@ -56,7 +56,7 @@ class HeadMeasurer:
     """Measures heads of one size in frames; holds the detector and the options of the ablation."""
 
     detector: ScrewDetector
-    dims: HexDims
+    dims: HexSize
     kind: str = "screw"
     use_ransac: bool = True
     pixel_std: float = 0.35

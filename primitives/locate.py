@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.iso_hex import hex_size
 from primitives.approach import camera_mount, viewing_pose
 from primitives.camera_model import calibrated
 from primitives.cell_config import LocateConfig
@@ -23,7 +24,6 @@ from primitives.frames import frame_from_normal, pose_at, rotation
 from primitives.geometry import Pose
 from primitives.head_measurement import HeadMeasurer, HeadView
 from primitives.hex_pose import periodic_mean
-from primitives.hex_sizes import hex_dims
 from primitives.kalman_pose import PoseKalman, measurement_noise
 from primitives.observation import FastenerReading, Fault
 from primitives.outcome import Outcome, OutcomeStatus
@@ -71,7 +71,7 @@ class Locate(Primitive):
         prior_std = cfg.prior_std if reading.pose_std_mm is None else max(reading.pose_std_mm * 1e-3, 0.0005)
         kalman = PoseKalman.from_prior(position, normal, prior_std, cfg.prior_normal_std)
         measurer = HeadMeasurer(
-            self.detector, hex_dims(reading.size), reading.kind.value, cfg.use_ransac, cfg.pixel_std
+            self.detector, hex_size(reading.size), reading.kind.value, cfg.use_ransac, cfg.pixel_std
         )
         rng = np.random.default_rng(ctx.config.seed + int(ctx.backend.time() * 1000))
         mount: Pose | None = None
@@ -127,7 +127,7 @@ class Locate(Primitive):
             return
         normal = kalman.normal
         nominal = np.asarray(prior.nominal_pose.position, dtype=np.float64)
-        cover = float(nominal @ normal) - hex_dims(reading.size).height(reading.kind.value)
+        cover = float(nominal @ normal) - hex_size(reading.size).height(reading.kind.value)
         height = cover + float(np.median(protrusions))
         position = kalman.position + (height - float(kalman.position @ normal)) * normal
         noise = measurement_noise(1.0, DRAWING_HEIGHT_STD, 1.0, normal)

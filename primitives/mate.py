@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from domain.iso_hex import hex_size
 from primitives.approach import lateral_offset
 from primitives.backend import ToolName
 from primitives.camera_model import calibrated
 from primitives.detector import ClassicalDetector, ScrewDetector
 from primitives.head_measurement import HeadMeasurer
-from primitives.hex_sizes import hex_dims
 from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
 from primitives.sleeve_contact import aligned_pose, geometry
@@ -56,7 +56,7 @@ class Mate(Primitive):
         cfg = ctx.config.locate
         frame = calibrated(ctx.backend.camera_frame(*cfg.frame_size), cfg.pixel_offset)
         ctx.recorder.image("mate", frame)
-        measurer = HeadMeasurer(self.detector, hex_dims(size), kind, use_ransac=False)
+        measurer = HeadMeasurer(self.detector, hex_size(size), kind, use_ransac=False)
         view = measurer.measure(frame, centre, np.random.default_rng(ctx.config.seed))
         if not view.found or view.position is None:
             return None

@@ -15,10 +15,10 @@ import math
 
 import numpy as np
 
+from domain.iso_hex import hex_size
 from primitives.approach import axis_of
 from primitives.frames import compose
 from primitives.geometry import Pose
-from primitives.hex_sizes import hex_dims
 from primitives.observation import FastenerReading, Fault
 from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context
@@ -50,7 +50,7 @@ def _turned(pose: Pose, angle: float, rise: float, pivot: np.ndarray | None = No
 
 def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
     """Run rotate–release cycles until the lift test passes, or a fault is seen."""
-    dims = hex_dims(reading.size)
+    dims = hex_size(reading.size)
     length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
     cycles = math.ceil(length / dims.pitch * 6) + 6
     rise = dims.pitch / 6
@@ -83,7 +83,7 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
 
 def _regrip(ctx: Context, reading: FastenerReading, grip: Pose) -> None:
     """Release, turn back to the stroke's start and grasp again (Algorithm 2's release step)."""
-    ctx.guard.grip(hex_dims(reading.size).s + 0.008, ctx.config.grip_force)
+    ctx.guard.grip(hex_size(reading.size).s + 0.008, ctx.config.grip_force)
     ctx.backend.step(0.15)
     ctx.guard.move(grip, speed=0.02, force_limit=1e4)
     ctx.guard.grip(0.0, ctx.config.grip_force)
@@ -101,6 +101,6 @@ def _lift_test(ctx: Context) -> bool:
 
 def _fault(ctx: Context, reading: FastenerReading, travel: float, fault: Fault, why: str) -> Outcome:
     """Release the nut and report the fault."""
-    ctx.guard.grip(hex_dims(reading.size).s + 0.008, ctx.config.grip_force)
+    ctx.guard.grip(hex_size(reading.size).s + 0.008, ctx.config.grip_force)
     faulty = reading.updated(travel_mm=travel * 1000, fault=fault, fault_reason=why, grasp_prob=None)
     return Outcome(OutcomeStatus.FAULT, reason=why, readings=(faulty,))

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.iso_hex import HexSize
 from primitives.approach import axis_of, coaxial
 from primitives.contact_model import (
     ProbeEvidence,
@@ -24,7 +25,6 @@ from primitives.contact_model import (
 from primitives.frames import rotation, yaw_in_frame
 from primitives.geometry import Pose
 from primitives.hex_pose import wrap_periodic
-from primitives.hex_sizes import HexDims
 from primitives.observation import ContactState, FastenerReading
 from primitives.primitive import Context
 
@@ -60,7 +60,7 @@ class Geometry:
     head_top: FloatArray
     normal: FloatArray
     yaw: float
-    dims: HexDims
+    dims: HexSize
     protrusion: float
     socket_depth: float
     socket_radius: float  # outer radius of the ribs (r_S of eq. 12)
@@ -69,12 +69,12 @@ class Geometry:
 
 def geometry(ctx: Context, reading: FastenerReading, target: Pose | None = None) -> Geometry:
     """Return the contact geometry of a fastener from its located (or re-estimated) pose."""
-    from primitives.hex_sizes import hex_dims
+    from domain.iso_hex import hex_size
 
     pose = target or reading.pose
     if pose is None:
         raise ValueError(f"{reading.fastener_id} has no pose")
-    dims = hex_dims(reading.size)
+    dims = hex_size(reading.size)
     cfg = ctx.config.nut_runner
     notes = ctx.memory.of(reading.fastener_id)
     rot = rotation(pose.orientation)

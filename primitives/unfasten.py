@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from domain.errors import SafetyLimitError
+from domain.iso_hex import hex_size
 from primitives.approach import axis_of
 from primitives.backend import ToolName
-from primitives.hex_sizes import hex_dims
 from primitives.nut_turning import turn_nut
 from primitives.observation import FastenerKind, FastenerReading, Fault
 from primitives.outcome import Outcome, OutcomeStatus
@@ -98,7 +98,7 @@ def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
 def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
     """Turn (``hand`` +1 loosens right-hand, −1 left-hand) and retract until free, seized, stripped or θ_t."""
     cfg = ctx.config.nut_runner
-    dims = hex_dims(reading.size)
+    dims = hex_size(reading.size)
     length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
     theta_t = math.radians(theta_total(length, dims.pitch, ctx.config.theta_safety_deg))
     limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.config.limits.tool_torque)

@@ -8,6 +8,6 @@ Modules: ``scenario`` (YAML schema and loader, library in ``scenarios/``), ``wor
 (prismatic–revolute–gear fastener, faults), ``socket_coupling`` (socket on head), ``nut_runner``,
 ``gripper``, ``carrier`` (Cartesian stage) and ``arm_carrier`` (KUKA iiwa), ``tool_chain``,
 ``camera``, ``force_sensor``, ``pack`` (tray, covers, obstacles), ``activation`` (sleeping idle
-bodies), ``shape_cache``, ``iso_table``, ``frames``, ``physics`` (client), ``truth``,
-``scripted_unfastening`` (ground-truth reference motion) and ``speed_benchmark``.
+bodies), ``shape_cache``, ``frames``, ``physics`` (client), ``truth``, ``scripted_unfastening``
+(ground-truth reference motion) and ``speed_benchmark``. Hex sizes come from ``domain.iso_hex``.
 """

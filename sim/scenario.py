@@ -17,7 +17,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from domain.errors import ScenarioError, lookup
-from sim.iso_table import ISO_SIZES
+from domain.iso_hex import ISO_SIZES
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import math
 
+from domain.iso_hex import hex_size
 from primitives.geometry import Pose
 from sim import frames
 from sim.backend import PyBulletBackend
-from sim.iso_table import hex_size
 
 RPM_120 = 120 * 2 * math.pi / 60
 SEARCH_SPEED = 1.0  # rad/s

@@ -7,7 +7,7 @@ from typing import Any
 
 import pybullet as p
 
-from sim.iso_table import HexSize
+from domain.iso_hex import HexSize
 
 #: Bullet keeps a 1 mm margin around convex hulls; hulls are shrunk by it so contact is at the true surface.
 HULL_MARGIN = 0.001

@@ -9,11 +9,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pybullet as p
 
+from domain.iso_hex import hex_size
 from primitives.backend import FastenerPrior
 from primitives.geometry import Pose
 from sim import frames
 from sim.gripper import Gripper
-from sim.iso_table import hex_size
 from sim.nut_runner import NutRunner
 from sim.pack import build_obstacle, build_static
 from sim.physics import PhysicsClient

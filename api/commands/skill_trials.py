@@ -128,9 +128,9 @@ def true_contact(backend: PyBulletBackend, fid: str, stiffness: float) -> Contac
     offset = float((rim - np.asarray(head.pose.position)) @ rot[:, 2])
     if backend.sleeve_force() < 1.0:
         return ContactState.LOST
-    from primitives.hex_sizes import hex_dims
+    from domain.iso_hex import hex_size
 
-    return ContactState.PART if offset > -0.5 * hex_dims(head.size).k else ContactState.LOST
+    return ContactState.PART if offset > -0.5 * hex_size(head.size).k else ContactState.LOST
 
 
 def _frame_error(estimate: Pose, truth: Pose) -> tuple[tuple[float, float, float], float, float]:

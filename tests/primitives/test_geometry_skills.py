@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
+from domain.iso_hex import hex_size
 from primitives.frames import frame_from_normal
-from primitives.hex_sizes import hex_dims
 from primitives.nut_contour import hypotrochoid, pratt_circle, scaled_icp
 from primitives.search import Bump, combine, hex_support
 from primitives.sleeve_contact import Geometry
@@ -45,7 +45,7 @@ def test_scaled_icp_recovers_rotation_modulo_sixty_degrees() -> None:
 
 
 def test_hex_support_spans_apothem_to_corner_radius() -> None:
-    dims = hex_dims("M10")
+    dims = hex_size("M10")
     geo = Geometry(np.zeros(3), np.array([0, 0, 1.0]), 0.0, dims, dims.k, dims.k - 0.001, 0.0098, 0.0086)
     values = [
         hex_support(geo, np.array([math.cos(a), math.sin(a), 0.0])) for a in np.linspace(0, math.pi, 61)
@@ -55,7 +55,7 @@ def test_hex_support_spans_apothem_to_corner_radius() -> None:
 
 
 def test_three_bumps_locate_the_head_by_its_support_function() -> None:
-    dims = hex_dims("M10")
+    dims = hex_size("M10")
     yaw = 0.2
     geo = Geometry(np.zeros(3), np.array([0, 0, 1.0]), yaw, dims, dims.k, dims.k - 0.001, 0.0098, 0.0086)
     head = np.array([0.003, -0.002, 0.0])

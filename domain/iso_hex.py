@@ -1,4 +1,7 @@
-"""ISO metric hex dimensions (ISO 4032 nuts, ISO 4017 bolts, coarse pitch), from DESIGN.md."""
+"""ISO metric hex dimensions (ISO 4032 nuts, ISO 4017 bolts, coarse pitch) from DESIGN.md, in metres.
+
+One table for the simulator (socket and head geometry) and the skills (what they plan with).
+"""
 
 from __future__ import annotations
 
@@ -11,7 +14,7 @@ from domain.errors import lookup
 
 @dataclass(frozen=True)
 class HexSize:
-    """One ISO size in metres: across flats s, across corners e, nut height m, head height k, pitch P."""
+    """One ISO size: across flats s, across corners e, nut height m, head height k, pitch P (m)."""
 
     name: str
     s: float
@@ -22,21 +25,26 @@ class HexSize:
 
     @property
     def apothem(self) -> float:
-        """Half the width across flats."""
+        """Return half the width across flats."""
         return self.s / 2.0
 
     @property
+    def side(self) -> float:
+        """Return the side length of the regular hexagon, s/√3."""
+        return self.s / math.sqrt(3.0)
+
+    @property
     def corner_radius(self) -> float:
-        """Circumradius of the ideal hexagon (slightly above e/2 of the min table)."""
-        return self.apothem / math.cos(math.pi / 6.0)
+        """Return the circumradius of the ideal hexagon, s/√3 (slightly above e/2 of the min table)."""
+        return self.side
 
     @property
     def shank_radius(self) -> float:
-        """Nominal radius of the thread (M10 -> 5 mm)."""
+        """Return the nominal radius of the thread (M10 -> 5 mm)."""
         return float(self.name[1:]) / 2000.0
 
     def height(self, kind: str) -> float:
-        """Return the hex height of a screw head or a nut."""
+        """Return the hex height of a nut (m) or a screw head (k)."""
         return self.m if kind == "nut" else self.k
 
 
