@@ -27,6 +27,7 @@ import httpx
 
 from api.plan_service import PlanService
 from api.schemas.plans import StatePlanCreate
+from planner.planner_bench import percentile
 
 CLIENTS = (1, 8, 32)
 SIZES = (4, 16)
@@ -60,12 +61,6 @@ def state_request(fasteners: int) -> dict[str, Any]:
         target = f"f{obstacle[1:]}"
         facts += [f"(located {target})", f"(obstructs {obstacle} {target})"]
     return {"kind": "state", "state": {"fasteners": kinds, "obstacles": obstacles, "facts": facts}}
-
-
-def percentile(values: Sequence[float], q: float) -> float:
-    """Return the ``q`` quantile (0..1) by nearest rank."""
-    ordered = sorted(values)
-    return ordered[min(len(ordered) - 1, max(0, round(q * (len(ordered) - 1))))]
 
 
 def in_process_p50(body: dict[str, Any], repeats: int = 200) -> float:
