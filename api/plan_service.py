@@ -27,13 +27,13 @@ from api.schemas.plans import (
     TimingsPublic,
 )
 from domain.errors import UnsupportedPddlError, lookup
+from domain.ground_action import GroundAction
+from domain.state import Belief, Fact, State
 from planner.engines import DEFAULT_ENGINE, SOLVED, SolveResult, solve, to_up_plan
 from planner.explanation import PlanExplanation, explain_plan, explain_strips
 from planner.pack_planner import PackPlanner, Template
 from planner.pddl_text import read_pddl
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
-from planner.state import Belief, Fact, State
-from planner.strips_model import GroundAction
 from predicates.grounding import SENSED_BY, THRESHOLDS
 
 # Measured on 70 mixed IPC problems (issue 5): fast-downward after compilers solved 70/70.

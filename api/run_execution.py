@@ -22,9 +22,9 @@ from api.storage.database import make_engine
 from api.storage.records import EventKind, RunStatus, StepCommit, StepRecord, TelemetryItem
 from api.storage.run_store import RunEndedError, RunStore
 from domain.errors import UnfastenError
+from domain.outcome import Telemetry
 from planner.trace import RunStatus as TraceStatus
 from planner.trace import Trace, TraceStep
-from primitives.outcome import Telemetry
 
 log = logging.getLogger("unfasten.api.runs")
 WATCH_SECONDS = 0.1

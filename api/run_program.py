@@ -12,14 +12,14 @@ from collections.abc import Callable, Iterator, Set
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 
+from domain.executor import Executor
+from domain.observation import Observation
+from domain.outcome import Outcome
 from planner.replan_loop import LoopConfig, ReplanLoop, RunObserver
 from planner.trace import Trace
 from predicates.grounding import SENSED_BY, ground
-from primitives.executor import Executor
-from primitives.observation import Observation
-from primitives.outcome import Outcome
 from primitives.robot_executor import RobotExecutor
-from primitives.scripted_cell import ScriptedCell
+from sim.doubles.scripted_cell import ScriptedCell
 from sim.scenario import Scenario, parse_scenario
 from sim.world import build_backend
 

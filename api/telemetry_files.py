@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+from domain.outcome import Telemetry
 from planner.replan_loop import RunObserver
 from planner.trace import Trace, TraceStep
-from primitives.outcome import Telemetry
 
 
 def telemetry_dir(trace_path: Path) -> Path:

@@ -22,7 +22,7 @@ from unified_planning.model import Problem, ProblemKind
 from unified_planning.plans import ActionInstance, SequentialPlan
 
 from domain.errors import UnfastenError, UnknownNameError, UnsupportedPddlError, lookup
-from planner.strips_model import GroundAction
+from domain.ground_action import GroundAction
 
 ups.get_environment().credits_stream = None
 

@@ -21,8 +21,9 @@ from unified_planning.model.walkers import StateEvaluator
 from unified_planning.plans import ActionInstance, SequentialPlan
 from unified_planning.shortcuts import SequentialSimulator
 
-from planner.state import Fact
-from planner.strips_model import GroundAction, StripsModel
+from domain.ground_action import GroundAction
+from domain.state import Fact
+from planner.strips_model import StripsModel
 
 
 @dataclass(frozen=True)

@@ -33,10 +33,10 @@ from dataclasses import dataclass, field
 from unified_planning.engines import PlanGenerationResultStatus
 
 from domain.errors import PlanValidationError
+from domain.ground_action import GroundAction
+from domain.state import Fact, State
 from planner.engines import DEFAULT_ENGINE, SOLVED, solve
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
-from planner.state import Fact, State
-from planner.strips_model import GroundAction
 
 GLOBAL_PREDICATES = frozenset({"mounted", "hand-empty", "tool-idle"})
 TOOL_OF_KIND = {"screw": "nut-runner", "nut": "gripper"}

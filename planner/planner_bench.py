@@ -13,14 +13,14 @@ import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
+from domain.observation import Observation
+from domain.state import State
 from planner.engines import ENGINES, validate
 from planner.pack_planner import PackPlanner
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
 from planner.replan_loop import LoopConfig, ReplanLoop
-from planner.state import State
 from predicates.grounding import SENSED_BY, ground
-from primitives.observation import Observation
-from primitives.scripted_cell import ScriptedCell
+from sim.doubles.scripted_cell import ScriptedCell
 
 BASELINE = "fast-downward (whole pack)"
 

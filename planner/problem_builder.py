@@ -15,7 +15,7 @@ from unified_planning.model import FNode, Object, Problem
 
 import domain
 from domain.errors import lookup
-from planner.state import Fact, State
+from domain.state import Fact, State
 from planner.strips_model import StripsModel
 
 

@@ -15,13 +15,16 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from domain.errors import BackendError
+from domain.executor import Executor
+from domain.ground_action import GroundAction
+from domain.observation import Fault, Observation
+from domain.outcome import Outcome, Telemetry
+from domain.state import Fact, State
 from planner.engines import DEFAULT_ENGINE
 from planner.pack_planner import PackPlan, PackPlanner
 from planner.problem_builder import DomainModel
 from planner.retry_budget import BudgetLedger, RetryBudget
-from planner.state import Fact, State
 from planner.step_record import effect_checks, fact_beliefs, why_of
-from planner.strips_model import GroundAction
 from planner.trace import (
     EffectCheck,
     FastenerOutcome,
@@ -32,9 +35,6 @@ from planner.trace import (
     TraceStep,
     Why,
 )
-from primitives.executor import Executor
-from primitives.observation import Fault, Observation
-from primitives.outcome import Outcome, Telemetry
 
 Grounder = Callable[[Observation], State]
 

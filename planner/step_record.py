@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 
-from planner.state import Fact, State
-from planner.strips_model import GroundAction, GroundEffects, StripsModel
+from domain.ground_action import GroundAction
+from domain.state import Fact, State
+from planner.strips_model import GroundEffects, StripsModel
 from planner.trace import EffectCheck, FactBelief, PreconditionSeen, Why
 
 

@@ -13,30 +13,12 @@ from dataclasses import dataclass
 from unified_planning.model import FNode, InstantaneousAction, Problem
 
 from domain.errors import PlanValidationError, UnknownNameError, UnsupportedPddlError
-from planner.state import Fact
+from domain.ground_action import GroundAction
+from domain.state import Fact
 
 # An atom template: predicate and, per argument, ("param", index) or ("const", name).
 Term = tuple[str, int | str]
 AtomTemplate = tuple[str, tuple[Term, ...]]
-
-
-@dataclass(frozen=True)
-class GroundAction:
-    """An action applied to objects: ``GroundAction("mate", ("s1",))``."""
-
-    name: str
-    args: tuple[str, ...] = ()
-
-    def __str__(self) -> str:
-        return f"({' '.join((self.name, *self.args))})"
-
-    @classmethod
-    def parse(cls, text: str) -> GroundAction:
-        """Parse ``"(mate s1)"`` or ``"mate(s1)"``."""
-        cleaned = text.replace("(", " ").replace(")", " ").replace(",", " ").split()
-        if not cleaned:
-            raise ValueError(f"empty action {text!r}")
-        return cls(cleaned[0], tuple(cleaned[1:]))
 
 
 @dataclass(frozen=True)

@@ -12,8 +12,8 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from itertools import product
 
-from planner.state import Belief, Fact, State
-from primitives.observation import ContactState, FastenerKind, FastenerReading, Observation
+from domain.observation import ContactState, FastenerKind, FastenerReading, Observation
+from domain.state import Belief, Fact, State
 
 GroundingFn = Callable[[Observation, tuple[str, ...]], Belief]
 

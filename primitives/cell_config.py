@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from primitives.contact_model import ContactThresholds
-from primitives.executor import SafetyLimits
+from domain.executor import SafetyLimits
+from primitives.contact.contact_model import ContactThresholds
 
 
 @dataclass(frozen=True)

@@ -15,14 +15,14 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from domain.errors import SafetyLimitError
-from primitives.backend import RobotBackend, ToolName
+from domain.observation import FastenerKind, FastenerReading, Observation
+from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import RobotBackend, ToolName
 from primitives.cell_config import CellConfig
-from primitives.observation import FastenerKind, FastenerReading, Observation
-from primitives.outcome import Outcome, OutcomeStatus
+from primitives.motion.transit import back_off
 from primitives.recorder import Recorder
 from primitives.safety_guard import SafetyGuard
 from primitives.skill_memory import SkillMemory
-from primitives.transit import back_off
 
 RECOVERY_BACK_OFF = 0.03  # m
 

@@ -7,8 +7,8 @@ from collections import defaultdict
 import cv2
 import numpy as np
 
-from primitives.geometry import CameraFrame
-from primitives.outcome import Telemetry
+from domain.geometry import CameraFrame
+from domain.outcome import Telemetry
 
 
 class Recorder:

@@ -1,4 +1,4 @@
-"""RobotExecutor: the :class:`~primitives.executor.Executor` that runs PDDL actions as robot skills.
+"""RobotExecutor: the :class:`~domain.executor.Executor` that runs PDDL actions as robot skills.
 
 The registry is an explicit dict from PDDL action name to primitive class
 (convention 5); a test checks it against ``domain/disassembly.pddl`` both ways.
@@ -12,27 +12,27 @@ from collections.abc import Mapping, Set
 from types import MappingProxyType
 
 from domain.errors import lookup
-from primitives.backend import RobotBackend
+from domain.observation import FastenerKind, FastenerReading, Observation, ToolReading
+from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import RobotBackend
 from primitives.cell_config import CellConfig
-from primitives.change_tool import ChangeTool
-from primitives.deposit import Deposit
-from primitives.explore import Explore
-from primitives.fumble import Fumble
-from primitives.grasp import Grasp
-from primitives.hand_over import HandOver
-from primitives.insert import Insert
-from primitives.locate import Locate
-from primitives.mate import Mate
-from primitives.observation import FastenerKind, FastenerReading, Observation, ToolReading
-from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Primitive
-from primitives.probe import Probe
-from primitives.push import Push
-from primitives.reinsert import ReInsert
-from primitives.retract import Retract
-from primitives.search import Search
 from primitives.skill_memory import SkillMemory
-from primitives.unfasten import Unfasten
+from primitives.skills.change_tool import ChangeTool
+from primitives.skills.deposit import Deposit
+from primitives.skills.explore import Explore
+from primitives.skills.fumble import Fumble
+from primitives.skills.grasp import Grasp
+from primitives.skills.hand_over import HandOver
+from primitives.skills.insert import Insert
+from primitives.skills.locate import Locate
+from primitives.skills.mate import Mate
+from primitives.skills.probe import Probe
+from primitives.skills.push import Push
+from primitives.skills.reinsert import ReInsert
+from primitives.skills.retract import Retract
+from primitives.skills.search import Search
+from primitives.skills.unfasten import Unfasten
 
 PRIMITIVES: Mapping[str, type[Primitive]] = MappingProxyType(
     {

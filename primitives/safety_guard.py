@@ -12,9 +12,9 @@ from __future__ import annotations
 import math
 
 from domain.errors import SafetyLimitError
-from primitives.backend import MotionResult, RobotBackend
-from primitives.executor import SafetyLimits
-from primitives.geometry import Pose, Wrench
+from domain.executor import SafetyLimits
+from domain.geometry import Pose, Wrench
+from domain.robot_backend import MotionResult, RobotBackend
 
 TOUCH_SETTLE = 0.03  # s after a designed contact before the limits are checked again
 

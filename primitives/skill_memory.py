@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections import defaultdict
 from dataclasses import dataclass, field
 
-from primitives.geometry import Pose
+from domain.geometry import Pose
 
 
 @dataclass

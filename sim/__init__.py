@@ -1,6 +1,6 @@
 """PyBullet battery-pack world: scenes, threads, tools, sensors, scenarios and faults.
 
-Reached only through :class:`primitives.backend.RobotBackend` (``sim.backend.PyBulletBackend``);
+Reached only through :class:`domain.robot_backend.RobotBackend` (``sim.backend.PyBulletBackend``);
 ``sim.world.build_backend(load_scenario("pack16"), seed)`` builds one world per DIRECT client.
 
 Modules: ``scenario`` (YAML schema and loader, library in ``scenarios/``), ``world`` (building),

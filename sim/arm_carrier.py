@@ -17,8 +17,8 @@ from typing import Any
 import pybullet as p
 import pybullet_data
 
-from sim import frames
-from sim.frames import Transform
+from domain import frames
+from domain.frames import Transform
 from sim.physics import PhysicsClient
 from sim.tool_chain import ToolChain
 

@@ -41,14 +41,14 @@ from contextlib import contextmanager
 from dataclasses import replace
 from typing import Any
 
+from domain import frames
 from domain.errors import BackendError
-from primitives.backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
-from primitives.geometry import CameraFrame, Pose, Wrench
-from sim import frames
+from domain.frames import Transform
+from domain.geometry import CameraFrame, Pose, Wrench
+from domain.robot_backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
 from sim.activation import Activation
 from sim.camera import EyeInHandCamera
 from sim.force_sensor import ForceSensor, axial_torque, contact_wrench
-from sim.frames import Transform
 from sim.gripper import Gripper
 from sim.nut_runner import NutRunner
 from sim.socket_coupling import SocketCoupling
@@ -167,7 +167,7 @@ class PyBulletBackend:
             self._fit_socket(goal)
         carrier = self._body().carrier
         start = carrier.target
-        dist, turn = _dist(start[0], goal[0]), frames.angle_between(start[1], goal[1])
+        dist, turn = _dist(start[0], goal[0]), frames.rotation_angle(start[1], goal[1])
         n = max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt))
         peak, i = 0.0, 0
         per_step = (dist + turn * TOOL_REACH[self._tool]) / n  # how far any tool point moves per step

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from primitives.geometry import CameraFrame, CameraIntrinsics, Pose
-from sim import frames
-from sim.frames import Transform
+from domain import frames
+from domain.frames import Transform
+from domain.geometry import CameraFrame, CameraIntrinsics, Pose
 from sim.scenario import NoiseSpec
 
 #: Camera mount in the tool frame: beside the spindle (out of its own view), behind the tool point,
@@ -26,7 +26,7 @@ FOV_DEG = 60.0
 NEAR, FAR = 0.02, 1.5
 EDGE_JUMP = 0.01  # m between neighbouring pixels counts as an edge
 #: The optical frame in the tool frame: x = tool x, y = −tool y, z = −tool z.
-OPTICAL = frames.from_matrix(np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]]))
+OPTICAL = frames.quaternion(np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]]))
 
 
 class EyeInHandCamera:
@@ -51,7 +51,7 @@ class EyeInHandCamera:
                 segmentation: bool) -> CameraFrame:
         """Render one noisy frame from the tool pose."""
         eye, orn = self.pose(tool)
-        r = frames.matrix(orn)
+        r = frames.rotation_matrix(orn)
         forward, down = r[:, 2], r[:, 1]
         view = self._p.computeViewMatrix(eye, (np.asarray(eye) + forward).tolist(), (-down).tolist())
         proj = self._p.computeProjectionMatrixFOV(FOV_DEG, width / height, NEAR, FAR)

@@ -15,8 +15,8 @@ from typing import Any, Protocol
 import numpy as np
 import pybullet as p
 
-from sim import frames
-from sim.frames import Transform
+from domain import frames
+from domain.frames import Transform
 from sim.tool_chain import ToolChain
 
 STAGE_JOINTS: tuple[int, ...] = (0, 1, 2, 3, 4, 5)

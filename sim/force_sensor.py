@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from sim import frames
-from sim.frames import Transform
+from domain import frames
+from domain.frames import Transform
 
 CUTOFF_HZ = 100.0
 

@@ -11,8 +11,8 @@ from typing import Any
 
 import pybullet as p
 
+from domain.frames import Transform
 from sim.carrier import make_carrier, make_chain
-from sim.frames import Transform
 from sim.shape_cache import ShapeCache
 
 FINGER_RADIUS = 0.005

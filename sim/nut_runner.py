@@ -13,9 +13,9 @@ from typing import Any
 
 import pybullet as p
 
+from domain.frames import Transform
 from domain.iso_hex import HexSize
 from sim.carrier import make_carrier, make_chain
-from sim.frames import Transform
 from sim.scenario import ToolSpec
 from sim.shape_cache import ShapeCache
 

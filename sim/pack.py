@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from sim import frames
+from domain import frames
 from sim.scenario import ObstacleSpec, Scenario
 from sim.shape_cache import ShapeCache
 from sim.thread_model import ThreadedFastener

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import math
 
+from domain import frames
+from domain.geometry import Pose
 from domain.iso_hex import hex_size
-from primitives.geometry import Pose
-from sim import frames
 from sim.backend import PyBulletBackend
 
 RPM_120 = 120 * 2 * math.pi / 60

@@ -16,7 +16,7 @@ from typing import Any
 
 import pybullet as p
 
-from sim import frames
+from domain import frames
 from sim.nut_runner import NutRunner
 from sim.thread_model import REVOLUTE, ThreadedFastener, ThreadState
 

@@ -18,9 +18,9 @@ from typing import Any
 
 import pybullet as p
 
+from domain import frames
+from domain.frames import Quat, Transform, Vec3
 from domain.iso_hex import HexSize, hex_size
-from sim import frames
-from sim.frames import Quat, Transform, Vec3
 from sim.scenario import Cover, FastenerSpec, FaultKind
 from sim.shape_cache import ShapeCache
 

@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
-from primitives.backend import ToolName
-from primitives.geometry import Pose
+from domain.geometry import Pose
+from domain.robot_backend import ToolName
 from sim.scenario import FaultKind
 from sim.thread_model import ThreadedFastener, ThreadState
 

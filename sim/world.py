@@ -9,10 +9,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pybullet as p
 
+from domain import frames
+from domain.geometry import Pose
 from domain.iso_hex import hex_size
-from primitives.backend import FastenerPrior
-from primitives.geometry import Pose
-from sim import frames
+from domain.robot_backend import FastenerPrior
 from sim.gripper import Gripper
 from sim.nut_runner import NutRunner
 from sim.pack import build_obstacle, build_static

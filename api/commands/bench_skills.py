@@ -28,8 +28,8 @@ from api.commands.skill_trials import (
     insert_trials,
     locate_trials,
 )
+from domain.observation import ContactState
 from planner.trace import FastenerOutcome
-from primitives.observation import ContactState
 from sim.scenario import FaultKind, library, load_scenario
 
 console = Console(width=150)

@@ -10,12 +10,12 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn
 
 from api.trace_summary import print_summary, write_trace
+from domain.outcome import Telemetry
 from planner.engines import DEFAULT_ENGINE, ENGINES
 from planner.replan_loop import LoopConfig, ReplanLoop
 from planner.trace import Trace, TraceStep
 from predicates.grounding import SENSED_BY, ground
-from primitives.outcome import Telemetry
-from primitives.scripted_cell import ScriptedCell
+from sim.doubles.scripted_cell import ScriptedCell
 
 console = Console(width=150)
 

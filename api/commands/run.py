@@ -14,10 +14,10 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextC
 from api.telemetry_files import TelemetryFiles, telemetry_dir
 from api.trace_summary import print_summary, write_trace
 from domain.errors import UnfastenError
+from domain.outcome import Telemetry
 from planner.replan_loop import LoopConfig, ReplanLoop, RunObserver
 from planner.trace import RunStatus, Trace, TraceStep
 from predicates.grounding import SENSED_BY, ground
-from primitives.outcome import Telemetry
 from primitives.robot_executor import RobotExecutor
 from sim.scenario import load_scenario
 from sim.truth import WorldTruth

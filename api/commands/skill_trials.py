@@ -17,11 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from domain.frames import rotation_matrix, yaw_in_frame
+from domain.geometry import Pose
+from domain.observation import ContactState, Observation
 from primitives.cell_config import CellConfig
-from primitives.frames import rotation, yaw_in_frame
-from primitives.geometry import Pose
-from primitives.hex_pose import wrap_periodic
-from primitives.observation import ContactState, Observation
+from primitives.perception.hex_pose import wrap_periodic
 from primitives.robot_executor import RobotExecutor
 from sim.backend import PyBulletBackend
 from sim.scenario import Cover, FastenerSpec, Scenario
@@ -122,9 +122,10 @@ def true_contact(backend: PyBulletBackend, fid: str, stiffness: float) -> Contac
         return ContactState.SUCCESS
     truth = backend.truth()
     head = truth.fasteners[fid]
-    rot = rotation(head.pose.orientation)
+    rot = rotation_matrix(head.pose.orientation)
     tool = truth.tool_pose
-    rim = np.asarray(tool.position) + backend.sleeve_force() / stiffness * rotation(tool.orientation)[:, 2]
+    axis = rotation_matrix(tool.orientation)[:, 2]
+    rim = np.asarray(tool.position) + backend.sleeve_force() / stiffness * axis
     offset = float((rim - np.asarray(head.pose.position)) @ rot[:, 2])
     if backend.sleeve_force() < 1.0:
         return ContactState.LOST
@@ -135,12 +136,12 @@ def true_contact(backend: PyBulletBackend, fid: str, stiffness: float) -> Contac
 
 def _frame_error(estimate: Pose, truth: Pose) -> tuple[tuple[float, float, float], float, float]:
     """Return the position error in the true fastener frame (mm), the normal and the yaw error (rad)."""
-    rot = rotation(truth.orientation)
+    rot = rotation_matrix(truth.orientation)
     delta = rot.T @ (np.asarray(estimate.position) - np.asarray(truth.position)) * 1000
-    n_est, n_true = rotation(estimate.orientation)[:, 2], rot[:, 2]
+    n_est, n_true = rotation_matrix(estimate.orientation)[:, 2], rot[:, 2]
     normal_error = math.acos(max(-1.0, min(1.0, float(n_est @ n_true))))
     side_true = wrap_periodic(yaw_in_frame(rot[:, 0], n_true) + math.pi / 2)
-    side_est = yaw_in_frame(rotation(estimate.orientation)[:, 0], n_est)
+    side_est = yaw_in_frame(rotation_matrix(estimate.orientation)[:, 0], n_est)
     yaw_error = abs(wrap_periodic(side_est - side_true))
     return (float(delta[0]), float(delta[1]), float(delta[2])), normal_error, yaw_error
 
@@ -203,7 +204,7 @@ def _offset_observation(
     obs = obs.with_readings(*executor.execute("locate", (fid,), obs).readings)
     reading = obs.fasteners[fid]
     assert reading.pose is not None
-    rot = rotation(reading.pose.orientation)
+    rot = rotation_matrix(reading.pose.orientation)
     radius, angle = rng.uniform(0.0025, 0.0095), rng.uniform(0.0, 2 * math.pi)
     shifted = np.asarray(reading.pose.position) + radius * (
         math.cos(angle) * rot[:, 0] + math.sin(angle) * rot[:, 1]

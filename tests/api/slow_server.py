@@ -15,10 +15,10 @@ import uvicorn
 
 from api.main import create_app
 from api.run_program import ReplanProgram
-from primitives.executor import Executor
-from primitives.observation import Observation
-from primitives.outcome import Outcome
-from primitives.scripted_cell import ScriptedCell
+from domain.executor import Executor
+from domain.observation import Observation
+from domain.outcome import Outcome
+from sim.doubles.scripted_cell import ScriptedCell
 from sim.scenario import Scenario
 
 DELAY_S = 0.15

@@ -8,9 +8,9 @@ from pathlib import Path
 import httpx
 import pytest
 
+from domain.ground_action import GroundAction
+from domain.state import Fact
 from planner.problem_builder import DomainModel
-from planner.state import Fact
-from planner.strips_model import GroundAction
 
 DOMAIN_TEXT = (Path(__file__).parents[2] / "domain" / "disassembly.pddl").read_text()
 ONE_SCREW = (

@@ -16,10 +16,10 @@ import pytest
 from api.run_program import ReplanProgram, scripted_executor
 from api.storage.database import make_engine
 from api.storage.run_store import RunStore
-from primitives.executor import Executor
-from primitives.observation import Observation
-from primitives.outcome import Outcome, Telemetry
-from primitives.scripted_cell import ScriptedCell
+from domain.executor import Executor
+from domain.observation import Observation
+from domain.outcome import Outcome, Telemetry
+from sim.doubles.scripted_cell import ScriptedCell
 from sim.scenario import Scenario
 
 PNG = b"\x89PNG\r\n\x1a\n" + b"\x00" * 16

@@ -5,10 +5,10 @@ import re
 import pytest
 
 from api.trace_summary import write_trace
+from domain.observation import Fault
 from planner.replan_loop import LoopConfig, ReplanLoop
 from predicates.grounding import SENSED_BY, ground
-from primitives.observation import Fault
-from primitives.scripted_cell import ScriptedCell
+from sim.doubles.scripted_cell import ScriptedCell
 
 
 @pytest.fixture(scope="module")

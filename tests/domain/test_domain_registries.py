@@ -6,7 +6,7 @@ from unified_planning.io import PDDLReader
 import domain
 from domain.errors import UnknownNameError, lookup
 from predicates.grounding import GROUNDINGS
-from primitives.scripted_cell import ScriptedCell
+from sim.doubles.scripted_cell import ScriptedCell
 
 REQUIRED_ACTIONS = {"explore", "grasp", "insert", "fumble", "search", "re-insert", "push", "unfasten"}
 

@@ -2,10 +2,10 @@ import pytest
 from unified_planning.engines import PlanGenerationResultStatus as Status
 
 from domain.errors import UnknownNameError
+from domain.ground_action import GroundAction
+from domain.state import Fact
 from planner.engines import ENGINES, solve, validate
 from planner.problem_builder import DomainModel
-from planner.state import Fact
-from planner.strips_model import GroundAction
 
 TOOLS = [Fact("mounted", ("nut-runner",)), Fact("hand-empty"), Fact("tool-idle")]
 

@@ -6,13 +6,13 @@ import pytest
 from unified_planning.model import Problem
 from unified_planning.plans import ActionInstance, SequentialPlan
 
+from domain.ground_action import GroundAction
+from domain.state import Fact, state_from_facts
 from planner.engines import to_up_plan
 from planner.explanation import explain_plan, explain_strips
 from planner.pack_planner import PackPlanner
 from planner.pddl_text import read_pddl
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
-from planner.state import Fact, state_from_facts
-from planner.strips_model import GroundAction
 from predicates.grounding import SENSED_BY
 
 DOMAIN = """(define (domain chain) (:requirements :strips :negative-preconditions)

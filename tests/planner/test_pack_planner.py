@@ -1,9 +1,9 @@
 import pytest
 
+from domain.state import Belief, Fact, State, state_from_facts
 from planner.engines import validate
 from planner.pack_planner import PackPlanner, signature_of
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
-from planner.state import Belief, Fact, State, state_from_facts
 from predicates.grounding import SENSED_BY, THRESHOLDS
 
 TOOLS = ["(mounted nut-runner)", "(hand-empty)", "(tool-idle)"]

@@ -1,11 +1,11 @@
 import pytest
 
+from domain.observation import Fault
 from planner.replan_loop import LoopConfig, ReplanLoop
 from planner.retry_budget import RetryBudget
 from planner.trace import FastenerOutcome, RunStatus, Trace
 from predicates.grounding import SENSED_BY, ground
-from primitives.observation import Fault
-from primitives.scripted_cell import ScriptedCell, ScriptedRates
+from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates
 
 
 def run(cell, **config):

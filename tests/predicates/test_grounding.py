@@ -1,7 +1,4 @@
-from planner.state import Fact
-from predicates.grounding import SENSED_BY, ground
-from primitives.backend import ToolName
-from primitives.observation import (
+from domain.observation import (
     ContactState,
     FastenerKind,
     FastenerReading,
@@ -9,6 +6,9 @@ from primitives.observation import (
     Observation,
     ToolReading,
 )
+from domain.robot_backend import ToolName
+from domain.state import Fact
+from predicates.grounding import SENSED_BY, ground
 
 
 def observe(**changes):

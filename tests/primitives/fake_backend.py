@@ -7,8 +7,8 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from primitives.backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
-from primitives.geometry import CameraFrame, CameraIntrinsics, Pose, Wrench
+from domain.geometry import CameraFrame, CameraIntrinsics, Pose, Wrench
+from domain.robot_backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
 
 
 class FakeBackend:

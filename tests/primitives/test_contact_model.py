@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from primitives.contact_model import (
+from domain.observation import ContactState
+from primitives.contact.contact_model import (
     ContactThresholds,
     ProbeEvidence,
     ProbeModel,
@@ -14,7 +15,6 @@ from primitives.contact_model import (
     reposition,
     window,
 )
-from primitives.observation import ContactState
 
 TH = ContactThresholds()
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from synthetic import hexagon_vertices, render_polygon
 
-from primitives.detector import ClassicalDetector
-from primitives.geometry import CameraFrame, CameraIntrinsics, Pose
+from domain.geometry import CameraFrame, CameraIntrinsics, Pose
+from primitives.perception.detector import ClassicalDetector
 
 INTR = CameraIntrinsics(width=160, height=120, fx=200.0, fy=200.0, cx=80.0, cy=60.0)
 

@@ -3,12 +3,12 @@ import math
 import numpy as np
 import pytest
 
+from domain.frames import frame_from_normal
 from domain.iso_hex import hex_size
-from primitives.frames import frame_from_normal
-from primitives.nut_contour import hypotrochoid, pratt_circle, scaled_icp
-from primitives.search import Bump, combine, hex_support
-from primitives.sleeve_contact import Geometry
-from primitives.unfasten import retract_speed, theta_total
+from primitives.contact.sleeve_contact import Geometry
+from primitives.perception.nut_contour import hypotrochoid, pratt_circle, scaled_icp
+from primitives.skills.search import Bump, combine, hex_support
+from primitives.skills.unfasten import retract_speed, theta_total
 
 
 def test_cooperated_motion_formulas_of_the_vision_paper() -> None:

@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 from synthetic import hexagon_vertices, render_polygon
 
-from primitives.hex_pose import estimate_hex, periodic_mean, side_from_flats, tukey_line, wrap_periodic
+from primitives.perception.hex_pose import (
+    estimate_hex,
+    periodic_mean,
+    side_from_flats,
+    tukey_line,
+    wrap_periodic,
+)
 
 
 def test_periodic_mean_wraps_at_sixty_degrees() -> None:

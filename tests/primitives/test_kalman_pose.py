@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from primitives.kalman_pose import PoseKalman, measurement_noise
+from primitives.perception.kalman_pose import PoseKalman, measurement_noise
 
 
 def test_single_update_matches_scalar_kalman_gain() -> None:

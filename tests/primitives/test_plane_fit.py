@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from primitives.geometry import CameraIntrinsics
-from primitives.plane_fit import (
+from domain.geometry import CameraIntrinsics
+from primitives.perception.plane_fit import (
     deproject,
     expand_box,
     least_squares_plane,

@@ -1,13 +1,13 @@
 import pytest
 from fake_backend import FakeBackend
 
-from primitives.backend import ToolName
+from domain.executor import SafetyLimits
+from domain.observation import FastenerKind, FastenerReading, Observation, ToolReading
+from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import ToolName
 from primitives.cell_config import CellConfig
-from primitives.executor import SafetyLimits
-from primitives.insert import Insert
-from primitives.observation import FastenerKind, FastenerReading, Observation, ToolReading
-from primitives.outcome import Outcome, OutcomeStatus
 from primitives.primitive import Context, Primitive
+from primitives.skills.insert import Insert
 
 
 class Sampler(Primitive):

@@ -5,10 +5,10 @@ import pytest
 from fake_backend import FakeBackend
 
 from domain.errors import UnknownNameError
-from primitives.backend import FastenerPrior, RobotBackend, ToolName
-from primitives.geometry import Pose
-from primitives.observation import FastenerKind
-from primitives.outcome import OutcomeStatus
+from domain.geometry import Pose
+from domain.observation import FastenerKind
+from domain.outcome import OutcomeStatus
+from domain.robot_backend import FastenerPrior, RobotBackend, ToolName
 from primitives.robot_executor import PRIMITIVES, RobotExecutor
 
 PRIORS = (

@@ -2,7 +2,7 @@ import pytest
 from fake_backend import FakeBackend
 
 from domain.errors import SafetyLimitError
-from primitives.executor import SafetyLimits
+from domain.executor import SafetyLimits
 from primitives.safety_guard import SafetyGuard
 
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from api.commands.run import run_with_truth
+from domain.frames import rotation_matrix
 from planner.trace import FastenerOutcome
-from primitives.frames import rotation
 from primitives.robot_executor import RobotExecutor
 from sim.scenario import load_scenario
 from sim.world import build_backend
@@ -26,10 +26,10 @@ def test_locate_is_sub_millimetre_against_truth() -> None:
         reading = out.readings[0]
         assert reading.pose is not None and reading.pose_std_mm is not None and reading.pose_std_mm < 1.0
         truth = backend.truth().fasteners[fid].pose
-        rot = rotation(truth.orientation)
+        rot = rotation_matrix(truth.orientation)
         delta = rot.T @ (np.asarray(reading.pose.position) - np.asarray(truth.position))
         assert math.hypot(delta[0], delta[1]) < 0.0004
-        normal = rotation(reading.pose.orientation)[:, 2]
+        normal = rotation_matrix(reading.pose.orientation)[:, 2]
         assert math.acos(min(1.0, float(normal @ rot[:, 2]))) < 0.02
         assert reading.clear_prob is not None and reading.clear_prob > 0.9
         assert "locate" in out.telemetry.images and out.telemetry.images["locate"][:4] == b"\x89PNG"

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from primitives.geometry import Pose
+from domain.geometry import Pose
 from sim.backend import PyBulletBackend
 from sim.camera import EyeInHandCamera
 

@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from primitives.geometry import Pose
+from domain.geometry import Pose
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario
 from sim.scripted_unfastening import RPM_120, seat, unfasten

@@ -3,10 +3,10 @@ import math
 import numpy as np
 import pytest
 
+from domain import frames
 from domain.errors import BackendError
-from primitives.backend import RobotBackend, ToolName
-from primitives.geometry import Pose
-from sim import frames
+from domain.geometry import Pose
+from domain.robot_backend import RobotBackend, ToolName
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario, parse_scenario
 from sim.scripted_unfastening import along_axis

@@ -1,0 +1,1 @@
+"""Contact mechanics of the nut-runner sleeve: the force-perception MDP and the moves it drives."""

@@ -1,0 +1,284 @@
+"""The sleeve's contact mechanics shared by insert, probe, fumble, search and re-insert.
+
+Force-controlled descent with a slow engaging turn (the 12-point socket seats
+within 30°), the sliding force window F(n) of eq. 6 with C_c (eq. 8) and C_s
+(eq. 9), and the active ±x/±y probe whose evidence the
+:class:`~primitives.contact.contact_model.ProbeModel` turns into state probabilities.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from domain.frames import rotation_matrix, yaw_in_frame
+from domain.geometry import Pose
+from domain.iso_hex import HexSize
+from domain.observation import ContactState, FastenerReading
+from primitives.contact.contact_model import (
+    ProbeEvidence,
+    ProbeModel,
+    clamp_coefficient,
+    contact_coefficient,
+)
+from primitives.motion.approach import axis_of, coaxial
+from primitives.perception.hex_pose import wrap_periodic
+from primitives.primitive import Context
+
+FloatArray = NDArray[np.float64]
+SETTLE = 0.01  # s between window samples
+TWELVE_POINT = math.pi / 6  # the socket fits the head every 30°
+RIGID_MARGIN = 20.0  # N above the expected wrist force that means a rigid contact, not the sleeve
+SEAT_ANGLE = math.radians(5.0)  # the slight rotation that seats the socket
+TURN_TEST_S = 0.08  # s of the low-torque turn test
+STALL_ANGLE = math.radians(1.0)  # a coupled socket does not turn at all; a rubbing rib slips
+
+
+@dataclass(frozen=True)
+class ForceWindow:
+    """The last n samples of sleeve and lateral wrist force, with C_c and C_s."""
+
+    fz: tuple[float, ...]
+    fx: tuple[float, ...]
+    fy: tuple[float, ...]
+    c_c: float
+    c_s: float
+
+    @property
+    def mean_fz(self) -> float:
+        """Return the mean sleeve force of the window."""
+        return float(np.mean(self.fz))
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Where the head is believed to be and the socket's dimensions for it."""
+
+    head_top: FloatArray
+    normal: FloatArray
+    yaw: float
+    dims: HexSize
+    protrusion: float
+    socket_depth: float
+    socket_radius: float  # outer radius of the ribs (r_S of eq. 12)
+    head_radius: float  # mean of apothem and corner radius (r_B of eq. 12)
+
+
+def geometry(ctx: Context, reading: FastenerReading, target: Pose | None = None) -> Geometry:
+    """Return the contact geometry of a fastener from its located (or re-estimated) pose."""
+    from domain.iso_hex import hex_size
+
+    pose = target or reading.pose
+    if pose is None:
+        raise ValueError(f"{reading.fastener_id} has no pose")
+    dims = hex_size(reading.size)
+    cfg = ctx.config.nut_runner
+    notes = ctx.memory.of(reading.fastener_id)
+    rot = rotation_matrix(pose.orientation)
+    yaw = notes.yaw if notes.yaw is not None else 0.0
+    ring = (dims.s / 2 + cfg.rib_radius + cfg.socket_clearance) / math.cos(math.radians(15))
+    return Geometry(
+        head_top=np.asarray(pose.position, dtype=np.float64),
+        normal=np.asarray(rot[:, 2], dtype=np.float64),
+        yaw=yaw,
+        dims=dims,
+        protrusion=notes.protrusion if notes.protrusion is not None else dims.k,
+        socket_depth=dims.k - cfg.socket_inset,
+        socket_radius=ring + cfg.rib_radius,
+        head_radius=0.5 * (dims.s / 2 + dims.corner_radius),
+    )
+
+
+def aligned_pose(ctx: Context, geo: Geometry, centre: FloatArray, height: float) -> Pose:
+    """Return the coaxial tool pose ``height`` above ``centre`` with the socket's ribs between corners."""
+    spindle = ctx.backend.spindle().angle
+    yaw = wrap_periodic(geo.yaw - spindle, TWELVE_POINT)
+    return coaxial(centre, geo.normal, yaw, height)
+
+
+def rim_height(ctx: Context, geo: Geometry) -> float:
+    """Return the sleeve rim's height above the believed head top (m, along the normal)."""
+    pose = ctx.backend.tool_pose()
+    compression = ctx.backend.sleeve_force() / ctx.config.nut_runner.sleeve_stiffness
+    rim = np.asarray(pose.position, dtype=np.float64) + compression * axis_of(pose)
+    return float((rim - geo.head_top) @ geo.normal)
+
+
+def lateral_force(ctx: Context) -> FloatArray:
+    """Return the wrist force perpendicular to the tool axis, in the world frame."""
+    pose = ctx.backend.tool_pose()
+    rot = rotation_matrix(pose.orientation)
+    force = rot @ np.asarray(ctx.backend.wrench().force, dtype=np.float64)
+    axis = rot[:, 2]
+    return np.asarray(force - (force @ axis) * axis, dtype=np.float64)
+
+
+def sample_window(ctx: Context, n: int) -> ForceWindow:
+    """Hold still and record the window F(n) of eq. 6; return it with C_c (eq. 8) and C_s (eq. 9)."""
+    th = ctx.config.contact
+    fz, fx, fy = [], [], []
+    for _ in range(n):
+        ctx.backend.step(SETTLE)
+        wrench = ctx.backend.wrench()
+        fz.append(ctx.backend.sleeve_force())
+        fx.append(wrench.force[0])
+        fy.append(wrench.force[1])
+        ctx.sample_forces()
+    c_c = contact_coefficient(fz, ctx.config.nut_runner.contact_force, th.sigma_z)
+    c_s = clamp_coefficient(fx, fy, th.sigma_x, th.sigma_y)
+    return ForceWindow(tuple(fz), tuple(fx), tuple(fy), c_c, c_s)
+
+
+def descend(ctx: Context, geo: Geometry, centre: FloatArray) -> float | None:
+    """Come down coaxially over ``centre`` in small steps until the sleeve force reaches F*.
+
+    The spindle holds its angle (socket ribs between the head's corners); at F* the
+    socket gets a slight rotation to seat. Returns the sleeve force at the end, or
+    None when nothing was touched within reach.
+    """
+    cfg = ctx.config.nut_runner
+    command = aligned_pose(ctx, geo, centre, cfg.approach)
+    ctx.guard.move(command, speed=0.05)
+    ctx.guard.spindle(0.0, cfg.engage_torque)
+    steps = int((cfg.approach + geo.protrusion + 0.8 * cfg.sleeve_travel) / cfg.descent_step)
+    position = np.asarray(command.position, dtype=np.float64)
+    for _ in range(steps):
+        position = position - cfg.descent_step * geo.normal
+        target = Pose((float(position[0]), float(position[1]), float(position[2])), command.orientation)
+        result, _ = ctx.guard.touch(target, cfg.contact_force + cfg.sleeve_preload + RIGID_MARGIN, speed=0.02)
+        if result.stopped_by_force:  # something rigid under the rim: the sleeve cannot come further
+            break
+        ctx.backend.step(0.004)
+        ctx.sample_forces()
+        if ctx.backend.sleeve_force() >= cfg.contact_force:
+            break
+    else:
+        return None
+    seat(ctx)
+    return ctx.backend.sleeve_force()
+
+
+def seat(ctx: Context) -> None:
+    """Give the 12-point socket a slight rotation (±SEAT_ANGLE and back) so that it drops over the flats."""
+    cfg = ctx.config.nut_runner
+    swing = SEAT_ANGLE / cfg.engage_speed
+    for direction, seconds in ((1.0, swing), (-1.0, 2 * swing), (1.0, swing)):
+        ctx.guard.spindle(direction * cfg.engage_speed, cfg.engage_torque)
+        ctx.backend.step(seconds)
+    ctx.guard.spindle(0.0, cfg.engage_torque)
+    ctx.backend.step(0.01)
+
+
+def turn_test(ctx: Context) -> bool:
+    """Turn the socket both ways with a small torque limit; return whether it stalled both ways (clamped).
+
+    A socket over the flats cannot turn either way; a rib rubbing on a corner slips one way.
+    """
+    cfg = ctx.config.nut_runner
+    stalled = True
+    for direction, seconds in ((1.0, TURN_TEST_S), (-1.0, 2 * TURN_TEST_S)):
+        before = ctx.backend.spindle().angle
+        ctx.guard.spindle(direction * cfg.engage_speed * 2, cfg.engage_torque)
+        ctx.backend.step(seconds)
+        stalled &= abs(ctx.backend.spindle().angle - before) < STALL_ANGLE
+    ctx.guard.spindle(0.0, cfg.engage_torque)
+    return stalled
+
+
+def align_spindle(ctx: Context, geo: Geometry) -> None:
+    """Turn the spindle (not the tool) until the socket's ribs sit between the head's corners."""
+    cfg = ctx.config.nut_runner
+    pose = ctx.backend.tool_pose()
+    tool_yaw = yaw_in_frame(rotation_matrix(pose.orientation)[:, 0], geo.normal)
+    delta = wrap_periodic(geo.yaw - tool_yaw - ctx.backend.spindle().angle, TWELVE_POINT)
+    if abs(delta) > math.radians(0.5):
+        ctx.guard.spindle(math.copysign(cfg.engage_speed, delta), cfg.engage_torque)
+        ctx.backend.step(abs(delta) / cfg.engage_speed)
+    ctx.guard.spindle(0.0, cfg.engage_torque)
+
+
+def active_probe(ctx: Context, geo: Geometry) -> tuple[ProbeEvidence, dict[ContactState, float]]:
+    """Make the two-way ±x/±y probe moves and a low-torque turn; return the evidence and P(state)."""
+    cfg = ctx.config.nut_runner
+    start = ctx.backend.tool_pose()
+    rim = rim_height(ctx, geo)
+    stalled = turn_test(ctx)
+    rot = rotation_matrix(start.orientation)
+    base_force = ctx.backend.sleeve_force()
+    blocked: list[bool] = []
+    dropped = False
+    for direction in (rot[:, 0], -rot[:, 0], rot[:, 1], -rot[:, 1]):
+        target = np.asarray(start.position) + cfg.probe_step * direction
+        before = float(np.linalg.norm(lateral_force(ctx)))
+        limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * ctx.config.contact.rise
+        goal = Pose((float(target[0]), float(target[1]), float(target[2])), start.orientation)
+        result, _ = ctx.guard.touch(goal, limit, speed=0.01)
+        ctx.backend.step(0.005)
+        lateral = float(np.linalg.norm(lateral_force(ctx)))
+        blocked.append(result.stopped_by_force or lateral - before > ctx.config.contact.rise)
+        dropped |= ctx.backend.sleeve_force() < base_force - ctx.config.contact.drop
+        ctx.sample_forces()
+        ctx.guard.move(start, speed=0.01, force_limit=1e4)
+    ctx.backend.step(0.01)
+    evidence = ProbeEvidence(
+        rim_offset=rim,
+        blocked=(blocked[0], blocked[1], blocked[2], blocked[3]),
+        dropped=dropped,
+        turn_blocked=stalled,
+    )
+    model = ProbeModel(socket_depth=geo.socket_depth, protrusion=geo.protrusion)
+    ctx.recorder.sample(probe_rim_mm=rim * 1000, probe_stalled=float(stalled))
+    return evidence, model.probabilities(evidence)
+
+
+def contact_reading(
+    reading: FastenerReading, ctx: Context, probs: dict[ContactState, float]
+) -> FastenerReading:
+    """Return the reading after a contact decision: sleeve force and contact-state probabilities."""
+    return reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_probs=probs)
+
+
+def plane_axes(ctx: Context) -> tuple[FloatArray, FloatArray]:
+    """Return the tool's x and y axes (the plane the sleeve slides in), world frame."""
+    rot = rotation_matrix(ctx.backend.tool_pose().orientation)
+    return np.asarray(rot[:, 0], dtype=np.float64), np.asarray(rot[:, 1], dtype=np.float64)
+
+
+def slide(ctx: Context, point: FloatArray, force_limit: float | None = None) -> bool:
+    """Slide the tool point to ``point`` keeping its orientation; return whether a force guard stopped it."""
+    pose = ctx.backend.tool_pose()
+    target = Pose((float(point[0]), float(point[1]), float(point[2])), pose.orientation)
+    result = ctx.guard.move(target, speed=0.03, force_limit=force_limit)
+    return result.stopped_by_force
+
+
+def press(ctx: Context, geo: Geometry, reach: float = 0.02) -> float:
+    """Step down along the axis until the sleeve force is back at F* (after a drop); return the force."""
+    cfg = ctx.config.nut_runner
+    travelled = 0.0
+    force = ctx.backend.sleeve_force()
+    orientation = ctx.backend.tool_pose().orientation
+    point = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+    while force < cfg.contact_force and travelled < reach:
+        point = point - cfg.descent_step * geo.normal
+        limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * ctx.config.contact.rise
+        goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
+        result, _ = ctx.guard.touch(goal, limit, speed=0.02)
+        if result.stopped_by_force:
+            break
+        travelled += cfg.descent_step
+        ctx.backend.step(0.004)
+        force = ctx.backend.sleeve_force()
+    return force
+
+
+def lift(ctx: Context, geo: Geometry, height: float) -> None:
+    """Lift the sleeve off along the normal to ``height`` above the believed head top."""
+    pose = ctx.backend.tool_pose()
+    position = np.asarray(pose.position, dtype=np.float64)
+    above = float((position - geo.head_top) @ geo.normal)
+    if above < height:
+        slide(ctx, position + (height - above) * geo.normal, force_limit=1e4)

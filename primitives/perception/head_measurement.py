@@ -1,0 +1,208 @@
+"""One camera measurement of a fastener head: centre, normal, yaw, protrusion and obstruction.
+
+Combines the detector (bounding box), the hex-side fits of the vision paper
+(sub-pixel centre, yaw, Z = f·S_real/S_image), the head-top depth and the
+RANSAC cover plane of the neurosymbolic paper (normal). Without RANSAC (the
+ablation's "detector only"), the normal comes from three points of the head.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from domain.frames import yaw_in_frame
+from domain.geometry import CameraFrame
+from domain.iso_hex import HexSize
+from primitives.perception.camera_model import direction_to_world, focal, pixel_ray, project, to_world
+from primitives.perception.detector import Detection, ScrewDetector
+from primitives.perception.hex_pose import estimate_hex, wrap_periodic
+from primitives.perception.plane_fit import (
+    deproject,
+    expand_box,
+    least_squares_plane,
+    ransac_plane,
+    segment_cover,
+    three_point_normal,
+)
+
+FloatArray = NDArray[np.float64]
+OBSTACLE_MARGIN = 0.003  # m above the head top that counts as something lying over it
+
+
+@dataclass(frozen=True)
+class HeadView:
+    """What one frame says about a head; ``found`` is False when no head was detected."""
+
+    found: bool
+    obstruction: float  # fraction of the tool footprint covered by something above the head
+    position: FloatArray | None = None  # world head-top centre
+    normal: FloatArray | None = None  # world outward normal of the head top (per-view measurement)
+    cover_normal: FloatArray | None = None  # world normal of the cover around it (RANSAC)
+    yaw: float | None = None  # about the normal, 60° periodic
+    planar_std: float = 0.0
+    depth_std: float = 0.0
+    normal_std: float = 0.0
+    protrusion: float | None = None  # head top above the cover plane (m)
+    detection: Detection | None = None
+
+
+@dataclass(frozen=True)
+class HeadMeasurer:
+    """Measures heads of one size in frames; holds the detector and the options of the ablation."""
+
+    detector: ScrewDetector
+    dims: HexSize
+    kind: str = "screw"
+    use_ransac: bool = True
+    pixel_std: float = 0.35
+    footprint_radius: float = 0.015  # m, where an obstacle would hit the tool
+
+    def measure(self, frame: CameraFrame, expected: FloatArray, rng: np.random.Generator) -> HeadView:
+        """Measure the head expected near world point ``expected`` in ``frame``."""
+        u0, v0, d0 = project(frame, expected)
+        f = focal(frame.intrinsics)
+        detection = self._pick(frame, u0, v0, f * self.dims.s / d0)
+        if detection is None:
+            return HeadView(found=False, obstruction=self._obstruction(frame, u0, v0, d0))
+        u, v, yaw_img, z_hex = self._refine(frame, detection, f)
+        z = self._fuse_depth(frame, u, v, z_hex, f * self.dims.s / d0)
+        point_cam = pixel_ray(frame.intrinsics, u, v) * z
+        position = to_world(frame, point_cam)
+        obstruction = self._obstruction(frame, u, v, float(point_cam[2]))
+        # the protrusion compares depth with depth: the camera's scale error only scales it
+        depth_only = self._depth_only(frame, u, v, f * self.dims.s / d0)
+        depth_point = pixel_ray(frame.intrinsics, u, v) * (depth_only if depth_only > 0 else z)
+        cover_cam, protrusion = self._cover(frame, detection, depth_point, rng)
+        head_cam, normal_std = self._head_normal(frame, u, v, f * self.dims.s / z, point_cam)
+        normal = direction_to_world(frame, head_cam)
+        cover = None if cover_cam is None else direction_to_world(frame, cover_cam)
+        reference = cover if cover is not None else normal
+        yaw = None
+        if yaw_img is not None:
+            direction = direction_to_world(frame, np.array([math.cos(yaw_img), math.sin(yaw_img), 0.0]))
+            yaw = wrap_periodic(yaw_in_frame(direction - (direction @ reference) * reference, reference))
+        return HeadView(
+            found=True,
+            obstruction=obstruction,
+            position=position,
+            normal=normal,
+            cover_normal=cover,
+            yaw=yaw,
+            planar_std=self.pixel_std * z / f,
+            depth_std=max(0.0003, 0.004 * z),
+            normal_std=normal_std,
+            protrusion=protrusion,
+            detection=detection,
+        )
+
+    def _pick(self, frame: CameraFrame, u0: float, v0: float, flats_px: float) -> Detection | None:
+        """Return the detection nearest the expected pixel, within 1.5 head widths."""
+        found = self.detector.detect(frame, flats_px)
+        near = [d for d in found if math.dist(d.centre_px, (u0, v0)) < 1.5 * flats_px + 10.0]
+        if not near:
+            return None
+        return min(near, key=lambda d: math.dist(d.centre_px, (u0, v0)) / (d.score + 1e-3))
+
+    def _refine(
+        self, frame: CameraFrame, det: Detection, f: float
+    ) -> tuple[float, float, float | None, float | None]:
+        """Refine the centre with the hex-side fits; return (u, v, image yaw, Z from side length)."""
+        h, w = frame.depth.shape
+        x0, y0, x1, y1 = expand_box(det.box, 1.6, w, h)
+        gray = cv2.cvtColor(np.ascontiguousarray(frame.rgb[y0:y1, x0:x1]), cv2.COLOR_RGB2GRAY)
+        est = estimate_hex(np.asarray(gray, dtype=np.uint8))
+        if est is None or math.dist((est.centre_px[0] + x0, est.centre_px[1] + y0), det.centre_px) > 0.3 * (
+            x1 - x0
+        ):
+            return det.centre_px[0], det.centre_px[1], None, None
+        return est.centre_px[0] + x0, est.centre_px[1] + y0, est.yaw, est.distance(self.dims.side, f)
+
+    def _depth_only(self, frame: CameraFrame, u: float, v: float, flats_px: float) -> float:
+        """Return the median depth of the head's top face (0 when it has no valid pixel)."""
+        depth = frame.depth[self._top_face(frame, u, v, flats_px) & (frame.depth > 0)]
+        return float(np.median(depth)) if depth.size else 0.0
+
+    def _fuse_depth(
+        self, frame: CameraFrame, u: float, v: float, z_hex: float | None, flats_px: float
+    ) -> float:
+        """Fuse the head-top depth (median, ~1 % bias) with Z = f·S_real/S_image by inverse variance."""
+        depth = frame.depth[self._top_face(frame, u, v, flats_px) & (frame.depth > 0)]
+        if depth.size == 0:
+            return float(z_hex) if z_hex is not None else 0.0
+        z_depth = float(np.median(depth))
+        if z_hex is None:
+            return z_depth
+        var_depth = (0.01 * z_depth) ** 2
+        var_hex = (z_hex * 0.08 / max(flats_px / math.sqrt(3.0), 1.0)) ** 2
+        return (z_depth / var_depth + z_hex / var_hex) / (1.0 / var_depth + 1.0 / var_hex)
+
+    def _top_face(
+        self, frame: CameraFrame, u: float, v: float, flats_px: float, outer: float = 0.3
+    ) -> NDArray[np.bool_]:
+        """Return the pixels of the head's top face: a disk, or for a nut the ring around its stud."""
+        h, w = frame.depth.shape
+        vs, us = np.mgrid[0:h, 0:w]
+        r2 = (us - u) ** 2 + (vs - v) ** 2
+        if self.kind == "nut":
+            return np.asarray((r2 >= (0.36 * flats_px) ** 2) & (r2 <= (0.45 * flats_px) ** 2))
+        return np.asarray(r2 <= max(1.5, outer * flats_px) ** 2)
+
+    def _cover(
+        self, frame: CameraFrame, det: Detection, head_cam: FloatArray, rng: np.random.Generator
+    ) -> tuple[FloatArray | None, float | None]:
+        """Return the cover's normal by RANSAC (camera frame) and the head's protrusion above it."""
+        if not self.use_ransac:
+            return None, None
+        h, w = frame.depth.shape
+        box = expand_box(det.box, 3.0, w, h)
+        points, valid = deproject(frame.depth, frame.intrinsics, box)
+        cover = segment_cover(points[..., 2], valid, self.dims.height(self.kind))
+        cloud = points[cover]
+        if len(cloud) > 600:
+            cloud = cloud[rng.choice(len(cloud), 600, replace=False)]
+        fit = ransac_plane(cloud, rng, toward=-head_cam)
+        if fit is None:
+            return None, None
+        return fit.normal, float(fit.distance(head_cam[None, :])[0])
+
+    def _head_normal(
+        self, frame: CameraFrame, u: float, v: float, flats_px: float, head_cam: FloatArray
+    ) -> tuple[FloatArray, float]:
+        """Return the head top's normal (camera frame) and its std: a plane fit, or 3 points (ablation)."""
+        inside_face = self._top_face(frame, u, v, flats_px, outer=0.4)
+        h, w = frame.depth.shape
+        radius = max(2.0, 0.45 * flats_px)
+        box = (
+            max(0, int(u - radius)),
+            max(0, int(v - radius)),
+            min(w, int(u + radius) + 1),
+            min(h, int(v + radius) + 1),
+        )
+        points, valid = deproject(frame.depth, frame.intrinsics, box)
+        inside = valid & inside_face[box[1] : box[3], box[0] : box[2]]
+        fallback = np.array([0.0, 0.0, -1.0])
+        if self.use_ransac and inside.sum() >= 12:
+            return least_squares_plane(points[inside], toward=-head_cam).normal, 0.035
+        normal = three_point_normal(points[inside], toward=-head_cam)
+        return (normal if normal is not None else fallback), 0.15
+
+    def _obstruction(self, frame: CameraFrame, u0: float, v0: float, d0: float) -> float:
+        """Return the fraction of the tool footprint with something closer than the head top."""
+        f = focal(frame.intrinsics)
+        radius = f * self.footprint_radius / d0
+        h, w = frame.depth.shape
+        vs, us = np.mgrid[0:h, 0:w]
+        r2 = (us - u0) ** 2 + (vs - v0) ** 2
+        disk = r2 <= radius**2
+        if self.kind == "nut":  # the stud a nut sits on is not an obstacle
+            disk &= r2 > (f * (0.36 * self.dims.s) / d0) ** 2
+        depth = frame.depth[disk]
+        if depth.size == 0:
+            return 0.0
+        closer = (depth > 0) & (depth < d0 - OBSTACLE_MARGIN)
+        return float(closer.mean())

@@ -1,0 +1,1 @@
+"""The robot skills behind the PDDL actions, one module per action (template method: ``primitive``)."""

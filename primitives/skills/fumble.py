@@ -1,0 +1,109 @@
+"""fumble: from a partial clamp, short-step arcs of growing radius until the sleeve drops (eq. 10).
+
+Like a person fumbling for the head: the sleeve keeps its axial position and
+slides along an Archimedean spiral (fine pitch near the start, where the socket
+can drop over the head) and then straight out; a sudden fall of the axial force
+ΔF_v ≤ −ΔF_v,th ends it, the sleeve is pressed down again, and the active probe
+decides between success and lost.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import numpy as np
+from numpy.typing import NDArray
+
+from domain.geometry import Pose
+from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import ToolName
+from primitives.contact.contact_model import after_fumble
+from primitives.contact.sleeve_contact import (
+    active_probe,
+    align_spindle,
+    contact_reading,
+    geometry,
+    plane_axes,
+    press,
+    sample_window,
+)
+from primitives.primitive import Context, Primitive
+
+FloatArray = NDArray[np.float64]
+# the fine spiral passes within half a pitch of every point: the socket drops over the head only
+# within ~0.2 mm of its axis (rib clearance), the coarse estimates are 0.5–2 mm off
+SPIRAL_START, SPIRAL_PITCH, SPIRAL_END, SPIRAL_STEP = 0.0001, 0.0002, 0.0022, 0.0002
+CLEAR_BEYOND = 0.003  # m from the start beyond which a drop is taken as sliding off the head
+CLEAR_STEP = 0.0015  # m moved on past the edge before pressing down again
+
+
+def spiral(
+    centre: FloatArray, e1: FloatArray, e2: FloatArray, r0: float, pitch: float, r_max: float, step: float
+) -> Iterator[FloatArray]:
+    """Yield points of an Archimedean spiral r = r0 + pitch·θ/2π, ``step`` apart along the arc."""
+    theta = 0.0
+    radius = r0
+    while radius <= r_max:
+        yield centre + radius * (math.cos(theta) * e1 + math.sin(theta) * e2)
+        theta += step / max(radius, step)
+        radius = r0 + pitch * theta / (2 * math.pi)
+
+
+class Fumble(Primitive):
+    """Arc search with growing radius from a part clamp; ends on a sudden axial force drop."""
+
+    name = "fumble"
+    tool = ToolName.NUT_RUNNER
+
+    def _run(self, ctx: Context) -> Outcome:
+        reading = ctx.reading(ctx.args[0])
+        if reading.pose is None:
+            return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
+        geo = geometry(ctx, reading)
+        cfg = ctx.config.nut_runner
+        th = ctx.config.contact
+        start = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+        e1, e2 = plane_axes(ctx)
+        # turn the socket's ribs between the head's corners, then hold the spindle there
+        ctx.guard.spindle(0.0, cfg.engage_torque)
+        align_spindle(ctx, geo)
+        path = list(spiral(start, e1, e2, SPIRAL_START, SPIRAL_PITCH, SPIRAL_END, SPIRAL_STEP))
+        end = path[-1]
+        outward = (end - start) / max(float(np.linalg.norm(end - start)), 1e-9)
+        reach = geo.socket_radius + geo.dims.corner_radius + 0.004
+        path += [end + d * outward for d in np.arange(0.001, reach, 0.001)]
+        recent: list[float] = []
+        delta = 0.0
+        previous = start
+        orientation = ctx.backend.tool_pose().orientation
+        for point in path:
+            limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise
+            goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
+            result, _ = ctx.guard.touch(goal, limit, speed=0.03)
+            ctx.backend.step(0.002)
+            force = ctx.backend.sleeve_force()
+            ctx.sample_forces()
+            delta = force - max(recent[-5:]) if recent else 0.0
+            recent.append(force)
+            if delta <= -th.drop:
+                step = point - previous
+                ctx.memory.of(reading.fastener_id).last_sweep = tuple(float(v) for v in step)
+                # clear the head's flank the rim slid off (a coupled socket does not mind the move)
+                norm = float(np.linalg.norm(step))
+                if norm > 1e-9 and float(np.linalg.norm(point - start)) > CLEAR_BEYOND:
+                    beyond = point + CLEAR_STEP * step / norm
+                    clear = Pose((float(beyond[0]), float(beyond[1]), float(beyond[2])), orientation)
+                    ctx.guard.touch(clear, limit, speed=0.03)
+                break
+            if not result.stopped_by_force:
+                previous = point
+        press(ctx, geo)
+        window = sample_window(ctx, th.window)
+        state = after_fumble(delta, window.c_s, th, len(window.fz))
+        _, probs = active_probe(ctx, geo)
+        top = max(probs, key=lambda s: probs[s])
+        reason = f"eq. 10: {state} (ΔF_v={delta:+.1f} N); probe: {top} ({probs[top]:.2f})"
+        return Outcome(
+            OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, probs),)
+        )

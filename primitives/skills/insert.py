@@ -1,0 +1,59 @@
+"""insert: descend onto the screw with force feedback and decide the contact state (eq. 7).
+
+From s_0 = init the sleeve comes down turning slowly in small steps until the
+sleeve force reaches F*; the force window gives C_c (eq. 8) and C_s (eq. 9),
+and the active ±x/±y probe gives the evidence whose probabilities over
+success / part / lost ground clamped, part-clamped and lost.
+"""
+
+from __future__ import annotations
+
+from domain.observation import ContactState, FastenerReading
+from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import ToolName
+from primitives.contact.contact_model import after_insert
+from primitives.contact.sleeve_contact import (
+    Geometry,
+    active_probe,
+    contact_reading,
+    descend,
+    geometry,
+    sample_window,
+)
+from primitives.primitive import Context, Primitive
+
+
+class Insert(Primitive):
+    """Force-guided insertion of the socket over the screw head."""
+
+    name = "insert"
+    tool = ToolName.NUT_RUNNER
+
+    def _run(self, ctx: Context) -> Outcome:
+        reading = ctx.reading(ctx.args[0])
+        if reading.pose is None:
+            return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
+        geo = geometry(ctx, reading)
+        return insert_at(ctx, reading, geo, geo.head_top)
+
+
+def insert_at(ctx: Context, reading: FastenerReading, geo: Geometry, centre: object) -> Outcome:
+    """Descend over ``centre``, classify with eq. 7 and the active probe; return the outcome."""
+    import numpy as np
+
+    ctx.memory.of(reading.fastener_id).inserts += 1
+    force = descend(ctx, geo, np.asarray(centre, dtype=np.float64))
+    if force is None:
+        missed = reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_probs={})
+        return Outcome(
+            OutcomeStatus.FAILED, reason="no contact within the sleeve's reach", readings=(missed,)
+        )
+    window = sample_window(ctx, ctx.config.contact.window)
+    state = after_insert(window.c_c, window.c_s, ctx.config.contact, len(window.fz))
+    evidence, probs = active_probe(ctx, geo)
+    ctx.recorder.sample(c_c=window.c_c, c_s=window.c_s, rim_offset_mm=evidence.rim_offset * 1000)
+    top = max(probs, key=lambda s: probs[s])
+    reason = f"eq. 7: {state}; probe: {top} ({probs[top]:.2f}); C_c={window.c_c:.1f} C_s={window.c_s:.1f}"
+    if state is ContactState.INIT and window.mean_fz < 1.0:
+        reason += "; force fell off during the window"
+    return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, probs),))

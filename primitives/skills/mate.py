@@ -1,0 +1,63 @@
+"""mate: bring the nut-runner coaxial above a located screw, socket ribs between its corners.
+
+The aim is then checked from the eye-in-hand camera (target_aim of the
+neurosymbolic paper): the head's measured centre is compared with the tool axis,
+and the tool is re-aimed once when the offset is above the re-aim threshold.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from domain.iso_hex import hex_size
+from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import ToolName
+from primitives.contact.sleeve_contact import aligned_pose, geometry
+from primitives.motion.approach import lateral_offset
+from primitives.motion.transit import transit
+from primitives.perception.camera_model import calibrated
+from primitives.perception.detector import ClassicalDetector, ScrewDetector
+from primitives.perception.head_measurement import HeadMeasurer
+from primitives.primitive import Context, Primitive
+
+REAIM_MM = 0.8
+AIM_LIMIT_MM = 1.5
+
+
+class Mate(Primitive):
+    """Aim the nut-runner at the screw and check the aim with the camera."""
+
+    name = "mate"
+    tool = ToolName.NUT_RUNNER
+    detector: ScrewDetector = ClassicalDetector()
+
+    def _run(self, ctx: Context) -> Outcome:
+        reading = ctx.reading(ctx.args[0])
+        if reading.pose is None:
+            return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
+        geo = geometry(ctx, reading)
+        centre = geo.head_top
+        cfg = ctx.config.nut_runner
+        transit(ctx.guard, aligned_pose(ctx, geo, centre, cfg.approach))
+        error = self._aim_error(ctx, reading.size, reading.kind.value, centre)
+        if error is not None and float(np.linalg.norm(error)) * 1000 > REAIM_MM:
+            centre = centre + error
+            ctx.guard.move(aligned_pose(ctx, geo, centre, cfg.approach), speed=0.02)
+            error = self._aim_error(ctx, reading.size, reading.kind.value, centre)
+        aim_mm = float(np.linalg.norm(error)) * 1000 if error is not None else (reading.pose_std_mm or 1.0)
+        ctx.recorder.sample(aim_error_mm=aim_mm)
+        updated = reading.updated(aim_error_mm=aim_mm)
+        if aim_mm > AIM_LIMIT_MM:
+            return Outcome(OutcomeStatus.FAILED, reason=f"aim error {aim_mm:.2f} mm", readings=(updated,))
+        return Outcome(OutcomeStatus.SUCCEEDED, reason=f"aim error {aim_mm:.2f} mm", readings=(updated,))
+
+    def _aim_error(self, ctx: Context, size: str, kind: str, centre: np.ndarray) -> np.ndarray | None:
+        """Return the head centre seen by the camera minus the tool axis point (world, m)."""
+        cfg = ctx.config.locate
+        frame = calibrated(ctx.backend.camera_frame(*cfg.frame_size), cfg.pixel_offset)
+        ctx.recorder.image("mate", frame)
+        measurer = HeadMeasurer(self.detector, hex_size(size), kind, use_ransac=False)
+        view = measurer.measure(frame, centre, np.random.default_rng(ctx.config.seed))
+        if not view.found or view.position is None:
+            return None
+        return lateral_offset(ctx.backend.tool_pose(), view.position)

@@ -1,0 +1,126 @@
+"""push: move an obstacle off a fastener along a collision-free direction, then look again.
+
+The depth image around the fastener shows where the obstacle lies; the push
+direction is the one, among eight in the cover plane, that moves the obstacle's
+centre away from the fastener without sweeping over another fastener. The tool
+comes down on the far side, pushes through the obstacle's extent plus a margin,
+backs off, and the locate view re-grounds target-clear (and refines the pose).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from domain.frames import frame_from_normal, rotation_matrix
+from domain.outcome import Outcome, OutcomeStatus
+from primitives.motion.approach import coaxial, measured_camera_mount, viewing_pose
+from primitives.motion.transit import transit
+from primitives.perception.camera_model import calibrated, focal, project, to_world
+from primitives.perception.plane_fit import deproject
+from primitives.primitive import Context, Primitive
+from primitives.skills.locate import Locate
+
+FloatArray = NDArray[np.float64]
+MARGIN = 0.03  # m pushed beyond the obstacle's far edge
+KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of another fastener
+TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
+
+
+class Push(Primitive):
+    """Clear an obstacle off a located fastener (args: obstacle, fastener)."""
+
+    name = "push"
+    arity = 2
+
+    def _run(self, ctx: Context) -> Outcome:
+        obstacle, fid = ctx.args
+        reading = ctx.reading(fid)
+        if reading.pose is None:
+            return Outcome(OutcomeStatus.FAILED, reason=f"{fid} is not located")
+        centre = np.asarray(reading.pose.position, dtype=np.float64)
+        normal = rotation_matrix(reading.pose.orientation)[:, 2]
+        blob = self._obstacle_points(ctx, centre, normal)
+        if blob is None or len(blob) < 10:
+            cleared = reading.updated(clear_prob=0.9, obstacle_probs={obstacle: 0.1})
+            return Outcome(
+                OutcomeStatus.SUCCEEDED, reason="nothing over the fastener any more", readings=(cleared,)
+            )
+        direction = self._direction(ctx, fid, centre, normal, blob)
+        along = (blob - centre) @ direction
+        top = float(np.max((blob - centre) @ normal))
+        start = centre + (float(np.min(along)) - 0.015) * direction
+        end = centre + (float(np.max(along)) + MARGIN) * direction
+        height = max(0.004, 0.5 * top)
+        ctx.memory.obstacles.pop(obstacle, None)
+        yaw = math.atan2(
+            float(direction @ frame_from_normal(normal)[:, 1]),
+            float(direction @ frame_from_normal(normal)[:, 0]),
+        )
+        transit(ctx.guard, coaxial(start, normal, yaw, height), approach=top + 0.03)
+        ctx.guard.move(coaxial(end, normal, yaw, height), speed=0.05)
+        ctx.guard.move(coaxial(end, normal, yaw, top + 0.04), speed=0.1)
+        ctx.sample_forces()
+        look = Locate(ctx.backend, ctx.config, ctx.memory)
+        result = look.observe(ctx, reading, ctx.config.locate)
+        outcome = look.report(ctx, reading, result)
+        if (
+            outcome.readings
+            and outcome.readings[0].clear_prob is not None
+            and outcome.readings[0].clear_prob < 0.5
+        ):
+            ctx.memory.obstacles[obstacle] = fid
+        return Outcome(
+            outcome.status,
+            reason=f"pushed {obstacle}; {outcome.reason}",
+            readings=outcome.readings,
+            obstacles=tuple(sorted(ctx.memory.obstacles)),
+        )
+
+    def _obstacle_points(self, ctx: Context, centre: FloatArray, normal: FloatArray) -> FloatArray | None:
+        """Return world points above the fastener's head top (the obstacle), from one depth frame."""
+        cfg = ctx.config.locate
+        mount = measured_camera_mount(ctx.backend)
+        transit(ctx.guard, viewing_pose(centre, normal, cfg.standoff + 0.05, mount), approach=0.03)
+        frame = calibrated(ctx.backend.camera_frame(*cfg.frame_size), cfg.pixel_offset)
+        ctx.recorder.image("push", frame)
+        u, v, d = project(frame, centre)
+        radius = focal(frame.intrinsics) * 0.06 / d
+        h, w = frame.depth.shape
+        box = (
+            max(0, int(u - radius)),
+            max(0, int(v - radius)),
+            min(w, int(u + radius)),
+            min(h, int(v + radius)),
+        )
+        points, valid = deproject(frame.depth, frame.intrinsics, box)
+        world = to_world(frame, points[valid])
+        height = (world - centre) @ normal
+        return np.asarray(world[height > 0.003], dtype=np.float64)
+
+    def _direction(
+        self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray
+    ) -> FloatArray:
+        """Return the in-plane push direction: away from the fastener, sweeping over no other fastener."""
+        base = frame_from_normal(normal)
+        offset = blob.mean(axis=0) - centre
+        others = [np.asarray(p.nominal_pose.position) for p in ctx.backend.priors() if p.fastener_id != fid]
+        best, best_score = base[:, 0], -math.inf
+        for k in range(8):
+            angle = k * math.pi / 4
+            d = math.cos(angle) * base[:, 0] + math.sin(angle) * base[:, 1]
+            along = (blob - centre) @ d
+            extent = float(np.max(along)) + MARGIN
+            # where the pushed obstacle's far edge ends, plus the reach of a tool working beside it
+            far = extent + float(np.max(along) - np.min(along)) + TOOL_REACH
+            score = float(offset @ d) * 10 - extent
+            for other in others:
+                rel = other - centre
+                t = float(rel @ d)
+                if -0.02 < t < far and np.linalg.norm(rel - t * d - (rel @ normal) * normal) < KEEP_OUT:
+                    score -= 100.0
+            if score > best_score:
+                best, best_score = d, score
+        return np.asarray(best, dtype=np.float64)

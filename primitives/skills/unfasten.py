@@ -1,0 +1,188 @@
+"""unfasten: turn the secured fastener off its thread and report travel, or the fault seen.
+
+Screws use the cooperated motion of the vision paper (§2.3): the spindle turns
+at ω while the tool retracts at v_r = ω/360·P, for at most θ_t = L_s/P·360 + θ_s.
+The retraction follows the measured spindle angle, a little slower than the
+thread, so a screw that travels keeps the sleeve pressed and a stripped one lets
+it go. Axial travel is the rim's displacement (tool retraction plus sleeve
+compression change). Outcomes: the head comes free (torque and sleeve force
+fall together) → unfastened; torque at the limit without rotation → seized;
+turning without travel → stripped. Nuts use the gripper's rotate–release
+cycles (tactile paper, Algorithm 2) in :mod:`primitives.skills.nut_turning`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from domain.errors import SafetyLimitError
+from domain.iso_hex import hex_size
+from domain.observation import FastenerKind, FastenerReading, Fault
+from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import ToolName
+from primitives.contact.sleeve_contact import slide
+from primitives.motion.approach import axis_of
+from primitives.motion.transit import back_off
+from primitives.primitive import Context, Primitive
+from primitives.skills.nut_turning import turn_nut
+
+TICK = 0.01  # s per control cycle
+FOLLOW = 0.9  # retract at this fraction of the thread's speed
+SEIZE_SECONDS = 0.6  # torque at the limit this long without turning means seized
+SEIZE_ANGLE = math.radians(10)
+CONTACT_LOST_N = 1.5
+MAX_LENGTH_DIAMETERS = 2.5  # longest engaged thread assumed when the drawing gives none
+
+
+@dataclass
+class TurnLog:
+    """What the cooperated motion measured."""
+
+    angle: float = 0.0  # rad turned since start
+    travel: float = 0.0  # m of axial rim travel
+    peak_torque: float = 0.0
+    running_torque: float = 0.0
+
+
+class Unfasten(Primitive):
+    """Remove the secured fastener from its thread (nut-runner for screws, gripper for nuts)."""
+
+    name = "unfasten"
+
+    def _run(self, ctx: Context) -> Outcome:
+        reading = ctx.reading(ctx.args[0])
+        if reading.kind is FastenerKind.NUT:
+            return turn_nut(ctx, reading)
+        if ctx.backend.mounted_tool() is not ToolName.NUT_RUNNER:
+            return Outcome(OutcomeStatus.FAILED, reason="screws need the nut-runner")
+        return cooperated_motion(ctx, reading)
+
+
+def theta_total(engaged_length: float, pitch: float, theta_safety_deg: float) -> float:
+    """Return θ_t = L_s/P·360 + θ_s in degrees (vision paper)."""
+    return engaged_length / pitch * 360.0 + theta_safety_deg
+
+
+def retract_speed(omega_deg: float, pitch: float) -> float:
+    """Return v_r = ω/360·P (m/s for ω in deg/s and P in m, vision paper eq. 8)."""
+    return omega_deg / 360.0 * pitch
+
+
+def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
+    """Loosen right-hand first; a stall without rotation is retried left-hand before it counts as seized.
+
+    The drawing does not say the thread's hand; a right-hand screw that is seized stalls both ways.
+    """
+    outcome = turn_off(ctx, reading, 1.0)
+    if (
+        outcome.status is OutcomeStatus.FAULT
+        and outcome.readings
+        and outcome.readings[0].fault is Fault.SEIZED
+    ):
+        left = turn_off(ctx, reading, -1.0)
+        if left.status is not OutcomeStatus.FAULT or left.readings[0].fault is not Fault.SEIZED:
+            return left
+        why = (
+            f"seized: no rotation at the {ctx.config.limits.tool_torque:.0f} N·m tool limit either way"
+            " (seized, or tighter than the tool may turn)"
+        )
+        return Outcome(
+            OutcomeStatus.FAULT, reason=why, readings=(left.readings[0].updated(fault_reason=why),)
+        )
+    return outcome
+
+
+def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
+    """Turn (``hand`` +1 loosens right-hand, −1 left-hand) and retract until free, seized, stripped or θ_t."""
+    cfg = ctx.config.nut_runner
+    dims = hex_size(reading.size)
+    length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
+    theta_t = math.radians(theta_total(length, dims.pitch, ctx.config.theta_safety_deg))
+    limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.config.limits.tool_torque)
+    ctx.recorder.sample(
+        theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), dims.pitch)
+    )
+    start_pose = ctx.backend.tool_pose()
+    axis = axis_of(start_pose)
+    origin = np.asarray(start_pose.position, dtype=np.float64)
+    angle0 = ctx.backend.spindle().angle
+    x0 = ctx.backend.sleeve_force() / cfg.sleeve_stiffness
+    log = TurnLog()
+    stalled = 0.0
+    while log.angle < theta_t:
+        ctx.backend.step(TICK)
+        spindle = ctx.backend.spindle()
+        log.angle = hand * (spindle.angle - angle0)
+        retract = FOLLOW * max(log.angle, 0.0) / (2 * math.pi) * dims.pitch
+        try:
+            slide(ctx, origin + retract * axis, force_limit=1e4)
+        except SafetyLimitError:
+            # a wrist-force spike at the instant the head leaves its thread (the socket takes it)
+            if ctx.backend.sleeve_force() < CONTACT_LOST_N and log.travel >= 0.5 * dims.pitch:
+                return _free(ctx, reading, log, note="; wrist force spike at release")
+            raise
+        force = ctx.backend.sleeve_force()
+        rim = (
+            float((np.asarray(ctx.backend.tool_pose().position) - origin) @ axis)
+            + force / cfg.sleeve_stiffness
+            - x0
+        )
+        torque = abs(spindle.torque)
+        log.peak_torque = max(log.peak_torque, torque)
+        ctx.recorder.sample(
+            t=ctx.backend.time(), spindle_angle=log.angle, spindle_torque=torque, sleeve=force
+        )
+        stalled = stalled + TICK if torque >= 0.9 * limit and abs(spindle.velocity) < 0.5 else 0.0
+        if stalled >= SEIZE_SECONDS and log.angle < SEIZE_ANGLE:
+            return _fault(
+                ctx, reading, log, Fault.SEIZED, f"seized: torque at the {limit:.0f} N·m limit, no rotation"
+            )
+        if force >= CONTACT_LOST_N:
+            log.travel = max(log.travel, rim)
+            if torque < 0.9 * limit:
+                log.running_torque = 0.9 * log.running_torque + 0.1 * torque
+            continue
+        if retract < x0 + 0.002:
+            continue
+        # the sleeve let go: either the head came free (torque fell too) or it turns in place
+        if log.travel >= 0.5 * dims.pitch and torque < max(0.3 * log.running_torque, 0.15):
+            return _free(ctx, reading, log)
+        turns = log.angle / (2 * math.pi)
+        return _fault(
+            ctx,
+            reading,
+            log,
+            Fault.STRIPPED,
+            f"stripped: turned {turns:.1f} rev with {log.travel * 1000:.1f} mm travel",
+        )
+    ctx.guard.spindle(0.0, limit)
+    partial = reading.updated(travel_mm=log.travel * 1000)
+    return Outcome(OutcomeStatus.FAILED, reason="not free after θ_t", readings=(partial,))
+
+
+def _free(ctx: Context, reading: FastenerReading, log: TurnLog, note: str = "") -> Outcome:
+    """Stop turning, back off with the fastener in the socket and report the travel."""
+    ctx.guard.spindle(0.0, ctx.config.limits.tool_torque)
+    back_off(ctx.guard, 0.02)
+    travel_mm = log.travel * 1000
+    done = reading.updated(
+        travel_mm=travel_mm,
+        engaged_length_mm=travel_mm,
+        contact_probs={},
+        sleeve_force=0.0,
+        aim_error_mm=None,
+        grasp_prob=None,
+    )
+    turns = log.angle / (2 * math.pi)
+    reason = f"free after {turns:.1f} rev, {travel_mm:.1f} mm travel, peak {log.peak_torque:.1f} N·m{note}"
+    return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(done,))
+
+
+def _fault(ctx: Context, reading: FastenerReading, log: TurnLog, fault: Fault, why: str) -> Outcome:
+    """Stop turning and report the fault with its reason."""
+    ctx.guard.spindle(0.0, ctx.config.limits.tool_torque)
+    faulty = reading.updated(travel_mm=log.travel * 1000, fault=fault, fault_reason=why)
+    return Outcome(OutcomeStatus.FAULT, reason=why, readings=(faulty,))
