@@ -27,6 +27,7 @@ services:
 lint: install
 	$(BIN)/ruff check domain planner primitives predicates sim api tests
 	$(BIN)/mypy
+	$(BIN)/lint-imports
 
 test: install system-deps services lint
 	$(BIN)/pytest -W error

@@ -12,10 +12,10 @@ from fastapi import Depends, Request
 from fastapi.security import APIKeyHeader
 
 from api.plan_service import PlanService
-from api.problem_details import ServiceError
 from api.run_worker import RunWorker
 from api.settings import Settings
 from api.storage.run_store import RunStore
+from domain.errors import UnauthorizedError
 
 _api_key_header = APIKeyHeader(
     name="X-API-Key", auto_error=False, description="required when the service has one"
@@ -60,9 +60,7 @@ async def require_api_key(
         return
     expected = settings.api_key.get_secret_value().encode()
     if key is None or not secrets.compare_digest(key.encode(), expected):
-        raise ServiceError(
-            401, "unauthorized", "a valid X-API-Key header is required", {"WWW-Authenticate": "APIKey"}
-        )
+        raise UnauthorizedError("a valid X-API-Key header is required")
 
 
 ApiKeyDep = Depends(require_api_key)

@@ -18,7 +18,7 @@ from api import problem_details
 from api.body_limit import BodyLimit
 from api.plan_service import PlanService
 from api.routes import plans, runs, traces, viewer
-from api.run_program import EXECUTORS, ReplanProgram, RunProgram
+from api.run_program import CELLS, ReplanProgram, RunProgram
 from api.run_worker import RunWorker, make_owner, recover_orphans
 from api.schemas.problems import problem_media_type
 from api.settings import Settings
@@ -49,7 +49,7 @@ def create_app(settings: Settings | None = None, program: RunProgram | None = No
             log.warning("marked %d runs interrupted: %s", len(recovered), ", ".join(recovered))
         worker = RunWorker(
             store,
-            program or ReplanProgram(lookup(EXECUTORS, settings.executor, "executor")),
+            program or ReplanProgram(lookup(CELLS, settings.executor, "executor")),
             settings.max_concurrent_runs,
             settings.run_capacity,
             settings.heartbeat_seconds,

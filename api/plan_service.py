@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 from unified_planning.model import Problem
 
-from api.problem_details import ServiceError
 from api.schemas.plans import (
     ConditionPublic,
     ExplanationPublic,
@@ -26,7 +25,7 @@ from api.schemas.plans import (
     StepPublic,
     TimingsPublic,
 )
-from domain.errors import UnsupportedPddlError, lookup
+from domain.errors import InvalidStateError, TemplateMissError, UnsupportedPddlError, lookup
 from domain.ground_action import GroundAction
 from domain.state import Belief, Fact, State
 from planner.engines import DEFAULT_ENGINE, SOLVED, SolveResult, solve, to_up_plan
@@ -36,15 +35,11 @@ from planner.pddl_text import read_pddl
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
 from predicates.grounding import SENSED_BY, THRESHOLDS
 
-# Measured on 70 mixed IPC problems (issue 5): fast-downward after compilers solved 70/70.
+# Measured on 70 mixed IPC problems (tests/api/data/ipc): fast-downward after compilers solved 70/70.
 AUTO_PDDL_ENGINES = ("fast-downward", "tamer", "pyperplan")
 AUTO_STATE_ENGINE = DEFAULT_ENGINE  # one-fastener templates: in-process pyperplan beats a subprocess
 UP_VALIDATOR = "unified-planning sequential_plan_validator"
 TEMPLATE_VALIDATOR = "unified-planning validator per fastener template + STRIPS check of the composed plan"
-
-
-class TemplateMissError(Exception):
-    """A cached-only plan request needed a template that is not in the cache yet."""
 
 
 class _CachedOnlyPlanner(PackPlanner):
@@ -170,7 +165,7 @@ class PlanService:
             except UnsupportedPddlError as error:
                 unsupported = unsupported or error
                 continue
-            if result.status in SOLVED or "invalid plan" not in result.reason:
+            if result.status in SOLVED or not result.rejected_plan:
                 return result
         if result is not None:
             return result
@@ -184,7 +179,7 @@ class PlanService:
         objects = {**{f: "fastener" for f in spec.fasteners}, **{o: "obstacle" for o in spec.obstacles}}
         clash = sorted((set(spec.fasteners) & set(spec.obstacles)) | (set(objects) & constants))
         if clash:
-            raise ServiceError(422, "invalid-state", f"names used twice or for a tool: {', '.join(clash)}")
+            raise InvalidStateError(f"names used twice or for a tool: {', '.join(clash)}")
         known = set(objects) | constants
         beliefs: dict[Fact, Belief] = {}
         for kind_fact in _kind_facts(spec.fasteners):
@@ -206,10 +201,10 @@ class PlanService:
         fact = Fact.parse(text.lower())
         arity = self._predicate(fact.predicate)
         if len(fact.args) != arity:
-            raise ServiceError(422, "invalid-state", f"{fact} takes {arity} arguments, not {len(fact.args)}")
+            raise InvalidStateError(f"{fact} takes {arity} arguments, not {len(fact.args)}")
         unknown = [a for a in fact.args if a not in known]
         if unknown:
-            raise ServiceError(422, "invalid-state", f"{fact} names unknown objects: {', '.join(unknown)}")
+            raise InvalidStateError(f"{fact} names unknown objects: {', '.join(unknown)}")
         return fact
 
     def _predicate(self, name: str) -> int:

@@ -16,11 +16,16 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from domain.errors import (
     BackendError,
+    CapacityError,
+    InvalidStateError,
+    NotFoundError,
     PddlError,
     PlanValidationError,
     RegistryMismatchError,
+    RunEndedError,
     SafetyLimitError,
     ScenarioError,
+    UnauthorizedError,
     UnfastenError,
     UnknownNameError,
     UnsupportedPddlError,
@@ -30,28 +35,22 @@ MEDIA_TYPE = "application/problem+json"
 TYPE_BASE = "https://unfasten.dev/problems/"
 log = logging.getLogger("unfasten.api")
 
-# Most specific first: the first matching class gives status and problem type.
-STATUS_OF: tuple[tuple[type[UnfastenError], int, str], ...] = (
-    (PddlError, 422, "pddl-syntax"),
-    (UnsupportedPddlError, 422, "unsupported-pddl"),
-    (ScenarioError, 422, "invalid-scenario"),
-    (UnknownNameError, 422, "unknown-name"),
-    (PlanValidationError, 422, "invalid-plan"),
-    (SafetyLimitError, 422, "safety-limit"),
-    (RegistryMismatchError, 500, "registry-mismatch"),
-    (BackendError, 503, "backend-failure"),
+# Most specific first: the first matching class gives status, problem type and response headers.
+STATUS_OF: tuple[tuple[type[UnfastenError], int, str, dict[str, str]], ...] = (
+    (PddlError, 422, "pddl-syntax", {}),
+    (UnsupportedPddlError, 422, "unsupported-pddl", {}),
+    (ScenarioError, 422, "invalid-scenario", {}),
+    (UnknownNameError, 422, "unknown-name", {}),
+    (InvalidStateError, 422, "invalid-state", {}),
+    (PlanValidationError, 422, "invalid-plan", {}),
+    (SafetyLimitError, 422, "safety-limit", {}),
+    (NotFoundError, 404, "not-found", {}),
+    (UnauthorizedError, 401, "unauthorized", {"WWW-Authenticate": "APIKey"}),
+    (RunEndedError, 409, "run-ended", {}),
+    (CapacityError, 429, "too-many-runs", {"Retry-After": "5"}),
+    (RegistryMismatchError, 500, "registry-mismatch", {}),
+    (BackendError, 503, "backend-failure", {}),
 )
-
-
-class ServiceError(Exception):
-    """An HTTP-level refusal raised by the service itself (404, 401, 409, 413, 429)."""
-
-    def __init__(self, status: int, kind: str, detail: str, headers: dict[str, str] | None = None) -> None:
-        self.status = status
-        self.kind = kind
-        self.detail = detail
-        self.headers = headers or {}
-        super().__init__(detail)
 
 
 def problem(status: int, slug: str, detail: str, request: Request, **extra: Any) -> JSONResponse:
@@ -83,21 +82,15 @@ def domain_extras(error: UnfastenError) -> dict[str, Any]:
 async def on_domain_error(request: Request, error: Exception) -> JSONResponse:
     """Map an UnfastenError subclass to its status and problem type."""
     assert isinstance(error, UnfastenError)
-    for cls, status, kind in STATUS_OF:
+    for cls, status, kind, headers in STATUS_OF:
         if isinstance(error, cls):
             if status >= 500:
                 log.error("domain fault on %s: %s", request.url.path, error)
-            return problem(status, kind, str(error), request, **domain_extras(error))
+            response = problem(status, kind, str(error), request, **domain_extras(error))
+            response.headers.update(headers)
+            return response
     log.error("unmapped domain fault on %s: %r", request.url.path, error)
     return problem(500, "internal", "the service failed; the fault is logged", request)
-
-
-async def on_service_error(request: Request, error: Exception) -> JSONResponse:
-    """Render a ServiceError."""
-    assert isinstance(error, ServiceError)
-    response = problem(error.status, error.kind, error.detail, request)
-    response.headers.update(error.headers)
-    return response
 
 
 async def on_validation_error(request: Request, error: Exception) -> JSONResponse:
@@ -132,7 +125,6 @@ async def on_unexpected(request: Request, error: Exception) -> JSONResponse:
 def install(app: FastAPI) -> None:
     """Register every handler on ``app``."""
     app.add_exception_handler(UnfastenError, on_domain_error)
-    app.add_exception_handler(ServiceError, on_service_error)
     app.add_exception_handler(RequestValidationError, on_validation_error)
     app.add_exception_handler(StarletteHTTPException, on_http_error)
     app.add_exception_handler(Exception, on_unexpected)

@@ -20,8 +20,8 @@ from collections.abc import Callable, Mapping
 from api.run_program import RunProgram, RunSpec
 from api.storage.database import make_engine
 from api.storage.records import EventKind, RunStatus, StepCommit, StepRecord, TelemetryItem
-from api.storage.run_store import RunEndedError, RunStore
-from domain.errors import UnfastenError
+from api.storage.run_store import RunStore
+from domain.errors import RunEndedError, UnfastenError
 from domain.outcome import Telemetry
 from planner.trace import RunStatus as TraceStatus
 from planner.trace import Trace, TraceStep

@@ -1,9 +1,12 @@
-"""What a run executes: scenario → executor → replan loop → trace (the composition root of a run).
+"""The one run program: scenario → cell → replan loop → trace, for the CLI, the service and the benches.
 
-The executor comes from an :data:`ExecutorFactory` in :data:`EXECUTORS`: ``sim`` builds the
-PyBullet world of the scenario behind the primitives' robot executor (the default);
-``scripted`` is the seeded scripted cell, a test double with the scenario's fastener count.
-The executor is wrapped so that every dispatch announces ``step-started`` before it runs.
+:func:`replan_loop` is the single place the loop is wired to the predicates' grounding.
+:func:`run_scenario` runs a parsed scenario on a cell made by a :data:`CellFactory` from
+:data:`CELLS`: ``sim`` builds the scenario's PyBullet world behind the primitives' robot
+executor (the default) and also returns the world's ground truth at the end; ``scripted`` is the
+seeded scripted cell, a test double with the scenario's fastener count. With an observer, every
+dispatch announces ``step-started`` before it runs. :class:`ReplanProgram` is the same program
+in the form the service's run worker calls (a :class:`RunSpec` in, the trace out).
 """
 
 from __future__ import annotations
@@ -12,21 +15,24 @@ from collections.abc import Callable, Iterator, Set
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 
+from domain.errors import BackendError, check_registry
 from domain.executor import Executor
 from domain.observation import Observation
 from domain.outcome import Outcome
+from planner.problem_builder import DomainModel
 from planner.replan_loop import LoopConfig, ReplanLoop, RunObserver
 from planner.trace import Trace
-from predicates.grounding import SENSED_BY, ground
+from predicates.grounding import GROUNDINGS, SENSED_BY, ground
 from primitives.robot_executor import RobotExecutor
 from sim.doubles.scripted_cell import ScriptedCell
-from sim.scenario import Scenario, parse_scenario
+from sim.scenario import Scenario, load_scenario, parse_scenario
+from sim.truth import WorldTruth
 from sim.world import build_backend
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One run as the worker receives it."""
+    """One run as the service's worker receives it."""
 
     run_id: str
     scenario_name: str
@@ -36,26 +42,90 @@ class RunSpec:
     time_limit: float | None = None
 
 
-ExecutorFactory = Callable[[Scenario, int], AbstractContextManager[Executor]]
+@dataclass(frozen=True)
+class Cell:
+    """The executor of one run and, from a simulator, a reader of the world's ground truth."""
+
+    executor: Executor
+    truth: Callable[[], WorldTruth] | None = None
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A run's trace and, from a simulated cell, the world's ground truth when the run ended."""
+
+    trace: Trace
+    truth: WorldTruth | None = None
+
+    def world_truth(self) -> WorldTruth:
+        """Return the simulated world's ground truth; a run on a cell without one has none to give."""
+        if self.truth is None:
+            raise BackendError(f"run {self.trace.scenario!r} was not simulated: no ground truth")
+        return self.truth
+
+
+CellFactory = Callable[[Scenario, int], AbstractContextManager[Cell]]
 RunProgram = Callable[[RunSpec, RunObserver, Callable[[], bool]], Trace]
 
 
-def scripted_executor(scenario: Scenario, seed: int) -> AbstractContextManager[Executor]:
+def replan_loop(
+    executor: Executor,
+    config: LoopConfig,
+    observer: RunObserver | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> ReplanLoop:
+    """Return the replan loop over ``executor``, grounded by the predicates' registry.
+
+    Raises :class:`~domain.errors.RegistryMismatchError` when the groundings or the executor's
+    actions do not match the PDDL domain both ways.
+    """
+    model = DomainModel()
+    check_registry("grounding", GROUNDINGS, model.predicate_names)
+    return ReplanLoop(
+        executor, ground, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop
+    )
+
+
+def scripted_cell(scenario: Scenario, seed: int) -> AbstractContextManager[Cell]:
     """Return the scripted cell (test double) with as many fasteners as the scenario, seeded."""
-    return nullcontext(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed))
+    return nullcontext(Cell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed)))
 
 
 @contextmanager
-def sim_executor(scenario: Scenario, seed: int) -> Iterator[Executor]:
+def sim_cell(scenario: Scenario, seed: int) -> Iterator[Cell]:
     """Build the scenario's PyBullet world and drive it through the robot executor; close it after."""
     backend = build_backend(scenario, seed)
     try:
-        yield RobotExecutor(backend)
+        yield Cell(RobotExecutor(backend), backend.truth)
     finally:
         backend.close()
 
 
-EXECUTORS: dict[str, ExecutorFactory] = {"sim": sim_executor, "scripted": scripted_executor}
+CELLS: dict[str, CellFactory] = {"sim": sim_cell, "scripted": scripted_cell}
+
+
+def run_library_scenario(name_or_path: str, seed: int | None = None) -> RunResult:
+    """Run a library scenario (or a scenario file) on the simulator, with its own seed by default."""
+    return run_scenario(load_scenario(name_or_path), seed)
+
+
+def run_scenario(
+    scenario: Scenario,
+    seed: int | None = None,
+    *,
+    factory: CellFactory = sim_cell,
+    observer: RunObserver | None = None,
+    should_stop: Callable[[], bool] | None = None,
+    max_steps: int = 4000,
+    time_limit: float | None = None,
+) -> RunResult:
+    """Run ``scenario`` (its own seed unless ``seed`` is given) on a cell from ``factory``."""
+    seed = scenario.seed if seed is None else seed
+    config = LoopConfig(scenario=scenario.name, seed=seed, max_steps=max_steps, time_limit=time_limit)
+    with factory(scenario, seed) as cell:
+        executor = cell.executor if observer is None else AnnouncingExecutor(cell.executor, observer)
+        trace = replan_loop(executor, config, observer, should_stop).run()
+        return RunResult(trace, None if cell.truth is None else cell.truth())
 
 
 class AnnouncingExecutor:
@@ -87,22 +157,23 @@ class AnnouncingExecutor:
 
 @dataclass(frozen=True)
 class ReplanProgram:
-    """Runs a scenario through the replan loop with executors from ``factory``."""
+    """The run program as the service's worker calls it, with cells from ``factory``."""
 
-    factory: ExecutorFactory = sim_executor
+    factory: CellFactory = sim_cell
 
     def __call__(self, spec: RunSpec, observer: RunObserver, should_stop: Callable[[], bool]) -> Trace:
         """Execute one run and return its trace."""
         scenario = parse_scenario(spec.scenario_text, source=spec.scenario_name)
-        config = LoopConfig(
-            scenario=scenario.name, seed=spec.seed, max_steps=spec.max_steps, time_limit=spec.time_limit
+        result = run_scenario(
+            scenario,
+            spec.seed,
+            factory=self.factory,
+            observer=observer,
+            should_stop=should_stop,
+            max_steps=spec.max_steps,
+            time_limit=spec.time_limit,
         )
-        with self.factory(scenario, spec.seed) as executor:
-            announcing = AnnouncingExecutor(executor, observer)
-            loop = ReplanLoop(
-                announcing, ground, SENSED_BY, config, observer=observer, should_stop=should_stop
-            )
-            return loop.run()
+        return result.trace
 
 
 def _text(action: str, args: tuple[str, ...]) -> str:

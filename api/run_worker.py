@@ -24,15 +24,12 @@ from api.run_execution import INTERNAL_FAULT, execute_run, run_in_child
 from api.run_program import RunProgram, RunSpec
 from api.storage.records import RunRecord, RunStatus, now
 from api.storage.run_store import RunStore
+from domain.errors import CapacityError
 
 log = logging.getLogger("unfasten.api.runs")
 # Children fork from a single-threaded server that has imported the planner and the simulator once.
 _CONTEXT = multiprocessing.get_context("forkserver")
 _CONTEXT.set_forkserver_preload(["api.run_program"])
-
-
-class WorkerFullError(Exception):
-    """Every worker is busy and the queue is full."""
 
 
 def make_owner() -> str:
@@ -97,10 +94,10 @@ class RunWorker:
         self._heartbeat.start()
 
     def reserve(self, run_id: str) -> None:
-        """Take a slot for a new run; raise WorkerFullError when none is left."""
+        """Take a slot for a new run; raise CapacityError when none is left."""
         with self._lock:
             if len(self._active) >= self.capacity:
-                raise WorkerFullError(
+                raise CapacityError(
                     f"{len(self._active)} runs are queued or running (capacity {self.capacity})"
                 )
             self._active.add(run_id)

@@ -6,13 +6,20 @@ Faults are exceptions; outcomes are data. The tree::
     ├── PddlError                 a PDDL text that cannot be read (file, line, column, expected)
     ├── UnsupportedPddlError      PDDL that no installed engine or compiler can take
     ├── UnknownNameError          a name not in a registry (with a "did you mean" hint)
+    ├── InvalidStateError         a state or goal description that names objects or arities wrongly
     ├── ScenarioError             a scenario file with a bad field (file, line, field)
     ├── RegistryMismatchError     registries and the PDDL domain disagree
     ├── PlanValidationError       a plan failed validation (never dispatched)
     ├── BackendError              the robot backend failed (lost connection, sim crash)
-    └── SafetyLimitError          a command would exceed a force or torque limit
+    ├── SafetyLimitError          a command would exceed a force or torque limit
+    ├── TemplateMissError         a cache-only plan needed a template not cached yet (caught inside)
+    └── RequestRefusedError       the service refuses a request about its runs
+        ├── NotFoundError         no such run, step or telemetry
+        ├── UnauthorizedError     a mutating request without the configured API key
+        ├── RunEndedError         the run already ended: it takes no more steps and cannot be cancelled
+        └── CapacityError         every run slot is taken; try again later
 
-HTTP mapping of these lives only in ``api/``.
+The HTTP mapping of these lives only in ``api/problem_details.py``.
 """
 
 from __future__ import annotations
@@ -91,8 +98,23 @@ class ScenarioError(UnfastenError):
         super().__init__(f"{where}{at}: {message}")
 
 
+class InvalidStateError(UnfastenError):
+    """A state or goal description whose facts name unknown objects, reuse names or miscount arguments."""
+
+
 class RegistryMismatchError(UnfastenError):
     """A registry names something the domain does not, or misses something it does."""
+
+    def __init__(self, kind: str, missing: Iterable[str], extra: Iterable[str]) -> None:
+        self.kind = kind
+        self.missing = tuple(sorted(missing))
+        self.extra = tuple(sorted(extra))
+        parts = []
+        if self.missing:
+            parts.append(f"the domain names {', '.join(self.missing)} but no {kind} is registered")
+        if self.extra:
+            parts.append(f"{kind}s registered for {', '.join(self.extra)}, which the domain does not name")
+        super().__init__("; ".join(parts))
 
 
 class PlanValidationError(UnfastenError):
@@ -105,6 +127,37 @@ class BackendError(UnfastenError):
 
 class SafetyLimitError(UnfastenError):
     """A command would exceed a configured force or torque limit."""
+
+
+class TemplateMissError(UnfastenError):
+    """A plan request allowed only cached templates and needed one that is not cached yet."""
+
+
+class RequestRefusedError(UnfastenError):
+    """The service refuses a request about its runs (the request was well formed)."""
+
+
+class NotFoundError(RequestRefusedError):
+    """No run, step or telemetry by that name."""
+
+
+class UnauthorizedError(RequestRefusedError):
+    """A mutating request without the configured API key."""
+
+
+class RunEndedError(RequestRefusedError):
+    """The run already ended: it takes no more steps and cannot be cancelled."""
+
+
+class CapacityError(RequestRefusedError):
+    """Every run slot is taken; the request may be sent again later."""
+
+
+def check_registry(kind: str, registered: Iterable[str], declared: Iterable[str]) -> None:
+    """Raise :class:`RegistryMismatchError` unless ``registered`` names exactly what ``declared`` does."""
+    have, want = set(registered), set(declared)
+    if have != want:
+        raise RegistryMismatchError(kind, want - have, have - want)
 
 
 def lookup(registry: Mapping[str, T], name: str, kind: str) -> T:

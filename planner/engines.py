@@ -23,6 +23,7 @@ from unified_planning.plans import ActionInstance, SequentialPlan
 
 from domain.errors import UnfastenError, UnknownNameError, UnsupportedPddlError, lookup
 from domain.ground_action import GroundAction
+from planner.engine_registry import DEFAULT_ENGINE, ENGINES
 
 ups.get_environment().credits_stream = None
 
@@ -30,21 +31,6 @@ Status = PlanGenerationResultStatus
 SOLVED = frozenset({Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY})
 
 
-@dataclass(frozen=True)
-class EngineSpec:
-    """How to call one unified-planning engine."""
-
-    name: str
-    native_timeout: bool
-    description: str
-
-
-ENGINES: dict[str, EngineSpec] = {
-    "pyperplan": EngineSpec("pyperplan", False, "pyperplan (Python, in-process, STRIPS + typing)"),
-    "fast-downward": EngineSpec("fast-downward", True, "Fast Downward lama-first (subprocess)"),
-    "tamer": EngineSpec("tamer", False, "TAMER (C library, in-process)"),
-}
-DEFAULT_ENGINE = "pyperplan"
 
 # Feature test on a problem kind -> the compilation that removes it, in the order they must run.
 COMPILATIONS: tuple[tuple[str, Callable[[ProblemKind], bool], CompilationKind], ...] = (
@@ -82,6 +68,7 @@ class SolveResult:
     seconds: float
     compilations: tuple[str, ...] = ()
     reason: str = ""
+    rejected_plan: bool = False  # the engine returned a plan that failed validation
 
     @property
     def solved(self) -> bool:
@@ -129,9 +116,8 @@ def solve(problem: Problem, engine: str = DEFAULT_ENGINE, time_limit: float | No
     plan = tuple(GroundAction(name, tuple(args)) for name, args in raw)
     verdict = validate(problem, plan)
     if verdict:
-        return SolveResult(
-            Status.INTERNAL_ERROR, (), engine, seconds, labels, f"engine returned an invalid plan: {verdict}"
-        )
+        reason = f"engine returned an invalid plan: {verdict}"
+        return SolveResult(Status.INTERNAL_ERROR, (), engine, seconds, labels, reason, rejected_plan=True)
     return SolveResult(status, plan, engine, time.perf_counter() - start, labels)
 
 

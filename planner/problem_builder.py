@@ -33,6 +33,16 @@ class DomainModel:
         return StripsModel(self.base)
 
     @cached_property
+    def action_names(self) -> frozenset[str]:
+        """Return the names of the domain's actions (what an executor must run)."""
+        return frozenset(a.name for a in self.base.actions)
+
+    @cached_property
+    def predicate_names(self) -> frozenset[str]:
+        """Return the names of the domain's predicates (what the groundings must give)."""
+        return frozenset(f.name for f in self.base.fluents)
+
+    @cached_property
     def constants(self) -> frozenset[str]:
         """Return the names of the domain's constants (the tools)."""
         return frozenset(o.name for o in self.base.all_objects)

@@ -14,7 +14,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from domain.errors import BackendError
+from domain.errors import BackendError, check_registry
 from domain.executor import Executor
 from domain.ground_action import GroundAction
 from domain.observation import Fault, Observation
@@ -81,6 +81,7 @@ class ReplanLoop:
         self.ground = grounder
         self.config = config or LoopConfig()
         self.model = model or DomainModel()
+        check_registry("primitive", executor.action_names(), self.model.action_names)
         self.planner = PackPlanner(
             self.model, sensed_by, self.config.engine, self.config.time_limit, self.config.monolithic
         )

@@ -1,29 +1,24 @@
-"""``unfasten run SCENARIO``: the planner loop driving the robot skills on the PyBullet simulator."""
+"""``unfasten run`` (the planner loop on the PyBullet simulator) and ``unfasten scenarios`` (the library).
+
+Heavy modules (the simulator, the planner) are imported inside the commands so that
+``unfasten --help`` starts at once.
+"""
 
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn, TimeElapsedColumn
 
-from api.telemetry_files import TelemetryFiles, telemetry_dir
-from api.trace_summary import print_summary, write_trace
-from domain.errors import UnfastenError
-from domain.outcome import Telemetry
-from planner.replan_loop import LoopConfig, ReplanLoop, RunObserver
-from planner.trace import RunStatus, Trace, TraceStep
-from predicates.grounding import SENSED_BY, ground
-from primitives.robot_executor import RobotExecutor
-from sim.scenario import load_scenario
-from sim.truth import WorldTruth
-from sim.world import build_backend
+if TYPE_CHECKING:
+    from rich.progress import Progress, TaskID
 
-console = Console(width=150)
+    from domain.outcome import Telemetry
+    from planner.trace import Trace, TraceStep
+
 SUMMARY_FIELDS = ("id", "kind", "size", "outcome", "steps", "sim_seconds", "reason")
 
 
@@ -44,8 +39,11 @@ class _Progress:
 
 
 def summary(trace: Trace) -> dict[str, object]:
-    """Return the ``--json`` summary of a run."""
+    """Return the ``--json`` summary of a run (``status`` is the run's, as in every ``--json``)."""
     return {
+        "status": trace.status.value,
+        "scenario": trace.scenario,
+        "seed": trace.seed,
         "fasteners": [
             {
                 name: getattr(f, name).value if name == "outcome" else getattr(f, name)
@@ -61,30 +59,9 @@ def summary(trace: Trace) -> dict[str, object]:
     }
 
 
-def default_trace_path(scenario_name: str, seed: int | None) -> Path:
-    """Return ``traces/<scenario>-seed<N>.json`` (the scenario's own seed when none is given)."""
-    scenario = load_scenario(scenario_name)
-    return Path("traces") / f"{scenario.name}-seed{scenario.seed if seed is None else seed}.json"
-
-
-def run_scenario(scenario_name: str, seed: int | None = None, observer: RunObserver | None = None) -> Trace:
-    """Build the scenario's world, run the replan loop over the robot executor, return the trace."""
-    return run_with_truth(scenario_name, seed, observer)[0]
-
-
-def run_with_truth(
-    scenario_name: str, seed: int | None = None, observer: RunObserver | None = None
-) -> tuple[Trace, WorldTruth]:
-    """Run like :func:`run_scenario` and also return the world's ground truth at the end (benchmarks)."""
-    scenario = load_scenario(scenario_name)
-    seed = scenario.seed if seed is None else seed
-    backend = build_backend(scenario, seed)
-    try:
-        config = LoopConfig(scenario=scenario.name, seed=seed)
-        trace = ReplanLoop(RobotExecutor(backend), ground, SENSED_BY, config, observer=observer).run()
-        return trace, backend.truth()
-    finally:
-        backend.close()
+def default_trace_path(scenario_name: str, seed: int) -> Path:
+    """Return ``traces/<scenario>-seed<N>.json``."""
+    return Path("traces") / f"{scenario_name}-seed{seed}.json"
 
 
 def run(
@@ -96,20 +73,33 @@ def run(
     as_json: Annotated[bool, typer.Option("--json", help="print the run summary as JSON")] = False,
 ) -> None:
     """Unfasten a simulated pack: plan, dispatch each action to its robot skill, re-ground, replan."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from api.run_program import run_scenario
+    from api.telemetry_files import TelemetryFiles, telemetry_dir
+    from api.trace_summary import print_summary, write_trace
+    from domain.errors import UnfastenError
+    from planner.trace import RunStatus
+    from sim.scenario import load_scenario
+
     try:
-        total = len(load_scenario(scenario).fasteners)
+        world = load_scenario(scenario)
     except UnfastenError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
+    seed = world.seed if seed is None else seed
+    path = trace_file or default_trace_path(world.name, seed)
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, console=Console(stderr=True), transient=True, disable=as_json) as progress:
-        task = progress.add_task("building the world", total=total)
-        path = trace_file or default_trace_path(scenario, seed)
-        trace = run_scenario(scenario, seed, TelemetryFiles(telemetry_dir(path), _Progress(progress, task)))
+        task = progress.add_task("building the world", total=len(world.fasteners))
+        observer = TelemetryFiles(telemetry_dir(path), _Progress(progress, task))
+        trace = run_scenario(world, seed, observer=observer).trace
     write_trace(trace, path)
     if as_json:
         typer.echo(json.dumps(summary(trace)))
     else:
+        console = Console(width=150)
         print_summary(trace, console, str(path))
         console.print(f"viewer: {path.with_suffix('.html').resolve().as_uri()}", highlight=False)
     pending = len(trace.fasteners) - trace.removed - trace.handed_over
@@ -117,7 +107,29 @@ def run(
         raise typer.Exit(1)  # a hand-over is an honest outcome; an unfinished run is a failure
 
 
+def scenarios(
+    as_json: Annotated[bool, typer.Option("--json", help="print the library as JSON")] = False,
+) -> None:
+    """List the scenario library: name, fasteners, and what each one is for."""
+    from sim.scenario import library, load_scenario
+
+    rows = []
+    for name in library():
+        world = load_scenario(name)
+        described = " ".join(world.description.split())
+        rows.append(
+            {"name": name, "fasteners": len(world.fasteners), "seed": world.seed, "description": described}
+        )
+    if as_json:
+        typer.echo(json.dumps({"status": "ok", "scenarios": rows}))
+        return
+    width = max(len(str(r["name"])) for r in rows)
+    for r in rows:
+        typer.echo(f"{r['name']:<{width}}  {r['fasteners']:>3} fasteners  {r['description']}")
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
-    """Add ``run`` to the app."""
+    """Add ``run`` and ``scenarios`` to the app."""
     del bench
     app.command("run")(run)
+    app.command("scenarios")(scenarios)

@@ -6,10 +6,6 @@ import os
 from typing import Annotated
 
 import typer
-import uvicorn
-
-from api.settings import Settings
-from api.storage.database import make_engine, upgrade
 
 
 def serve(
@@ -20,6 +16,11 @@ def serve(
     log_level: Annotated[str, typer.Option(help="uvicorn log level")] = "info",
 ) -> None:
     """Start the REST service (settings from UNFASTEN_* variables; OpenAPI at /docs)."""
+    import uvicorn
+
+    from api.settings import Settings
+    from api.storage.database import make_engine, upgrade
+
     if database_url is not None:
         os.environ["UNFASTEN_DATABASE_URL"] = database_url
     settings = Settings()

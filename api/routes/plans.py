@@ -8,9 +8,9 @@ from fastapi import APIRouter, Body, Response
 from starlette.concurrency import run_in_threadpool
 
 from api.deps import ApiKeyDep, PlannerDep
-from api.plan_service import TemplateMissError
 from api.schemas.plans import PddlPlanCreate, PlanCreate, PlanPublic
 from api.schemas.problems import PROBLEM_RESPONSES
+from domain.errors import TemplateMissError
 
 router = APIRouter(prefix="/v1/plans", tags=["plans"])
 INLINE_FASTENERS = 64  # above this a warm plan may take long enough to stall the event loop

@@ -15,14 +15,12 @@ from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.deps import ApiKeyDep, SettingsDep, StoreDep, WorkerDep
-from api.problem_details import ServiceError
 from api.run_program import RunSpec
-from api.run_worker import WorkerFullError
 from api.schemas.problems import PROBLEM_RESPONSES
 from api.schemas.runs import RunCreate, RunPublic, RunsPublic
 from api.storage.records import EventKind, RunQuery, RunRecord, RunStatus
 from api.storage.run_store import RunStore
-from domain.errors import ScenarioError, lookup
+from domain.errors import NotFoundError, RunEndedError, ScenarioError, lookup
 from sim.scenario import Scenario, library, parse_scenario
 
 router = APIRouter(prefix="/v1/runs", tags=["runs"])
@@ -34,7 +32,7 @@ def load_run(store: RunStore, run_id: str) -> RunRecord:
     """Return a run or raise 404."""
     run = store.get(run_id)
     if run is None:
-        raise ServiceError(404, "not-found", f"no run {run_id!r}")
+        raise NotFoundError(f"no run {run_id!r}")
     return run
 
 
@@ -64,10 +62,7 @@ def create_run(body: RunCreate, store: StoreDep, worker: WorkerDep, response: Re
     scenario = _parse(text, source if source != "inline" else "<inline scenario>")
     seed = scenario.seed if body.seed is None else body.seed
     run_id = uuid.uuid4().hex
-    try:
-        worker.reserve(run_id)
-    except WorkerFullError as error:
-        raise ServiceError(429, "too-many-runs", str(error), {"Retry-After": "5"}) from None
+    worker.reserve(run_id)  # CapacityError (429) when every slot is taken
     try:
         run = store.create(run_id, scenario.name, text, seed, worker.owner, len(scenario.fasteners))
     except Exception:
@@ -112,7 +107,7 @@ def cancel_run(run_id: str, store: StoreDep) -> RunPublic:
     """Ask a run to stop: a queued one is cancelled now, a running one at its next step. 409 if ended."""
     run = load_run(store, run_id)
     if not run.status.active:
-        raise ServiceError(409, "run-ended", f"run {run_id} already ended: {run.status.value}")
+        raise RunEndedError(f"run {run_id} already ended: {run.status.value}")
     after = store.request_cancel(run_id)
     return RunPublic.of(after or run)
 

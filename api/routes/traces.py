@@ -7,11 +7,11 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Response
 
 from api.deps import StoreDep
-from api.problem_details import ServiceError
 from api.routes.runs import load_run
 from api.schemas.problems import PROBLEM_RESPONSES
 from api.schemas.runs import TelemetryEntryPublic
 from api.storage.records import RunRecord, RunStatus, StepRecord
+from domain.errors import NotFoundError
 from planner.trace import RunStatus as TraceStatus
 from planner.trace import Trace
 
@@ -78,5 +78,5 @@ def get_telemetry(
     """Return one telemetry item with its media type."""
     item = store.telemetry(run_id, step, name)
     if item is None:
-        raise ServiceError(404, "not-found", f"run {run_id!r} has no telemetry {name!r} at step {step}")
+        raise NotFoundError(f"run {run_id!r} has no telemetry {name!r} at step {step}")
     return Response(item.content, media_type=item.media_type)

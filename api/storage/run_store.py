@@ -22,10 +22,7 @@ from api.storage.records import (
     utc,
 )
 from api.storage.tables import EventRow, RunRow, StepRow, TelemetryRow
-
-
-class RunEndedError(Exception):
-    """A write for a run that already ended."""
+from domain.errors import RunEndedError
 
 
 class RunStore:

@@ -14,8 +14,7 @@ from contextlib import AbstractContextManager, nullcontext
 import uvicorn
 
 from api.main import create_app
-from api.run_program import ReplanProgram
-from domain.executor import Executor
+from api.run_program import Cell, ReplanProgram
 from domain.observation import Observation
 from domain.outcome import Outcome
 from sim.doubles.scripted_cell import ScriptedCell
@@ -44,8 +43,8 @@ class SlowCell:
         return self.inner.time()
 
 
-def slow_factory(scenario: Scenario, seed: int) -> AbstractContextManager[Executor]:
-    return nullcontext(SlowCell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed)))
+def slow_factory(scenario: Scenario, seed: int) -> AbstractContextManager[Cell]:
+    return nullcontext(Cell(SlowCell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed))))
 
 
 if __name__ == "__main__":

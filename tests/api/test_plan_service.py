@@ -8,9 +8,9 @@ import pytest
 from unified_planning.engines import PlanGenerationResultStatus as Status
 
 import api.plan_service as plan_service
-from api.plan_service import PlanService, TemplateMissError
+from api.plan_service import PlanService
 from api.schemas.plans import PddlPlanCreate, StatePlanCreate
-from domain.errors import UnsupportedPddlError
+from domain.errors import TemplateMissError, UnsupportedPddlError
 from planner.engines import SolveResult, solve
 
 DOMAIN = (Path(__file__).parents[2] / "domain" / "disassembly.pddl").read_text()

@@ -11,8 +11,9 @@ from sqlalchemy import Engine, inspect
 
 from api.storage.database import downgrade, upgrade
 from api.storage.records import EventKind, RunQuery, RunStatus, StepCommit, StepRecord, TelemetryItem
-from api.storage.run_store import RunEndedError, RunStore
+from api.storage.run_store import RunStore
 from api.storage.tables import Base
+from domain.errors import RunEndedError
 
 
 def step(index: int, action: str = "(locate s1)") -> StepCommit:

@@ -13,10 +13,9 @@ from pathlib import Path
 import httpx
 import pytest
 
-from api.run_program import ReplanProgram, scripted_executor
+from api.run_program import Cell, ReplanProgram, scripted_cell
 from api.storage.database import make_engine
 from api.storage.run_store import RunStore
-from domain.executor import Executor
 from domain.observation import Observation
 from domain.outcome import Outcome, Telemetry
 from sim.doubles.scripted_cell import ScriptedCell
@@ -71,9 +70,9 @@ class SlowCell:
 
 
 def slow_program(delay: float, gate: threading.Event | None = None) -> ReplanProgram:
-    def factory(scenario: Scenario, seed: int) -> AbstractContextManager[Executor]:
+    def factory(scenario: Scenario, seed: int) -> AbstractContextManager[Cell]:
         return nullcontext(
-            SlowCell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed), delay, gate)
+            Cell(SlowCell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed), delay, gate))
         )
 
     return ReplanProgram(factory)
@@ -293,7 +292,7 @@ def test_runs_of_a_dead_process_are_reaped_while_the_service_lives(
 
 @pytest.mark.slow
 def test_runs_in_child_processes_finish_and_cancel(make_client: Callable[..., httpx.Client]) -> None:
-    scripted = make_client(program=ReplanProgram(scripted_executor), run_isolation="process")
+    scripted = make_client(program=ReplanProgram(scripted_cell), run_isolation="process")
     done = scripted.post("/v1/runs", json={"scenario": "m10_single", "seed": 4}).json()["id"]
     with events_of(scripted, done) as events:
         kinds = [kind for _, kind, _ in events]

@@ -60,3 +60,38 @@ def test_robot_primitive_registry_matches_the_domain_both_ways(parsed):
         f"missing primitives: {sorted(actions - set(PRIMITIVES))}, "
         f"not in the domain: {sorted(set(PRIMITIVES) - actions)}"
     )
+
+
+def test_a_registry_that_misses_or_adds_a_name_is_refused_with_both_lists():
+    from domain.errors import RegistryMismatchError, check_registry
+
+    check_registry("grounding", ["a", "b"], ["b", "a"])
+    with pytest.raises(RegistryMismatchError) as info:
+        check_registry("primitive", ["insert", "wiggle"], ["insert", "fumble"])
+    assert (info.value.missing, info.value.extra) == (("fumble",), ("wiggle",))
+    assert "fumble" in str(info.value) and "wiggle" in str(info.value)
+
+
+def test_the_loop_refuses_an_executor_that_does_not_cover_the_domain():
+    from domain.errors import RegistryMismatchError
+    from planner.replan_loop import ReplanLoop
+    from predicates.grounding import SENSED_BY, ground
+
+    class HalfCell:
+        def __init__(self) -> None:
+            self.inner = ScriptedCell.random_pack(1)
+
+        def action_names(self):
+            return self.inner.action_names() - {"fumble"}
+
+        def initial_observation(self):
+            return self.inner.initial_observation()
+
+        def execute(self, action, args, observation):
+            return self.inner.execute(action, args, observation)
+
+        def time(self):
+            return self.inner.time()
+
+    with pytest.raises(RegistryMismatchError, match="fumble"):
+        ReplanLoop(HalfCell(), ground, SENSED_BY)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from api.commands.run import run_with_truth
+from api.run_program import run_library_scenario
 from domain.frames import rotation_matrix
 from planner.trace import FastenerOutcome
 from primitives.robot_executor import RobotExecutor
@@ -38,7 +38,8 @@ def test_locate_is_sub_millimetre_against_truth() -> None:
 
 
 def test_loop_removes_a_loose_screw_and_the_bin_sees_it() -> None:
-    trace, truth = run_with_truth("m10_single")
+    result = run_library_scenario("m10_single")
+    trace, truth = result.trace, result.world_truth()
     (result,) = trace.fasteners
     assert result.outcome is FastenerOutcome.REMOVED
     assert truth.in_bin == (result.id,)
@@ -47,7 +48,8 @@ def test_loop_removes_a_loose_screw_and_the_bin_sees_it() -> None:
 
 @pytest.mark.parametrize(("scenario", "fault"), [("m10_seized", "seized"), ("m10_stripped", "stripped")])
 def test_faulty_screws_are_handed_over_with_the_reason(scenario: str, fault: str) -> None:
-    trace, truth = run_with_truth(scenario)
+    result = run_library_scenario(scenario)
+    trace, truth = result.trace, result.world_truth()
     (result,) = trace.fasteners
     assert result.outcome is FastenerOutcome.HANDED_OVER
     assert result.reason.startswith(fault)
