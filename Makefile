@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install system-deps services lint test test-fast bench run serve clean
+.PHONY: install system-deps services lint test test-fast plain-install bench run serve clean
 
 install: $(STAMP)
 
@@ -32,8 +32,22 @@ lint: install
 test: install system-deps services lint
 	$(BIN)/pytest -W error
 
+# Unit tests only: no physics rollouts, browser, benchmark or PostgreSQL; starts no service.
 test-fast: install
-	$(BIN)/pytest -W error -m "not slow and not browser"
+	$(BIN)/pytest -W error -m "not slow and not browser and not bench and not postgres"
+
+# The front door on a plain install (no dev extras), in a fresh venv: every non-bench command runs.
+PLAIN ?= $(or $(TMPDIR),/tmp)/unfasten-plain
+plain-install:
+	rm -rf $(PLAIN) && python3 -m venv $(PLAIN)
+	$(PLAIN)/bin/pip install -q --upgrade pip
+	$(PLAIN)/bin/pip install -q torch==2.13.0
+	$(PLAIN)/bin/pip install -q .
+	cd $(PLAIN) && bin/unfasten --help >/dev/null
+	cd $(PLAIN) && bin/unfasten scenarios >/dev/null
+	cd $(PLAIN) && bin/unfasten plan $(CURDIR)/tests/api/data/ipc/gripper/domain.pddl \
+		$(CURDIR)/tests/api/data/ipc/gripper/prob01.pddl --json
+	cd $(PLAIN) && bin/unfasten run m10_single --trace $(PLAIN)/m10_single.json --json
 
 bench: install
 	$(BIN)/unfasten bench planner

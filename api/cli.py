@@ -9,9 +9,7 @@ from collections.abc import Callable, Sequence
 
 import typer
 
-from api.commands import bench_api as bench_api_commands
-from api.commands import bench_sim
-from api.commands import bench_skills as bench_skills_commands
+from api.commands import bench as bench_commands
 from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
 from api.commands import run as run_commands
@@ -21,7 +19,7 @@ app = typer.Typer(
     name="unfasten",
     help="Neurosymbolic PDDL task planner that unfastens battery-pack screws and nuts.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
 )
 bench = typer.Typer(
@@ -36,10 +34,8 @@ REGISTRARS: tuple[Registrar, ...] = (
     plan_commands.register,
     rehearse_commands.register,
     serve_commands.register,
-    bench_api_commands.register,
-    bench_sim.register,
     run_commands.register,
-    bench_skills_commands.register,
+    bench_commands.register,
 )
 
 for _register in REGISTRARS:

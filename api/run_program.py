@@ -20,7 +20,7 @@ from domain.executor import Executor
 from domain.observation import Observation
 from domain.outcome import Outcome
 from planner.problem_builder import DomainModel
-from planner.replan_loop import LoopConfig, ReplanLoop, RunObserver
+from planner.replan_loop import Grounder, LoopConfig, ReplanLoop, RunObserver
 from planner.trace import Trace
 from predicates.grounding import GROUNDINGS, SENSED_BY, ground
 from primitives.robot_executor import RobotExecutor
@@ -73,16 +73,20 @@ def replan_loop(
     config: LoopConfig,
     observer: RunObserver | None = None,
     should_stop: Callable[[], bool] | None = None,
+    *,
+    grounder: Grounder = ground,
+    model: DomainModel | None = None,
 ) -> ReplanLoop:
     """Return the replan loop over ``executor``, grounded by the predicates' registry.
 
-    Raises :class:`~domain.errors.RegistryMismatchError` when the groundings or the executor's
-    actions do not match the PDDL domain both ways.
+    ``grounder`` may wrap the registry's :func:`~predicates.grounding.ground` (the planner bench
+    records every state it grounds). Raises :class:`~domain.errors.RegistryMismatchError` when
+    the groundings or the executor's actions do not match the PDDL domain both ways.
     """
-    model = DomainModel()
+    model = model or DomainModel()
     check_registry("grounding", GROUNDINGS, model.predicate_names)
     return ReplanLoop(
-        executor, ground, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop
+        executor, grounder, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop
     )
 
 

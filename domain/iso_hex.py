@@ -1,4 +1,4 @@
-"""ISO metric hex dimensions (ISO 4032 nuts, ISO 4017 bolts, coarse pitch) from DESIGN.md, in metres.
+"""ISO metric hex dimensions (ISO 4032 nuts, ISO 4017 bolts, ISO 261 coarse pitch), in metres.
 
 One table for the simulator (socket and head geometry) and the skills (what they plan with).
 """

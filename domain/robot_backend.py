@@ -1,12 +1,33 @@
-"""The robot a primitive drives: a structural protocol with no simulator in it.
+"""The robot a primitive drives: what a real cell offers, as a structural protocol.
 
-``sim/`` provides the PyBullet implementation; a real cell would provide its
-own driver. Primitives depend on this protocol only (convention 8).
+Primitives depend on :class:`RobotBackend` only, never on a simulator; ``sim/``
+implements it with PyBullet and a real cell implements it with its own driver
+(docs/robot-backend.md says how, call by call, for a ROS 2 cell). What only a
+simulator can do (snapshot and restore, physics steps, ground truth) is not
+here: it is ``sim.sim_control.SimControl``, which no primitive may use.
+
+The contract every implementation guarantees:
+
+* Units and frames: SI units (m, s, rad, N, N·m); poses in the world frame (z up),
+  quaternions (x, y, z, w). Angles of the spindle are cumulative (not wrapped).
+* Tool frame: origin at the tool point (the socket mouth of the nut-runner, the
+  fingertip centre of the gripper), z axis from the work back to the flange. A
+  tool pose with a fastener's orientation is coaxial with it; the approach is −z.
+* Fastener frames (the drawing's nominal poses, and what vision estimates):
+  origin at the hex top centre, z out of the hole, x normal to a flat (flats
+  every 60°).
+* Blocking: every command returns when it is done (a move has stopped, the tool
+  is changed, the part is in the bin); ``time()`` has advanced by what it took.
+  Commands not replaced stay in force: the arm holds its last pose, the spindle
+  keeps its velocity and torque limit, the gripper its width and force.
+* Sensors return the latest filtered reading at the moment of the call, with
+  the cell's noise; they move nothing and hold no command back.
+* The loose fastener: a fastener that comes off its thread while the tool holds
+  it (magnetic socket, closed fingers) stays with the tool until ``deposit()``.
 """
 
 from __future__ import annotations
 
-from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Protocol, runtime_checkable
@@ -40,7 +61,7 @@ class GripperState:
 
 @dataclass(frozen=True)
 class MotionResult:
-    """Where a guarded move ended and whether a force guard stopped it."""
+    """Where a guarded move ended, whether its force guard stopped it, and the peak force (N) on the way."""
 
     pose: Pose
     stopped_by_force: bool
@@ -59,68 +80,116 @@ class FastenerPrior:
 
 @runtime_checkable
 class RobotBackend(Protocol):
-    """The commands and sensors a primitive may use; every call advances sim time if simulated."""
+    """The commands and sensors of a disassembly cell that primitives may use (see the module docstring)."""
 
+    # -- the pack drawing and the clock ------------------------------------------------------------
     def priors(self) -> tuple[FastenerPrior, ...]:
-        """Return the fasteners the pack drawing lists (nominal poses, not ground truth)."""
+        """Return the fasteners the pack drawing lists: nominal poses (fastener frames), not measurements.
+
+        The drawing may list fasteners that are missing from the pack; the list does not change.
+        """
         ...
 
     def time(self) -> float:
-        """Return the backend's clock in seconds (sim time in simulation)."""
+        """Return the cell's monotonic clock in seconds (sim time in simulation)."""
         ...
 
+    # -- tool changer -------------------------------------------------------------------------------
     def mounted_tool(self) -> ToolName:
-        """Return the end effector on the flange."""
+        """Return the end effector on the flange, as the tool changer reports it."""
         ...
 
     def change_tool(self, tool: ToolName) -> None:
-        """Mount another end effector (the loose fastener, if any, must be deposited first)."""
+        """Mount ``tool`` at the rack and come back to the home pose; blocks until it is mounted.
+
+        Mounting the tool already mounted does nothing. Raises
+        :class:`~domain.errors.BackendError` while the tool holds a loose fastener (deposit it first).
+        """
         ...
 
+    # -- motion -------------------------------------------------------------------------------------
     def tool_pose(self) -> Pose:
-        """Return the tool point pose in the world frame."""
+        """Return the measured tool point pose (tool frame in the world frame)."""
         ...
 
     def move_tool(self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0) -> MotionResult:
-        """Move the tool point to ``target`` in a straight line; stop when contact force exceeds the limit."""
+        """Move the tool point to ``target`` on a guarded straight line; block until it stops.
+
+        The position follows the straight line at ``speed`` m/s, the orientation is interpolated
+        (slerp) at the cell's wrist speed. The move stops, holding the pose reached, as soon as
+        the filtered wrist force magnitude exceeds ``force_limit`` N. With the nut-runner mounted,
+        the socket for the size of the drawing fastener nearest ``target`` is fitted first.
+        """
         ...
 
-    def step(self, seconds: float) -> None:
-        """Let time pass with the current commands held."""
+    def wait(self, seconds: float) -> None:
+        """Let ``seconds`` pass with every command held (the arm, the spindle and the gripper keep theirs).
+
+        Primitives dwell with it: to let the spindle turn, the fingers close, a filter settle.
+        """
         ...
 
+    # -- sensors ------------------------------------------------------------------------------------
     def camera_frame(self, width: int = 320, height: int = 240) -> CameraFrame:
-        """Capture an RGB-D frame from the eye-in-hand camera, with sensor noise."""
+        """Capture an RGB-D frame (metric depth, 0 = no return) from the eye-in-hand camera.
+
+        The frame's ``camera_pose`` is the OpenCV optical frame (x right, y down, z along the view)
+        at the moment of capture. The camera is rigid on the tool and looks along tool −z.
+        """
+        ...
+
+    def camera_pose(self, tool: Pose) -> Pose:
+        """Return the optical-frame pose the camera has when the tool point is at ``tool``.
+
+        A cell knows it from its hand-eye calibration (flange to camera) and the tool point offset;
+        nothing moves.
+        """
         ...
 
     def wrench(self) -> Wrench:
-        """Return the filtered wrist force/torque reading, with sensor noise."""
+        """Return the low-pass filtered wrist force/torque (tool frame; torque about the tool point).
+
+        Pressing the tool down on a part reads +z force.
+        """
         ...
 
+    def joint_torques(self) -> tuple[float, ...]:
+        """Return the measured joint efforts of the arm, base to wrist (N·m revolute, N prismatic)."""
+        ...
+
+    # -- nut-runner ---------------------------------------------------------------------------------
     def sleeve_force(self) -> float:
-        """Return the nut-runner's axial sleeve force k·x in newtons (0 when not mounted)."""
+        """Return the axial force k·x (N) of the nut-runner's compliant sleeve (0 when not mounted)."""
         ...
 
     def set_spindle(self, velocity: float, torque_limit: float) -> None:
-        """Drive the nut-runner spindle at ``velocity`` rad/s (positive loosens a right-hand thread)."""
+        """Drive the spindle at ``velocity`` rad/s about tool +z with at most ``torque_limit`` N·m.
+
+        Positive loosens a right-hand thread when the tool is coaxial with the fastener. Against a
+        load above the limit the spindle stalls (velocity 0) and reports the limit as its torque.
+        Returns at once; the command holds until replaced.
+        """
         ...
 
     def spindle(self) -> SpindleState:
-        """Return the spindle's measured angle, velocity and torque."""
+        """Return the spindle's measured angle (rad, cumulative), velocity (rad/s) and torque (N·m)."""
         ...
 
+    # -- gripper and parts bin ----------------------------------------------------------------------
     def set_gripper(self, width: float, force: float) -> None:
-        """Command the gripper fingers to an opening ``width`` with at most ``force``."""
+        """Command the fingers to an opening of ``width`` m with at most ``force`` N (gripper mounted).
+
+        The fingers close along tool ±x. Returns at once; the command holds until replaced.
+        """
         ...
 
     def gripper(self) -> GripperState:
-        """Return the gripper's measured opening and force."""
+        """Return the gripper's measured finger opening (m) and grip force (N)."""
         ...
 
     def deposit(self) -> bool:
-        """Drop what the tool holds into the parts bin; return whether the bin saw a part arrive."""
-        ...
+        """Carry what the tool holds to the parts bin, drop it and come back; block until back.
 
-    def snapshot(self) -> AbstractContextManager[None]:
-        """Context manager that restores the world on exit (look-ahead without side effects)."""
+        Returns what the bin sensor says: whether a part arrived. False when the tool held nothing.
+        """
         ...

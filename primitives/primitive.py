@@ -1,4 +1,4 @@
-"""The template method every skill follows (convention 7).
+"""The template method every skill follows (docs/architecture.md, "One step").
 
 Public :meth:`Primitive.run` checks what the skill declares it needs (the
 mounted tool, the number of arguments, the safety limits before it starts),

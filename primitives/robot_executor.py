@@ -1,7 +1,7 @@
 """RobotExecutor: the :class:`~domain.executor.Executor` that runs PDDL actions as robot skills.
 
 The registry is an explicit dict from PDDL action name to primitive class
-(convention 5); a test checks it against ``domain/disassembly.pddl`` both ways.
+(no folder scanning, no metaclass); a test checks it against ``domain/disassembly.pddl`` both ways.
 The executor also keeps what only the dispatch history knows: which fastener the
 tool is committed to, which one it holds, and the obstacles seen so far.
 """

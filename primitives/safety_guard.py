@@ -1,4 +1,4 @@
-"""Safety limits enforced around every backend command (issue 4, item 5).
+"""Safety limits enforced around every backend command (docs/robot-backend.md, "Safety").
 
 The guard clamps what a primitive commands (force guards of moves, spindle
 torque) to the configured :class:`SafetyLimits` and checks the sensors before
@@ -66,7 +66,7 @@ class SafetyGuard:
         wrench = self.backend.wrench()
         if result.stopped_by_force:
             self.backend.move_tool(start, speed=speed, force_limit=1e4)
-            self.backend.step(TOUCH_SETTLE)  # the 100 Hz wrist filter lags the released contact
+            self.backend.wait(TOUCH_SETTLE)  # the 100 Hz wrist filter lags the released contact
         self.check()
         return result, wrench
 

@@ -1,36 +1,29 @@
-"""``PyBulletBackend``: the sim world behind the ``RobotBackend`` protocol.
+"""``PyBulletBackend``: the sim world behind ``RobotBackend`` and ``SimControl``.
 
-Semantics primitives can rely on (all SI units, world frame z up):
+The contract is on :class:`domain.robot_backend.RobotBackend` (and in docs/robot-backend.md);
+what is particular to this PyBullet cell (a Cartesian stage or a KUKA iiwa, SI units, z up):
 
-* Tool frame: origin at the tool point (socket mouth / fingertip centre), z axis from the work
-  back to the flange. A tool pose with a fastener's orientation is coaxial with it; approach is −z.
-* ``move_tool`` is a guarded straight line (position lerp, orientation slerp, ≤ 2 rad/s) at
-  ``speed`` m/s; it stops, holding the pose it reached, once |filtered wrist force| > ``force_limit``.
-  Stretches where the tool stays > 3 mm from everything are fast-forwarded (no physics, same sim
-  time; measured by closest points, re-checked every 25 steps near things). With the
-  nut-runner mounted, the socket for the drawing fastener nearest the target is fitted first.
-* ``step(seconds)`` advances physics at the scenario's fixed step with all commands held.
-* ``set_spindle(velocity, torque_limit)``: velocity control about tool +z (positive loosens a
-  right-hand thread when coaxial), motor force = torque limit. ``spindle()`` is the cumulative
-  angle, velocity and measured motor torque (with noise). ``sleeve_force()`` is k·x of the sleeve.
-* ``wrench()``: force on the tool and torque about the tool point, tool frame, 100 Hz low-pass
-  (pressing down on a part reads +z). Contact is stiff: a guard at 15 N may stop at a few hundred.
+* ``move_tool`` turns the wrist at ≤ 2 rad/s. Stretches where the tool stays > 3 mm from
+  everything are fast-forwarded (no physics, same sim time; measured by closest points,
+  re-checked every 25 steps near things). The socket changer fits the socket of the drawing
+  fastener within 4 cm of the target, and not while the socket touches anything.
+* ``wait`` and ``step`` advance physics at the scenario's fixed step with all commands held.
+* ``wrench()`` is low-passed at 100 Hz. Contact is stiff: a guard at 15 N may stop at a few hundred.
 * Seating: search for the 12-point entry angle with a slow spindle (≈1 rad/s) at a low torque
   limit (≤ 0.5 N·m; at 2 N·m the ribs wedge on the flats). Once the head is inside the socket the
   spindle stalls on a fastened head (``spindle().velocity == 0``, torque ramps to the limit) and
   breaks it away when the limit reaches the breakaway torque. Retracting while nothing turns
   lifts the socket off the head.
 * Camera: mounted 75 mm along tool +y and 100 mm behind the tool point, looking along −z (the
-  tool itself is out of view); ``camera_pose(tool_pose)`` says where it will be for a tool pose.
-* Head frames (truth; what vision estimates): origin at the hex top centre, z out of the hole,
-  x normal to a flat (flats every 60°). Gripper fingers close along tool ±x, so a gripper yaw equal
-  to the head yaw (mod 60°) grips two flats; +30° grips corners and a turn then cams the fingers.
-  Grip nuts with ≤ 20 N (enough for 0.3 N·m at μ = 1): above ~25 N the cylinder-on-flat contact
-  develops a spurious lateral friction force (≈ 0.7 N per N of grip) that trips wrist guards.
-* A fastener that travels its engaged length while the tool touches it is carried by the tool
-  (magnetic socket / grasp; a free nut is also picked up when the fingers close on it later) until
-  ``deposit()`` (opening the gripper does not drop it); ``change_tool`` goes to the rack and back to the
-  home pose and refuses while something is held.
+  tool itself is out of view).
+* Gripper: a gripper yaw equal to the head yaw (mod 60°) grips two flats; +30° grips corners and
+  a turn then cams the fingers. Grip nuts with ≤ 20 N (enough for 0.3 N·m at μ = 1): above ~25 N
+  the cylinder-on-flat contact develops a spurious lateral friction force (≈ 0.7 N per N of grip)
+  that trips wrist guards.
+* A fastener that travels its engaged length while the tool touches it is carried by the tool (a
+  free nut is also picked up when the fingers close on it later); opening the gripper does not
+  drop it, only ``deposit()`` does. ``deposit`` and ``change_tool`` take the time of the trip
+  but do not simulate it.
 """
 
 from __future__ import annotations
@@ -39,7 +32,7 @@ import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from domain import frames
 from domain.errors import BackendError
@@ -56,6 +49,10 @@ from sim.thread_model import ThreadedFastener, ThreadState
 from sim.truth import WorldTruth, state_hash, world_truth
 from sim.world import World, park_pose
 
+if TYPE_CHECKING:
+    from domain.robot_backend import RobotBackend
+    from sim.sim_control import SimControl
+
 ANGULAR_SPEED = 2.0  # rad/s of the stage's wrist
 NEAR = 0.05  # m: fasteners this close to the tool point are held while fastened
 CLEARANCE_QUERY = 0.05  # m: how far fast-forward looks for obstacles around the tool
@@ -70,7 +67,7 @@ SLEEP_EVERY = 8  # physics steps between sleep/wake passes (8 ms: the tool moves
 
 
 class PyBulletBackend:
-    """A PyBullet battery-pack world reached through ``RobotBackend`` (plus ``truth()`` for tests)."""
+    """A PyBullet battery-pack world: ``RobotBackend`` for the primitives, ``SimControl`` for tests."""
 
     def __init__(self, world: World) -> None:
         self.world = world
@@ -226,8 +223,12 @@ class PyBulletBackend:
             self.world.fasteners[self._holding].follow(pose)
         self._extra += seconds
 
+    def wait(self, seconds: float) -> None:
+        """Let ``seconds`` of sim time pass with the current commands held."""
+        self.step(seconds)
+
     def step(self, seconds: float) -> None:
-        """Advance physics by ``seconds`` with the current commands held."""
+        """Advance physics by ``seconds`` (whole fixed steps) with the current commands held."""
         for _ in range(max(0, round(seconds / self.dt))):
             self._tick()
 
@@ -302,9 +303,13 @@ class PyBulletBackend:
                 self._holding = part.spec.id
 
     # -- sensors and effectors -----------------------------------------------------------------------
-    def camera_frame(self, width: int = 320, height: int = 240, *, segmentation: bool = False) -> CameraFrame:
-        """Capture a noisy RGB-D frame from the eye-in-hand camera (optionally with body ids)."""
-        return self._camera.capture(self._body().carrier.pose(), width, height, self.time(), segmentation)
+    def camera_frame(self, width: int = 320, height: int = 240) -> CameraFrame:
+        """Capture a noisy RGB-D frame from the eye-in-hand camera."""
+        return self._camera.capture(self._body().carrier.pose(), width, height, self.time(), False)
+
+    def segmented_frame(self, width: int = 320, height: int = 240) -> CameraFrame:
+        """Capture a noisy RGB-D frame with the body id of every pixel (``segmentation``)."""
+        return self._camera.capture(self._body().carrier.pose(), width, height, self.time(), True)
 
     def camera_pose(self, tool: Pose) -> Pose:
         """Return the optical-frame pose the camera would have with the tool at ``tool``."""
@@ -360,6 +365,7 @@ class PyBulletBackend:
         self._holding = None
         return True
 
+    # -- look-ahead (SimControl) ---------------------------------------------------------------------
     @contextmanager
     def snapshot(self) -> Iterator[None]:
         """Save the world; restore it (physics and Python-side state) on exit."""
@@ -406,11 +412,16 @@ class PyBulletBackend:
         w.gripper.command(width, force)
         w.gripper.carrier.command(target)
 
-    # -- ground truth (not part of RobotBackend) -------------------------------------------------------
+    # -- ground truth and lifetime (SimControl, not RobotBackend) --------------------------------------
     def truth(self) -> WorldTruth:
         """Return the ground truth of the world, for tests and benchmarks only."""
         return world_truth(self.world, self.time(), self._tool, self.tool_pose(), self._runner.size.name,
                            self._holding)
+
+    def socket_coupled(self, fastener_id: str) -> bool:
+        """Return whether the socket is locked onto ``fastener_id``'s head (ground truth, benchmarks only)."""
+        coupled = self._coupling.fastener
+        return coupled is not None and coupled.spec.id == fastener_id
 
     def state_hash(self) -> str:
         """Hash every body's pose and joint state and the thread states (determinism tests)."""
@@ -419,6 +430,12 @@ class PyBulletBackend:
     def close(self) -> None:
         """Disconnect the physics client."""
         self._p.disconnect()
+
+
+if TYPE_CHECKING:  # mypy checks that the sim implements both protocols
+
+    def _implements(backend: PyBulletBackend) -> tuple[RobotBackend, SimControl]:
+        return backend, backend
 
 
 def _dist(a: tuple[float, ...], b: tuple[float, ...]) -> float:

@@ -1,6 +1,6 @@
 """Eye-in-hand RGB-D camera: tiny-renderer image, metric depth from the z-buffer, depth noise.
 
-Noise model (issue 3): σ(z) = z²·subpixel/(f·B), a systematic error of about 1% of distance
+Noise model of a stereo depth camera: σ(z) = z²·subpixel/(f·B), a systematic error of about 1% of distance
 (sign drawn from the seed), 1 mm quantisation, holes below the minimum range and at depth edges.
 The frame's ``camera_pose`` is the OpenCV optical frame (x right, y down, z forward): a pixel
 (u, v) with depth d lies at camera_pose · ((u − cx)·d/fx, (v − cy)·d/fy, d).

@@ -45,7 +45,7 @@ class FaultKind(StrEnum):
 
 
 class Physics(Strict):
-    """Engine settings; 1 ms and 100 iterations are what threads need (issue 3)."""
+    """Engine settings; the gear-coupled threads need 1 ms steps and 100 solver iterations to converge."""
 
     time_step: Positive = 0.001
     solver_iterations: Annotated[int, Field(ge=10, le=500)] = 100

@@ -3,7 +3,7 @@
 Contacts decide whether a head can enter the 12-point socket (ribs block a misaligned corner);
 once it is inside, the socket–head contact is replaced: torque by a ``JOINT_GEAR`` constraint of
 ratio −1 between spindle and head joints (torque through rib contacts is unreliable at 100
-solver iterations, issue 3, and rib contacts of a turning, rising head blow up), axial contact by
+solver iterations, and rib contacts of a turning, rising head blow up), axial contact by
 a stiff one-sided spring between the socket's end plate and the head top acting on the sleeve.
 While the fastener is not broken away the spindle stalls: its motor then
 reports the torque limit, and the thread model breaks away when that reaches the breakaway torque.

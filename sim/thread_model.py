@@ -1,6 +1,6 @@
 """A threaded fastener: a multibody whose head turns and travels along its axis by the pitch.
 
-Recipe (issue 3, measured with pybullet 3.2.7): fixed base at the hole → prismatic z link →
+Recipe (measured with pybullet 3.2.7): fixed base at the hole → prismatic z link →
 revolute z link carrying the hex, coupled by a ``JOINT_GEAR`` constraint so travel = angle·P/2π;
 default motors and damping zeroed, Izz inflated to 1e-5 kg·m², thread friction as a velocity motor
 with force = running torque. Until the tool's measured torque reaches the breakaway torque the
@@ -27,7 +27,7 @@ from sim.shape_cache import ShapeCache
 PRISMATIC, REVOLUTE = 0, 1
 STEEL = (0.62, 0.64, 0.68, 1.0)
 STUD = (0.45, 0.45, 0.48, 1.0)
-HEAD_INERTIA = 1e-3  # kg·m², inflated (≥ 1e-5, issue 3) so the coupled solve converges at 100 iterations
+HEAD_INERTIA = 1e-3  # kg·m², inflated (≥ 1e-5 is needed) so the coupled solve converges at 100 iterations
 LOCK_FORCE = 5000.0
 CONTACT_TORQUE_TAU = 0.02  # s
 

@@ -1,4 +1,4 @@
-"""Ground truth of a sim world, for tests and benchmarks only (never part of ``RobotBackend``)."""
+"""Ground truth of a sim world for tests and benchmarks (``SimControl.truth``; never ``RobotBackend``)."""
 
 from __future__ import annotations
 

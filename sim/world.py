@@ -130,7 +130,7 @@ def _priors(scenario: Scenario, fasteners: dict[str, ThreadedFastener],
 
 
 def build_backend(scenario: Scenario, seed: int | None = None) -> PyBulletBackend:
-    """Build the world of ``scenario`` with ``seed`` (default: the scenario's) behind ``RobotBackend``."""
+    """Build the world of ``scenario`` with ``seed`` (default: the scenario's) behind both protocols."""
     from sim.backend import PyBulletBackend
 
     return PyBulletBackend(build_world(scenario, seed))

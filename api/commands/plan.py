@@ -1,4 +1,4 @@
-"""``unfasten plan`` (validated plan of a PDDL problem) and ``unfasten bench planner``."""
+"""``unfasten plan``: a validated plan of a PDDL problem."""
 
 from __future__ import annotations
 
@@ -8,13 +8,9 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
-from rich.progress import Progress
-from rich.table import Table
 
 from domain.errors import PddlError, UnfastenError, UnknownNameError, UnsupportedPddlError
-from planner.engines import DEFAULT_ENGINE, ENGINES, solve
-from planner.pddl_text import read_pddl_files
-from planner.planner_bench import run_benchmark
+from planner.engine_registry import DEFAULT_ENGINE, ENGINES
 
 console = Console(width=150)
 err_console = Console(stderr=True)
@@ -28,6 +24,9 @@ def plan(
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
 ) -> None:
     """Print a validated plan for a PDDL domain and problem."""
+    from planner.engines import solve  # unified-planning loads here, not at CLI start-up
+    from planner.pddl_text import read_pddl_files
+
     try:
         if engine not in ENGINES:
             raise UnknownNameError("engine", engine, ENGINES)
@@ -62,54 +61,7 @@ def plan(
         raise typer.Exit(1)
 
 
-def bench_planner(
-    as_json: Annotated[bool, typer.Option("--json", help="print JSON rows")] = False,
-    sizes: Annotated[str, typer.Option(help="comma-separated pack sizes")] = "1,16,64",
-    seed: Annotated[int, typer.Option(help="pack seed")] = 7,
-) -> None:
-    """Per-replan latency (median, p95) of each engine for packs of 1, 16 and 64 fasteners."""
-    pack_sizes = [int(s) for s in sizes.split(",") if s.strip()]
-    with Progress(console=err_console, transient=True, disable=as_json) as progress:
-        task = progress.add_task("planner bench", total=len(pack_sizes) * (len(ENGINES) + 1))
-
-        def advance(label: str) -> None:
-            progress.update(task, advance=1, description=label)
-
-        rows = run_benchmark(pack_sizes, seed=seed, progress=advance)
-    if as_json:
-        typer.echo(json.dumps([r.as_dict() for r in rows]))
-        return
-    table = Table(title="unfasten bench planner (per-replan latency over a scripted rollout)")
-    for col in (
-        "fasteners",
-        "engine",
-        "median ms",
-        "p95 ms",
-        "cold ms",
-        "plans timed",
-        "plan length",
-        "baseline length",
-        "valid",
-        "speed-up vs baseline",
-    ):
-        table.add_column(col, justify="right")
-    for r in rows:
-        table.add_row(
-            str(r.fasteners),
-            r.engine,
-            f"{r.median_ms:.2f}",
-            f"{r.p95_ms:.2f}",
-            f"{r.cold_ms:.1f}",
-            str(r.replans),
-            str(r.plan_length),
-            str(r.baseline_length),
-            "yes" if r.valid else "NO",
-            f"{r.speedup_vs_baseline:.1f}×",
-        )
-    console.print(table)
-
-
 def register(app: typer.Typer, bench: typer.Typer) -> None:
-    """Add ``plan`` to the app and ``planner`` to the bench group."""
+    """Add ``plan`` to the app."""
+    del bench
     app.command("plan")(plan)
-    bench.command("planner")(bench_planner)

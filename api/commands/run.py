@@ -76,7 +76,6 @@ def run(
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from api.run_program import run_scenario
     from api.telemetry_files import TelemetryFiles, telemetry_dir
     from api.trace_summary import print_summary, write_trace
     from domain.errors import UnfastenError
@@ -88,6 +87,8 @@ def run(
     except UnfastenError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
+    from api.run_program import run_scenario  # the simulator loads here, once the scenario is valid
+
     seed = world.seed if seed is None else seed
     path = trace_file or default_trace_path(world.name, seed)
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())

@@ -121,7 +121,7 @@ def sample_window(ctx: Context, n: int) -> ForceWindow:
     th = ctx.config.contact
     fz, fx, fy = [], [], []
     for _ in range(n):
-        ctx.backend.step(SETTLE)
+        ctx.backend.wait(SETTLE)
         wrench = ctx.backend.wrench()
         fz.append(ctx.backend.sleeve_force())
         fx.append(wrench.force[0])
@@ -151,7 +151,7 @@ def descend(ctx: Context, geo: Geometry, centre: FloatArray) -> float | None:
         result, _ = ctx.guard.touch(target, cfg.contact_force + cfg.sleeve_preload + RIGID_MARGIN, speed=0.02)
         if result.stopped_by_force:  # something rigid under the rim: the sleeve cannot come further
             break
-        ctx.backend.step(0.004)
+        ctx.backend.wait(0.004)
         ctx.sample_forces()
         if ctx.backend.sleeve_force() >= cfg.contact_force:
             break
@@ -167,9 +167,9 @@ def seat(ctx: Context) -> None:
     swing = SEAT_ANGLE / cfg.engage_speed
     for direction, seconds in ((1.0, swing), (-1.0, 2 * swing), (1.0, swing)):
         ctx.guard.spindle(direction * cfg.engage_speed, cfg.engage_torque)
-        ctx.backend.step(seconds)
+        ctx.backend.wait(seconds)
     ctx.guard.spindle(0.0, cfg.engage_torque)
-    ctx.backend.step(0.01)
+    ctx.backend.wait(0.01)
 
 
 def turn_test(ctx: Context) -> bool:
@@ -182,7 +182,7 @@ def turn_test(ctx: Context) -> bool:
     for direction, seconds in ((1.0, TURN_TEST_S), (-1.0, 2 * TURN_TEST_S)):
         before = ctx.backend.spindle().angle
         ctx.guard.spindle(direction * cfg.engage_speed * 2, cfg.engage_torque)
-        ctx.backend.step(seconds)
+        ctx.backend.wait(seconds)
         stalled &= abs(ctx.backend.spindle().angle - before) < STALL_ANGLE
     ctx.guard.spindle(0.0, cfg.engage_torque)
     return stalled
@@ -196,7 +196,7 @@ def align_spindle(ctx: Context, geo: Geometry) -> None:
     delta = wrap_periodic(geo.yaw - tool_yaw - ctx.backend.spindle().angle, TWELVE_POINT)
     if abs(delta) > math.radians(0.5):
         ctx.guard.spindle(math.copysign(cfg.engage_speed, delta), cfg.engage_torque)
-        ctx.backend.step(abs(delta) / cfg.engage_speed)
+        ctx.backend.wait(abs(delta) / cfg.engage_speed)
     ctx.guard.spindle(0.0, cfg.engage_torque)
 
 
@@ -216,13 +216,13 @@ def active_probe(ctx: Context, geo: Geometry) -> tuple[ProbeEvidence, dict[Conta
         limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * ctx.config.contact.rise
         goal = Pose((float(target[0]), float(target[1]), float(target[2])), start.orientation)
         result, _ = ctx.guard.touch(goal, limit, speed=0.01)
-        ctx.backend.step(0.005)
+        ctx.backend.wait(0.005)
         lateral = float(np.linalg.norm(lateral_force(ctx)))
         blocked.append(result.stopped_by_force or lateral - before > ctx.config.contact.rise)
         dropped |= ctx.backend.sleeve_force() < base_force - ctx.config.contact.drop
         ctx.sample_forces()
         ctx.guard.move(start, speed=0.01, force_limit=1e4)
-    ctx.backend.step(0.01)
+    ctx.backend.wait(0.01)
     evidence = ProbeEvidence(
         rim_offset=rim,
         blocked=(blocked[0], blocked[1], blocked[2], blocked[3]),
@@ -270,7 +270,7 @@ def press(ctx: Context, geo: Geometry, reach: float = 0.02) -> float:
         if result.stopped_by_force:
             break
         travelled += cfg.descent_step
-        ctx.backend.step(0.004)
+        ctx.backend.wait(0.004)
         force = ctx.backend.sleeve_force()
     return force
 

@@ -43,7 +43,7 @@ class Explore(Primitive):
         normal = rotation_matrix(reading.pose.orientation)[:, 2]
         base = frame_from_normal(normal)
         ctx.guard.grip(0.0, ctx.config.grip_force)
-        ctx.backend.step(0.2)
+        ctx.backend.wait(0.2)
         depth = 0.5 * dims.m
         reach = dims.corner_radius + 2 * FINGER_RADIUS + 0.006
         points = []

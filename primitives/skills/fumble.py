@@ -81,7 +81,7 @@ class Fumble(Primitive):
             limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise
             goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
             result, _ = ctx.guard.touch(goal, limit, speed=0.03)
-            ctx.backend.step(0.002)
+            ctx.backend.wait(0.002)
             force = ctx.backend.sleeve_force()
             ctx.sample_forces()
             delta = force - max(recent[-5:]) if recent else 0.0

@@ -34,10 +34,10 @@ class Grasp(Primitive):
         yaw = side_yaw + math.pi / 2  # the fingers close along tool x, normal to a pair of flats
         ctx.guard.grip(dims.s + OPEN_MARGIN, ctx.config.grip_force)
         transit(ctx.guard, coaxial(top, normal, yaw, 0.01), approach=0.03)
-        ctx.backend.step(0.15)
+        ctx.backend.wait(0.15)
         ctx.guard.move(coaxial(top, normal, yaw, -0.5 * dims.m), speed=0.02)
         ctx.guard.grip(0.0, ctx.config.grip_force)
-        ctx.backend.step(0.3)
+        ctx.backend.wait(0.3)
         state = ctx.backend.gripper()
         ctx.recorder.sample(grip_width=state.width, grip_force=state.force)
         error = abs(state.width - dims.s)

@@ -84,10 +84,10 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
 def _regrip(ctx: Context, reading: FastenerReading, grip: Pose) -> None:
     """Release, turn back to the stroke's start and grasp again (Algorithm 2's release step)."""
     ctx.guard.grip(hex_size(reading.size).s + 0.008, ctx.config.grip_force)
-    ctx.backend.step(0.15)
+    ctx.backend.wait(0.15)
     ctx.guard.move(grip, speed=0.02, force_limit=1e4)
     ctx.guard.grip(0.0, ctx.config.grip_force)
-    ctx.backend.step(0.25)
+    ctx.backend.wait(0.25)
 
 
 def _lift_test(ctx: Context) -> bool:

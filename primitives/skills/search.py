@@ -155,7 +155,7 @@ def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) 
             sleeve = np.asarray(result.pose.position, dtype=np.float64)
             force = _lateral(ctx, wrench, orientation)
         else:
-            ctx.backend.step(0.002)
+            ctx.backend.wait(0.002)
             force = lateral_force(ctx)
         ctx.sample_forces()
         rise = force - np.median(np.asarray(baseline[-5:]), axis=0)

@@ -113,7 +113,7 @@ def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
     log = TurnLog()
     stalled = 0.0
     while log.angle < theta_t:
-        ctx.backend.step(TICK)
+        ctx.backend.wait(TICK)
         spindle = ctx.backend.spindle()
         log.angle = hand * (spindle.angle - angle0)
         retract = FOLLOW * max(log.angle, 0.0) / (2 * math.pi) * dims.pitch

@@ -27,9 +27,8 @@ def pddl_request(engine: str = "auto") -> PddlPlanCreate:
 def test_an_engine_with_an_invalid_plan_is_passed_over(monkeypatch: pytest.MonkeyPatch) -> None:
     def fake_solve(problem, engine, limit):  # type: ignore[no-untyped-def]
         if engine == "fast-downward":
-            return SolveResult(
-                Status.INTERNAL_ERROR, (), engine, 0.0, (), "engine returned an invalid plan: x"
-            )
+            reason = "engine returned an invalid plan: x"
+            return SolveResult(Status.INTERNAL_ERROR, (), engine, 0.0, (), reason, rejected_plan=True)
         return solve(problem, engine, limit)
 
     monkeypatch.setattr(plan_service, "solve", fake_solve)
@@ -38,9 +37,8 @@ def test_an_engine_with_an_invalid_plan_is_passed_over(monkeypatch: pytest.Monke
 
 
 def test_an_invalid_plan_from_the_asked_engine_is_never_returned(monkeypatch: pytest.MonkeyPatch) -> None:
-    invalid = SolveResult(
-        Status.INTERNAL_ERROR, (), "pyperplan", 0.0, (), "engine returned an invalid plan: x"
-    )
+    reason = "engine returned an invalid plan: x"
+    invalid = SolveResult(Status.INTERNAL_ERROR, (), "pyperplan", 0.0, (), reason, rejected_plan=True)
     monkeypatch.setattr(plan_service, "solve", lambda problem, engine, limit: invalid)
     answer = PlanService(30.0).plan_pddl(pddl_request("pyperplan"))
     assert not answer.solved and answer.plan == [] and "invalid plan" in answer.reason

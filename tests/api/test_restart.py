@@ -14,7 +14,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from api.api_bench import free_port, wait_ready
+from api.bench.server_process import free_port, wait_ready
 from api.storage.database import make_engine
 from api.storage.run_store import RunStore
 

@@ -2,21 +2,29 @@
 
 import pytest
 
-from planner.planner_bench import BASELINE, run_benchmark
+from api.bench.planner import BASELINE, LENGTH, MEDIAN, P95, VALID, case, run_planner_bench
 
 
 @pytest.mark.bench
 def test_planner_bench_rows_are_valid_and_no_longer_than_the_baseline():
-    rows = run_benchmark(sizes=(1, 4), engines=("pyperplan", "tamer"), baseline_samples=2)
-    assert [(r.fasteners, r.engine) for r in rows] == [
-        (1, "pyperplan"),
-        (1, "tamer"),
-        (1, BASELINE),
-        (4, "pyperplan"),
-        (4, "tamer"),
-        (4, BASELINE),
+    report = run_planner_bench(sizes=(1, 4), engines=("pyperplan", "tamer"), baseline_samples=2)
+    cases = list(dict.fromkeys(r.case for r in report.rows))
+    assert cases == [
+        case(1, "pyperplan"),
+        case(1, "tamer"),
+        case(1, BASELINE),
+        case(4, "pyperplan"),
+        case(4, "tamer"),
+        case(4, BASELINE),
     ]
-    for row in rows:
-        assert row.valid
-        assert row.plan_length <= row.baseline_length
-        assert row.median_ms > 0 and row.p95_ms >= row.median_ms
+    row = {(r.case, r.metric): r for r in report.rows}
+    baseline_length = {n: row[case(n, BASELINE), LENGTH].value for n in (1, 4)}
+    for label in cases:
+        n = int(label.split()[0])
+        assert row[label, VALID].value == 1.0 and row[label, VALID].status == "ok"
+        assert row[label, LENGTH].target == baseline_length[n]
+        assert row[label, LENGTH].value <= baseline_length[n] and row[label, LENGTH].status == "ok"
+        median, p95 = row[label, MEDIAN].value, row[label, P95].value
+        assert median > 0 and p95 >= median
+    assert report.status == "ok"
+    assert (report.bench, report.seed, report.trials) == ("planner", 7, 4)

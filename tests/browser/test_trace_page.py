@@ -4,17 +4,17 @@ import re
 
 import pytest
 
+from api.run_program import replan_loop
 from api.trace_summary import write_trace
 from domain.observation import Fault
-from planner.replan_loop import LoopConfig, ReplanLoop
-from predicates.grounding import SENSED_BY, ground
+from planner.replan_loop import LoopConfig
 from sim.doubles.scripted_cell import ScriptedCell
 
 
 @pytest.fixture(scope="module")
 def page(tmp_path_factory):
     cell = ScriptedCell.random_pack(6, seed=5, faults={"s2": Fault.SEIZED})
-    trace = ReplanLoop(cell, ground, SENSED_BY, LoopConfig(scenario="browser-6", seed=5)).run()
+    trace = replan_loop(cell, LoopConfig(scenario="browser-6", seed=5)).run()
     return write_trace(trace, tmp_path_factory.mktemp("trace") / "run.json"), trace
 
 

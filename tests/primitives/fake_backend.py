@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
-
 import numpy as np
 
 from domain.geometry import CameraFrame, CameraIntrinsics, Pose, Wrench
@@ -49,7 +46,7 @@ class FakeBackend:
             target, float(np.linalg.norm(self.force)) > force_limit, float(np.linalg.norm(self.force))
         )
 
-    def step(self, seconds: float) -> None:
+    def wait(self, seconds: float) -> None:
         self.clock += seconds
 
     def camera_frame(self, width: int = 320, height: int = 240) -> CameraFrame:
@@ -58,12 +55,18 @@ class FakeBackend:
             np.zeros((height, width, 3), np.uint8),
             np.zeros((height, width), np.float32),
             intr,
-            self.pose,
+            self.camera_pose(self.pose),
             self.clock,
         )
 
+    def camera_pose(self, tool: Pose) -> Pose:
+        return tool  # the fake's camera sits at the tool point
+
     def wrench(self) -> Wrench:
         return Wrench(self.force, (0.0, 0.0, 0.0))
+
+    def joint_torques(self) -> tuple[float, ...]:
+        return (0.0,) * 6
 
     def sleeve_force(self) -> float:
         return 0.0
@@ -83,7 +86,3 @@ class FakeBackend:
     def deposit(self) -> bool:
         arrived, self.holding = self.holding, False
         return arrived
-
-    @contextmanager
-    def snapshot(self) -> Iterator[None]:
-        yield

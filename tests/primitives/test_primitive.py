@@ -15,7 +15,7 @@ class Sampler(Primitive):
 
     def _run(self, ctx: Context) -> Outcome:
         ctx.sample_forces()
-        ctx.backend.step(0.5)
+        ctx.backend.wait(0.5)
         return Outcome(OutcomeStatus.SUCCEEDED, reason="sampled")
 
 

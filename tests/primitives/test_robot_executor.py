@@ -28,7 +28,8 @@ def test_registry_matches_the_domain_both_ways() -> None:
 
 
 def test_fake_backend_satisfies_the_protocol() -> None:
-    assert isinstance(FakeBackend(), RobotBackend)
+    backend: RobotBackend = FakeBackend()  # mypy tests/primitives checks it statically
+    assert isinstance(backend, RobotBackend)
 
 
 def test_initial_observation_has_the_drawing_and_nothing_located() -> None:

@@ -17,7 +17,11 @@ def test_run_json_summary_and_trace_file(tmp_path: Path) -> None:
     result = runner.invoke(app, ["run", "m10_single", "--json", "--trace", str(trace)])
     assert result.exit_code == 0, result.output
     summary = json.loads(result.stdout.strip().splitlines()[-1])
-    assert set(summary) == {"fasteners", "removed", "handed_over", "replans", "sim_seconds", "wall_seconds"}
+    assert set(summary) == {
+        "status", "scenario", "seed", "fasteners", "removed", "handed_over", "replans", "sim_seconds",
+        "wall_seconds",
+    }
+    assert (summary["status"], summary["scenario"], summary["seed"]) == ("completed", "m10_single", 1)
     (fastener,) = summary["fasteners"]
     assert set(fastener) == {"id", "kind", "size", "outcome", "steps", "sim_seconds", "reason"}
     assert summary["removed"] == 1 and fastener["outcome"] == "removed"
@@ -28,21 +32,33 @@ def test_run_json_summary_and_trace_file(tmp_path: Path) -> None:
 def test_run_unknown_scenario_is_a_usage_error() -> None:
     result = runner.invoke(app, ["run", "pack61"])
     assert result.exit_code == 2
+    assert "did you mean 'pack16'" in result.output
     assert "pack16" in result.output
+
+
+LOCATE_CONFIGS = {"detector only", "detector + Kalman", "detector + RANSAC", "detector + Kalman + RANSAC"}
 
 
 @pytest.mark.bench
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    ("args", "keys"),
+    ("args", "metrics", "cases"),
     [
-        (["bench", "locate", "--n", "1", "--json"], {"screws", "configurations"}),
-        (["bench", "insert", "--n", "1", "--json"], {"trials", "succeeded", "confusion", "probe_accuracy"}),
-        (["bench", "pack", "--scenarios", "m10_seized", "--json"], {"scenarios", "kinds"}),
+        (["bench", "locate", "--n", "1", "--json"], {"insert success", "planar error", "found"},
+         LOCATE_CONFIGS),
+        (["bench", "insert", "--n", "1", "--json"], {"succeeded", "probe decisions", "probe accuracy"},
+         None),
+        (["bench", "pack", "--scenarios", "m10_seized", "--json"], {"fasteners", "wrongly reported"},
+         {"seized"}),
     ],
 )
-def test_bench_smoke(args: list[str], keys: set[str]) -> None:
+def test_bench_smoke(args: list[str], metrics: set[str], cases: set[str] | None) -> None:
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     report = json.loads(result.stdout.strip().splitlines()[-1])
-    assert keys <= set(report)
+    assert set(report) == {"bench", "status", "seed", "trials", "rows"}
+    assert report["bench"] == args[1] and report["trials"] == 1 and report["status"] in ("ok", "miss")
+    assert metrics <= {r["metric"] for r in report["rows"]}
+    if cases is not None:  # locate: every configuration; pack: every fault kind of the scenario
+        assert {r["case"] for r in report["rows"]} == cases
+    assert all(r["status"] in ("ok", "miss", "info") for r in report["rows"])

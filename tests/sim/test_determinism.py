@@ -1,6 +1,6 @@
+from api.bench.reference_unfastening import seat, unfasten
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario
-from sim.scripted_unfastening import seat, unfasten
 from sim.world import build_backend
 
 

@@ -2,10 +2,10 @@ import math
 
 import pytest
 
+from api.bench.reference_unfastening import RPM_120, seat, unfasten
 from domain.geometry import Pose
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario
-from sim.scripted_unfastening import RPM_120, seat, unfasten
 from sim.thread_model import ThreadState
 from sim.world import build_backend
 
@@ -26,7 +26,7 @@ def test_seized_screw_stalls_at_the_torque_limit_without_travel() -> None:
     seat(backend, "s1")
     backend.set_spindle(RPM_120, 40.0)
     before = backend.spindle().angle
-    backend.step(1.0)
+    backend.wait(1.0)
     state = backend.spindle()
     truth = backend.truth().fasteners["s1"]
     assert truth.state is ThreadState.FASTENED
@@ -40,7 +40,7 @@ def test_stripped_screw_turns_without_travel() -> None:
     seat(backend, "s1")
     backend.set_spindle(RPM_120, 60.0)
     before = backend.spindle().angle
-    backend.step(1.5)
+    backend.wait(1.5)
     truth = backend.truth().fasteners["s1"]
     assert truth.state is ThreadState.TURNING
     assert (backend.spindle().angle - before) / (2 * math.pi) > 2.0
@@ -51,7 +51,7 @@ def test_cross_threaded_screw_runs_with_high_torque() -> None:
     backend = build_backend(load_scenario("m10_cross_threaded"))
     seat(backend, "s1")
     backend.set_spindle(RPM_120, 60.0)
-    backend.step(1.0)
+    backend.wait(1.0)
     assert backend.truth().fasteners["s1"].state is ThreadState.TURNING
     assert backend.spindle().torque > 10.0
 

@@ -3,13 +3,14 @@ import math
 import numpy as np
 import pytest
 
+from api.bench.reference_unfastening import along_axis
 from domain import frames
 from domain.errors import BackendError
 from domain.geometry import Pose
 from domain.robot_backend import RobotBackend, ToolName
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario, parse_scenario
-from sim.scripted_unfastening import along_axis
+from sim.sim_control import SimControl
 from sim.thread_model import ThreadState
 from sim.world import build_backend
 
@@ -23,8 +24,23 @@ fasteners:
 """
 
 
-def test_backend_satisfies_the_protocol(m10: PyBulletBackend) -> None:
-    assert isinstance(m10, RobotBackend)
+def test_backend_satisfies_both_protocols(m10: PyBulletBackend) -> None:
+    robot: RobotBackend = m10  # also checked by mypy in sim/backend.py
+    control: SimControl = m10
+    assert isinstance(robot, RobotBackend)
+    assert isinstance(control, SimControl)
+
+
+def test_robot_backend_has_no_simulator_controls() -> None:
+    sim_only = {"snapshot", "step", "truth", "state_hash", "segmented_frame", "physics_steps", "close"}
+    assert not sim_only & set(dir(RobotBackend))
+
+
+def test_physics_step_takes_whole_fixed_steps(m10: PyBulletBackend) -> None:
+    steps, clock = m10.physics_steps, m10.time()
+    m10.step(0.05)
+    assert m10.physics_steps - steps == round(0.05 / m10.dt)
+    assert m10.time() - clock == pytest.approx(0.05)
 
 
 def rotate_release(backend: PyBulletBackend, fastener_id: str, cycles: int) -> None:
@@ -34,7 +50,7 @@ def rotate_release(backend: PyBulletBackend, fastener_id: str, cycles: int) -> N
         nut = backend.truth().fasteners[fastener_id]
         backend.move_tool(along_axis(nut.pose, -0.7 * height), speed=0.05, force_limit=30.0)
         backend.set_gripper(0.0, 20.0)
-        backend.step(0.15)
+        backend.wait(0.15)
         pose = backend.tool_pose()
         turned = frames.quat_mul(frames.quat_axis_angle(frames.z_axis(pose.orientation), math.pi / 2),
                                  pose.orientation)
@@ -42,7 +58,7 @@ def rotate_release(backend: PyBulletBackend, fastener_id: str, cycles: int) -> N
         if backend.truth().fasteners[fastener_id].removed:
             return
         backend.set_gripper(0.03, 20.0)
-        backend.step(0.15)
+        backend.wait(0.15)
         pose = backend.tool_pose()
         back = frames.quat_mul(frames.quat_axis_angle(frames.z_axis(pose.orientation), -math.pi / 2),
                                pose.orientation)
@@ -76,7 +92,7 @@ def test_tool_change_takes_time_and_swaps_sensors(m10: PyBulletBackend) -> None:
     assert m10.time() - start == pytest.approx(m10.world.scenario.tool.change_seconds)
     assert m10.sleeve_force() == 0.0
     m10.set_gripper(0.02, 10.0)
-    m10.step(0.3)
+    m10.wait(0.3)
     assert m10.gripper().width == pytest.approx(0.02, abs=1e-3)
 
 
@@ -111,7 +127,7 @@ def test_pushing_the_foam_clears_the_fastener() -> None:
     x, y, z = backend.truth().fasteners["s1"].pose.position
     backend.move_tool(Pose((x - 0.06, y, z + 0.012)), speed=0.2)
     backend.move_tool(Pose((x + 0.06, y, z + 0.012)), speed=0.05, force_limit=60.0)
-    backend.step(0.5)
+    backend.wait(0.5)
     assert backend.truth().fasteners["s1"].obstacles_over == ()
     assert backend.truth().obstacles["foam1"].position[0] > x + 0.02
 
@@ -120,7 +136,7 @@ def test_camera_depth_is_metric_with_holes_and_noise(m10: PyBulletBackend) -> No
     head = m10.truth().fasteners["s1"].pose
     tool = Pose((head.position[0], head.position[1] - 0.075, head.position[2] + 0.12))
     m10.move_tool(tool, speed=0.2)
-    frame = m10.camera_frame(320, 240, segmentation=True)
+    frame = m10.segmented_frame(320, 240)
     assert frame.rgb.shape == (240, 320, 3) and frame.depth.shape == (240, 320)
     cam = np.asarray(frame.camera_pose.position)
     assert cam == pytest.approx(np.asarray(m10.camera_pose(m10.tool_pose()).position), abs=1e-6)
@@ -148,7 +164,7 @@ def test_priors_are_near_the_truth_and_include_missing_fasteners() -> None:
 
 
 def test_joint_torques_carry_gravity_and_noise(m10: PyBulletBackend) -> None:
-    m10.step(0.05)
+    m10.wait(0.05)
     efforts = m10.joint_torques()
     assert len(efforts) == 6
     assert efforts[2] > 10.0  # the z slide holds the tool up against gravity
@@ -164,7 +180,7 @@ def test_pushing_the_cable_off_the_head() -> None:
     nx, ny = -math.sin(math.radians(30)), math.cos(math.radians(30))
     backend.move_tool(Pose((x - 0.05 * nx, y - 0.05 * ny, z + 0.004)), speed=0.2)
     backend.move_tool(Pose((x + 0.06 * nx, y + 0.06 * ny, z + 0.004)), speed=0.05, force_limit=60.0)
-    backend.step(0.5)
+    backend.wait(0.5)
     assert backend.truth().fasteners["s1"].obstacles_over == ()
 
 

@@ -3,8 +3,7 @@
 Worlds are generated scenarios (random ISO sizes, positions, small tilts and loose
 travel, on a horizontal and a vertical cover). Each trial runs inside
 ``backend.snapshot()`` so that configurations see the same world; truth comes from
-``backend.truth()`` and the sim's socket coupling (this module is the only place
-that looks at it).
+``backend.truth()`` and ``backend.socket_coupled()``, never from what the skills sensed.
 """
 
 from __future__ import annotations
@@ -19,6 +18,7 @@ import numpy as np
 
 from domain.frames import rotation_matrix, yaw_in_frame
 from domain.geometry import Pose
+from domain.iso_hex import hex_size
 from domain.observation import ContactState, Observation
 from primitives.cell_config import CellConfig
 from primitives.perception.hex_pose import wrap_periodic
@@ -109,16 +109,9 @@ def worlds(n: int, seed: int) -> Iterator[tuple[PyBulletBackend, list[str]]]:
         index += 1
 
 
-def coupled(backend: PyBulletBackend, fid: str) -> bool:
-    """Return whether the sim's socket is coupled to ``fid`` (the success contact state)."""
-    coupling = getattr(backend, "_coupling", None)
-    fastener = getattr(coupling, "fastener", None)
-    return fastener is not None and fastener.spec.id == fid
-
-
 def true_contact(backend: PyBulletBackend, fid: str, stiffness: float) -> ContactState:
     """Return the ground-truth contact state of the sleeve on screw ``fid``."""
-    if coupled(backend, fid):
+    if backend.socket_coupled(fid):
         return ContactState.SUCCESS
     truth = backend.truth()
     head = truth.fasteners[fid]
@@ -129,8 +122,6 @@ def true_contact(backend: PyBulletBackend, fid: str, stiffness: float) -> Contac
     offset = float((rim - np.asarray(head.pose.position)) @ rot[:, 2])
     if backend.sleeve_force() < 1.0:
         return ContactState.LOST
-    from domain.iso_hex import hex_size
-
     return ContactState.PART if offset > -0.5 * hex_size(head.size).k else ContactState.LOST
 
 
@@ -181,7 +172,7 @@ def _locate_once(backend: PyBulletBackend, fid: str, name: str, kalman: bool, ra
         if not out.ok:
             break
     else:
-        inserted = coupled(backend, fid)
+        inserted = backend.socket_coupled(fid)
     return LocateTrial(name, True, error, normal_error, yaw_error, views, wall, inserted)
 
 
@@ -241,7 +232,7 @@ def _insert_once(backend: PyBulletBackend, fid: str, rng: np.random.Generator) -
         if predicted is ContactState.SUCCESS:
             break
         action = "fumble" if predicted is ContactState.PART else "search"
-    succeeded = coupled(backend, fid)
+    succeeded = backend.socket_coupled(fid)
     return InsertTrial(
         offset,
         succeeded,

@@ -1,43 +1,23 @@
-"""Sim speed for ``unfasten bench sim``: steps/s and RTF unfastening, frame time, scene build time."""
+"""The sim bench: steps/s and real-time factor unfastening, RGB-D frame time, scene build time."""
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import asdict, dataclass
 
+from api.bench.bench_row import BenchRow
+from api.bench.reference_unfastening import along_axis, seat, unfasten
+from api.bench.report import BenchReport, Progress
 from sim.scenario import library, load_scenario
-from sim.scripted_unfastening import along_axis, seat, unfasten
 from sim.world import build_backend
 
-Progress = Callable[[str], None]
+TITLE = "unfasten bench sim (PyBullet DIRECT, 1 ms steps, 100 solver iterations)"
+TARGETS = (
+    "targets: RTF ≥ 5 unfastening an M10 on one core; 320×240 RGB-D frame ≤ 50 ms; 16-fastener scene ≤ 1 s"
+)
+SEED = 0  # of the unfastening worlds; the tour, camera and build rows use each scenario's own seed
 
 
-@dataclass(frozen=True)
-class BenchRow:
-    """One measurement with its target (``target`` is an upper bound unless ``at_least``)."""
-
-    metric: str
-    scenario: str
-    value: float
-    unit: str
-    target: float | None = None
-    at_least: bool = False
-    detail: str = ""
-
-    @property
-    def ok(self) -> bool | None:
-        """Whether the target is met (None without a target)."""
-        if self.target is None:
-            return None
-        return self.value >= self.target if self.at_least else self.value <= self.target
-
-    def as_dict(self) -> dict[str, object]:
-        """JSON-ready row."""
-        return {**asdict(self), "ok": self.ok}
-
-
-def unfastening_rows(scenario: str, fastener_id: str, seed: int = 0,
+def unfastening_rows(scenario: str, fastener_id: str, seed: int = SEED,
                      target: float | None = 5.0) -> list[BenchRow]:
     """Steps/s and real-time factor over the contact-rich part: seated socket to fastener free."""
     backend = build_backend(load_scenario(scenario), seed)
@@ -109,7 +89,7 @@ def build_rows() -> list[BenchRow]:
     return rows
 
 
-def run_sim_bench(progress: Progress | None = None) -> list[BenchRow]:
+def run_sim_bench(progress: Progress | None = None) -> BenchReport:
     """Run every sim speed measurement."""
     say = progress or (lambda _label: None)
     say("M10 unfastening (single screw)")
@@ -124,4 +104,4 @@ def run_sim_bench(progress: Progress | None = None) -> list[BenchRow]:
     rows += camera_rows()
     say("scene builds")
     rows += build_rows()
-    return rows
+    return BenchReport("sim", TITLE, tuple(rows), TARGETS, seed=SEED)

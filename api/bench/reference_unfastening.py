@@ -1,4 +1,4 @@
-"""A reference unfastening aimed with ground truth: what benchmarks and sim tests drive.
+"""A reference unfastening aimed with ground truth: what the sim bench and the sim tests drive.
 
 Not a primitive (primitives never see truth): it seats the socket by a slow low-torque search
 and then runs the cooperated motion of the vision paper, spindle at ω while retracting at
@@ -40,7 +40,7 @@ def seat(backend: PyBulletBackend, fastener_id: str, *, direction: float = 1.0) 
     backend.set_spindle(direction * SEARCH_SPEED, SEARCH_TORQUE)
     for _ in range(4):
         backend.move_tool(along_axis(head, -0.008), speed=0.01, force_limit=30.0)
-        backend.step(0.2)
+        backend.wait(0.2)
         if backend.spindle().velocity == 0.0:  # stalled on the held head: the socket is on
             return True
     return False

@@ -1,0 +1,129 @@
+"""The service bench: plan requests per second and latency on loopback vs in-process planning.
+
+A real server process (uvicorn, SQLite store in a temporary folder) answers plan requests for a
+4- and a 16-fastener state from 1, 8 and 32 concurrent clients; the same requests are planned
+in-process by :class:`~api.plan_service.PlanService`, and the overhead ratio is the service's
+median latency over the in-process median.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import statistics
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from api.bench.bench_row import BenchRow
+from api.bench.loopback_client import LoopbackClient
+from api.bench.percentile import percentile
+from api.bench.report import BenchReport, Progress
+from api.bench.server_process import server_process
+from api.plan_service import PlanService
+from api.schemas.plans import StatePlanCreate
+
+CLIENTS = (1, 8, 32)
+SIZES = (4, 16)
+TARGETS = (
+    "targets: ≥ 200 req/s and p99 ≤ 100 ms at 8 clients (4 fasteners); service overhead ≤ 2× in-process"
+    " at the median (the 1-client rows; with more clients the ratio includes queueing behind the others)"
+)
+REQUESTS = "requests"
+ERRORS = "errors"
+RATE = "requests/s"
+P50 = "p50 latency"
+P99 = "p99 latency"
+IN_PROCESS = "in-process p50 latency"
+OVERHEAD = "p50 / in-process"
+
+
+def case(fasteners: int, clients: int) -> str:
+    """Return the case label of ``clients`` concurrent clients planning a ``fasteners`` state."""
+    return f"{fasteners} fasteners · {clients} clients"
+
+
+def state_request(fasteners: int) -> dict[str, Any]:
+    """Return a plan request for a pack of ``fasteners`` (every 4th a nut, every 5th obstructed)."""
+    kinds = {f"f{i + 1}": "nut" if i % 4 == 3 else "screw" for i in range(fasteners)}
+    facts: list[str] = ["(mounted nut-runner)", "(hand-empty)", "(tool-idle)"]
+    obstacles = [f"o{i + 1}" for i in range(fasteners) if i % 5 == 4]
+    for obstacle in obstacles:
+        target = f"f{obstacle[1:]}"
+        facts += [f"(located {target})", f"(obstructs {obstacle} {target})"]
+    return {"kind": "state", "state": {"fasteners": kinds, "obstacles": obstacles, "facts": facts}}
+
+
+def in_process_p50(body: dict[str, Any], repeats: int = 200) -> float:
+    """Return the median seconds of planning ``body`` in-process (template cache warm)."""
+    service = PlanService(time_cap=30.0)
+    request = StatePlanCreate.model_validate(body)
+    service.plan_state(request)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        service.plan_state(request)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+async def _load(base: str, body: dict[str, Any], clients: int, seconds: float) -> tuple[list[float], int]:
+    latencies: list[float] = []
+    errors = 0
+    host, port = base.removeprefix("http://").rsplit(":", 1)
+    payload = json.dumps(body).encode()
+    deadline = time.perf_counter() + seconds
+
+    async def one_client() -> None:
+        nonlocal errors
+        async with LoopbackClient(host, int(port)) as client:
+            while time.perf_counter() < deadline:
+                start = time.perf_counter()
+                status, answer = await client.post("/v1/plans", payload)
+                latencies.append(time.perf_counter() - start)
+                if status != 200 or b'"solved":true' not in answer:
+                    errors += 1
+
+    await asyncio.gather(*(one_client() for _ in range(clients)))
+    return latencies, errors
+
+
+def run_api_bench(
+    clients: Sequence[int] = CLIENTS,
+    sizes: Sequence[int] = SIZES,
+    seconds: float = 3.0,
+    workers: int = 1,
+    progress: Progress | None = None,
+) -> BenchReport:
+    """Measure every size × concurrency against one server process."""
+    rows: list[BenchRow] = []
+    with server_process(workers) as base:
+        for size in sizes:
+            body = state_request(size)
+            baseline = in_process_p50(body)
+            asyncio.run(_load(base, body, 2, 0.5))  # warm the server's template cache and connections
+            for count in clients:
+                if progress is not None:
+                    progress(case(size, count))
+                start = time.perf_counter()
+                latencies, errors = asyncio.run(_load(base, body, count, seconds))
+                elapsed = time.perf_counter() - start
+                rows += _rows(size, count, latencies, errors, elapsed, baseline)
+    title = f"unfasten bench api (loopback, {workers} server process, {seconds:g} s per row)"
+    return BenchReport("api", title, tuple(rows), TARGETS)
+
+
+def _rows(
+    size: int, count: int, latencies: list[float], errors: int, elapsed: float, baseline: float
+) -> list[BenchRow]:
+    label, p50 = case(size, count), statistics.median(latencies)
+    loaded = (size, count) == (4, 8)  # the row the throughput and tail targets are set for
+    return [
+        BenchRow(REQUESTS, label, len(latencies), "requests", detail=f"in {elapsed:.2f} s"),
+        BenchRow(ERRORS, label, errors, "requests", 0.0, detail="not 200 or not solved"),
+        BenchRow(RATE, label, len(latencies) / elapsed, "1/s", 200.0 if loaded else None, at_least=True),
+        BenchRow(P50, label, p50 * 1000, "ms"),
+        BenchRow(P99, label, percentile(latencies, 0.99) * 1000, "ms", 100.0 if loaded else None),
+        BenchRow(IN_PROCESS, label, baseline * 1000, "ms", detail="PlanService.plan_state, cache warm"),
+        BenchRow(OVERHEAD, label, p50 / baseline, "×", 2.0 if count == 1 else None),
+    ]

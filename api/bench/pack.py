@@ -1,0 +1,103 @@
+"""The pack bench: every library scenario through the planner loop; outcomes per fault kind.
+
+A removed fastener is wrongly reported when it is not in the bin or was seized or stripped; a
+hand-over is wrongly reported when its reason is false (see :func:`wrong_reason`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from api.bench.bench_row import BenchRow
+from api.bench.report import BenchReport, Progress
+from api.run_program import run_scenario
+from planner.trace import FastenerOutcome
+from sim.scenario import FaultKind, library, load_scenario
+
+TARGETS = (
+    "targets: removable removed, seized/stripped handed over, none wrongly reported, "
+    "≤ 3 s wall per fastener"
+)
+WALL_PER_FASTENER = 3.0  # s
+
+
+@dataclass
+class _KindTally:
+    fasteners: int = 0
+    removed: int = 0
+    handed_over: int = 0
+    pending: int = 0
+    wrong: int = 0
+    sim: float = 0.0
+    wall: float = 0.0
+    scenarios: set[str] = field(default_factory=set)
+
+
+def run_pack_bench(scenarios: Sequence[str] = (), progress: Progress | None = None) -> BenchReport:
+    """Run ``scenarios`` (default: the whole library) and count outcomes per fault kind."""
+    names = list(scenarios) or list(library())
+    tallies: dict[str, _KindTally] = {}
+    for name in names:
+        if progress is not None:
+            progress(name)
+        _pack_scenario(name, tallies)
+    rows: list[BenchRow] = []
+    for kind, tally in tallies.items():
+        rows += _kind_rows(kind, tally)
+    title = f"bench pack · {len(names)} library scenarios through the planner loop"
+    return BenchReport("pack", title, tuple(rows), TARGETS, trials=len(names))
+
+
+def _kind_rows(kind: str, t: _KindTally) -> list[BenchRow]:
+    per = max(t.fasteners, 1)
+    return [
+        BenchRow("fasteners", kind, t.fasteners, "fasteners", detail=", ".join(sorted(t.scenarios))),
+        BenchRow("removed", kind, t.removed, "fasteners"),
+        BenchRow("handed over", kind, t.handed_over, "fasteners"),
+        BenchRow("pending", kind, t.pending, "fasteners"),
+        BenchRow("wrongly reported", kind, t.wrong, "fasteners", 0.0),
+        BenchRow("sim time per fastener", kind, t.sim / per, "s"),
+        BenchRow("wall time per fastener", kind, t.wall / per, "s", WALL_PER_FASTENER),
+    ]
+
+
+def _pack_scenario(name: str, tallies: dict[str, _KindTally]) -> None:
+    """Run one scenario and add its fasteners to the per-kind tallies."""
+    scenario = load_scenario(name)
+    start = time.perf_counter()
+    result = run_scenario(scenario)
+    wall = time.perf_counter() - start
+    trace, truth = result.trace, result.truth
+    assert truth is not None, "a simulated cell reports its ground truth"
+    in_bin = set(truth.in_bin)
+    for fastener in trace.fasteners:
+        spec = scenario.fastener(fastener.id)
+        kind = spec.fault.value if spec.kind == "screw" else f"nut/{spec.fault.value}"
+        tally = tallies.setdefault(kind, _KindTally())
+        tally.fasteners += 1
+        tally.scenarios.add(name)
+        tally.sim += fastener.sim_seconds
+        tally.wall += wall / max(len(trace.fasteners), 1)
+        if fastener.outcome is FastenerOutcome.REMOVED:
+            tally.removed += 1
+            tally.wrong += fastener.id not in in_bin or spec.fault in (FaultKind.SEIZED, FaultKind.STRIPPED)
+        elif fastener.outcome is FastenerOutcome.HANDED_OVER:
+            tally.handed_over += 1
+            tally.wrong += wrong_reason(spec.fault, fastener.reason)
+        else:
+            tally.pending += 1
+
+
+def wrong_reason(fault: FaultKind, reason: str) -> bool:
+    """Return whether a hand-over reason is false (stripped of a sound screw, seized of a turning one).
+
+    "No rotation at the tool limit" of a sound screw tighter than the limit is true: it counts as
+    handed over, not as wrongly reported.
+    """
+    if reason.startswith(FaultKind.STRIPPED.value):
+        return fault is not FaultKind.STRIPPED
+    if reason.startswith(FaultKind.SEIZED.value):
+        return fault is FaultKind.STRIPPED
+    return False

@@ -1,0 +1,101 @@
+"""The skill benches, the papers' experiments reproduced in simulation, as rows.
+
+* locate — Table I of the neurosymbolic paper: random screws, four pipeline configurations.
+* insert — §IV.C: insertions from an estimate 2.5–9.5 mm off; re-inserts and the probe's confusion matrix.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+
+import numpy as np
+
+from api.bench.bench_row import BenchRow
+from api.bench.report import BenchReport
+from api.bench.skill_trials import LOCATE_CONFIGS, InsertTrial, LocateTrial, insert_trials, locate_trials
+from domain.observation import ContactState
+
+STATES = (ContactState.SUCCESS, ContactState.PART, ContactState.LOST)
+OFFSETS = "2.5–9.5 mm off"
+
+
+def _mean(values: Sequence[float]) -> float:
+    return float(np.mean(values)) if len(values) else 0.0
+
+
+def run_locate_bench(n: int = 120, seed: int = 0) -> BenchReport:
+    """Table I: mean absolute pose error per pipeline configuration, and the insertion that follows."""
+    trials = locate_trials(n, seed)
+    rows: list[BenchRow] = []
+    for name in LOCATE_CONFIGS:
+        rows += _locate_rows(name, [t for t in trials if t.config == name])
+    title = (
+        f"bench locate · {n} random screws · seed {seed} (paper Table I: full pipeline "
+        "0.38 / 0.37 / 0.55 mm, 0.017 rad, 100%)"
+    )
+    return BenchReport("locate", title, tuple(rows), seed=seed, trials=n)
+
+
+def _locate_rows(name: str, trials: list[LocateTrial]) -> list[BenchRow]:
+    err = np.array([t.error_mm for t in trials]) if trials else np.zeros((0, 3))
+    inserted = sum(t.inserted for t in trials)
+    frame = "mean |error| in the true fastener frame"
+    return [
+        BenchRow("insert success", name, _mean([t.inserted for t in trials]) * 100, "%",
+                 detail=f"{inserted}/{len(trials)} clamped after locating"),
+        BenchRow("x error", name, _mean(np.abs(err[:, 0])), "mm", detail=frame),
+        BenchRow("y error", name, _mean(np.abs(err[:, 1])), "mm", detail=frame),
+        BenchRow("z error", name, _mean(np.abs(err[:, 2])), "mm", detail=f"{frame}, along the axis"),
+        BenchRow("planar error", name, _mean(np.hypot(err[:, 0], err[:, 1])), "mm", detail="mean in-plane"),
+        BenchRow("orientation error", name, _mean([t.normal_error for t in trials]), "rad",
+                 detail="mean angle between the normals"),
+        BenchRow("yaw error", name, _mean([t.yaw_error for t in trials]), "rad", detail="mean, mod 60°"),
+        BenchRow("views", name, _mean([t.views for t in trials]), "views", detail="mean per locate"),
+        BenchRow("wall time", name, _mean([t.wall for t in trials]), "s", detail="mean per locate"),
+        BenchRow("found", name, sum(t.found for t in trials), "screws", detail=f"of {len(trials)}"),
+    ]
+
+
+def run_insert_bench(n: int = 200, seed: int = 0) -> BenchReport:
+    """§IV.C: insertions from 2.5–9.5 mm off; success, re-inserts, and the probe's confusion matrix."""
+    trials = insert_trials(n, seed)
+    title = (
+        f"bench insert · {n} insertions 2.5–9.5 mm off · seed {seed} "
+        "(paper: 40/40 success, probe accuracy 112/144 = 77.8%)"
+    )
+    return BenchReport("insert", title, tuple(_insert_rows(trials)), seed=seed, trials=n)
+
+
+def confusion(trials: list[InsertTrial]) -> dict[ContactState, dict[ContactState, int]]:
+    """Count the probe's decisions by ground truth (outer) and prediction (inner)."""
+    counts = {a: dict.fromkeys(STATES, 0) for a in STATES}
+    for t in trials:
+        for actual, predicted in t.decisions:
+            counts[actual][predicted] += 1
+    return counts
+
+
+def _insert_rows(trials: list[InsertTrial]) -> list[BenchRow]:
+    matrix = confusion(trials)
+    correct = sum(matrix[s][s] for s in STATES)
+    total = sum(sum(row.values()) for row in matrix.values())
+    reinserts = [t.reinserts for t in trials]
+    rows = [
+        BenchRow("succeeded", OFFSETS, sum(t.succeeded for t in trials), "insertions",
+                 detail=f"of {len(trials)}"),
+        BenchRow("median re-inserts", OFFSETS, float(np.median(reinserts)) if trials else 0.0, "re-inserts"),
+        BenchRow("median actions", OFFSETS, float(np.median([t.actions for t in trials])) if trials else 0.0,
+                 "actions"),
+        BenchRow("probe accuracy", OFFSETS, correct / total * 100 if total else 0.0, "%",
+                 detail=f"{correct}/{total} decisions right"),
+        BenchRow("sim time per trial", OFFSETS, _mean([t.sim_seconds for t in trials]), "s"),
+        BenchRow("wall time per trial", OFFSETS, _mean([t.wall for t in trials]), "s"),
+    ]
+    for k, count in sorted(Counter(reinserts).items()):
+        rows.append(BenchRow("re-insert histogram", f"{k} re-inserts", count, "insertions"))
+    for actual in STATES:
+        for predicted in STATES:
+            rows.append(BenchRow("probe decisions", f"{actual.value} → {predicted.value}",
+                                 matrix[actual][predicted], "decisions", detail="ground truth → predicted"))
+    return rows

@@ -1,0 +1,110 @@
+"""``unfasten bench …``: every benchmark, run by ``api.bench`` and printed by ``api.bench.report``.
+
+The bench modules load the planner, the simulator and the service (and httpx, a dev extra), so
+they are imported inside the commands: ``unfasten --help`` stays fast and starts without them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Annotated
+
+import typer
+
+JsonOption = Annotated[bool, typer.Option("--json", help="print one JSON object")]
+
+
+def _ints(text: str) -> list[int]:
+    return [int(s) for s in text.split(",") if s.strip()]
+
+
+def bench_planner(
+    as_json: JsonOption = False,
+    sizes: Annotated[str, typer.Option(help="comma-separated pack sizes")] = "1,16,64",
+    seed: Annotated[int, typer.Option(help="pack seed")] = 7,
+) -> None:
+    """Per-replan latency (median, p95) of each engine for packs of 1, 16 and 64 fasteners."""
+    from api.bench.planner import run_planner_bench
+    from api.bench.report import print_report, progress_printer
+
+    print_report(run_planner_bench(_ints(sizes), seed=seed, progress=progress_printer(not as_json)), as_json)
+
+
+def bench_sim(as_json: JsonOption = False) -> None:
+    """Steps/s and real-time factor during unfastening, RGB-D frame time, build time of each scenario."""
+    from api.bench.report import print_report, progress_printer
+    from api.bench.sim import run_sim_bench
+
+    print_report(run_sim_bench(progress_printer(not as_json)), as_json)
+
+
+def bench_api(
+    as_json: JsonOption = False,
+    seconds: Annotated[float, typer.Option(help="load duration per row", min=0.5)] = 3.0,
+    clients: Annotated[str, typer.Option(help="comma-separated concurrent clients")] = "1,8,32",
+    sizes: Annotated[str, typer.Option(help="comma-separated fastener counts")] = "4,16",
+    workers: Annotated[int, typer.Option(help="server worker processes", min=1)] = 1,
+) -> None:
+    """Plan requests/s and p50/p99 latency at 1, 8 and 32 clients on loopback, beside in-process planning."""
+    from api.bench.api_service import run_api_bench
+    from api.bench.report import print_report, progress_printer
+
+    report = run_api_bench(_ints(clients), _ints(sizes), seconds, workers, progress_printer(not as_json))
+    print_report(report, as_json)
+
+
+def bench_locate(
+    n: Annotated[int, typer.Option("--n", min=1, help="random screws")] = 120,
+    seed: Annotated[int, typer.Option(help="seed of the random screws")] = 0,
+    as_json: JsonOption = False,
+) -> None:
+    """Table I: mean absolute pose error per pipeline configuration, and the insertion that follows."""
+    from api.bench.report import print_report
+    from api.bench.skills import run_locate_bench
+
+    print_report(run_locate_bench(n, seed), as_json)
+
+
+def bench_insert(
+    n: Annotated[int, typer.Option("--n", min=1, help="insertions")] = 200,
+    seed: Annotated[int, typer.Option(help="seed of the offsets")] = 0,
+    as_json: JsonOption = False,
+) -> None:
+    """§IV.C: insertions from 2.5–9.5 mm off; success, re-inserts, and the probe's confusion matrix."""
+    from api.bench.report import print_report
+    from api.bench.skills import run_insert_bench
+
+    print_report(run_insert_bench(n, seed), as_json)
+
+
+def bench_pack(
+    scenarios: Annotated[str, typer.Option(help="comma-separated library names (default: all)")] = "",
+    as_json: JsonOption = False,
+) -> None:
+    """Every library scenario through the loop: removed / handed over / wrongly reported per fault kind."""
+    from api.bench.pack import run_pack_bench
+    from api.bench.report import print_report, progress_printer
+
+    names = [s for s in scenarios.split(",") if s]
+    print_report(run_pack_bench(names, progress_printer(not as_json)), as_json)
+
+
+SKILL_BENCHES: dict[str, Callable[..., None]] = {
+    "locate": bench_locate,
+    "insert": bench_insert,
+    "pack": bench_pack,
+}
+
+
+def register(app: typer.Typer, bench: typer.Typer) -> None:
+    """Add every benchmark to the bench group; the skill benches also as ``bench skills …``."""
+    del app
+    bench.command("planner")(bench_planner)
+    bench.command("sim")(bench_sim)
+    bench.command("api")(bench_api)
+    skills = typer.Typer(help="The papers' skill experiments in simulation (locate, insert, pack).",
+                         no_args_is_help=True)
+    bench.add_typer(skills, name="skills")
+    for name, command in SKILL_BENCHES.items():
+        skills.command(name)(command)
+        bench.command(name, hidden=True)(command)  # the names they had before the skills group
