@@ -39,32 +39,8 @@ def create_app(settings: Settings | None = None, program: RunProgram | None = No
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        engine = make_engine(settings.database_url)
-        if settings.migrate_on_start:
-            upgrade(engine)
-        store = RunStore(engine)
-        owner = make_owner()
-        recovered = recover_orphans(store, owner, settings.heartbeat_seconds)
-        if recovered:
-            log.warning("marked %d runs interrupted: %s", len(recovered), ", ".join(recovered))
-        worker = RunWorker(
-            store,
-            program or ReplanProgram(lookup(CELLS, settings.executor, "executor")),
-            settings.max_concurrent_runs,
-            settings.run_capacity,
-            settings.heartbeat_seconds,
-            owner,
-            settings.database_url if settings.run_isolation == "process" else None,
-        )
-        app.state.settings = settings
-        app.state.store = store
-        app.state.worker = worker
-        app.state.planner = PlanService(settings.planner_time_limit)
-        try:
+        async with _service(app, settings, program):
             yield
-        finally:
-            worker.shutdown(wait=True)
-            engine.dispose()
 
     app = FastAPI(title="unfasten", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
     app.state.settings = settings
@@ -88,3 +64,34 @@ def create_app(settings: Settings | None = None, program: RunProgram | None = No
     app.openapi = openapi  # type: ignore[method-assign]
     app.add_middleware(BodyLimit, max_bytes=settings.max_request_bytes)
     return app
+
+
+@asynccontextmanager
+async def _service(app: FastAPI, settings: Settings, program: RunProgram | None) -> AsyncIterator[None]:
+    """Open the store, recover orphaned runs, start the run worker; shut both down on exit."""
+    engine = make_engine(settings.database_url)
+    if settings.migrate_on_start:
+        upgrade(engine)
+    store = RunStore(engine)
+    owner = make_owner()
+    recovered = recover_orphans(store, owner, settings.heartbeat_seconds)
+    if recovered:
+        log.warning("marked %d runs interrupted: %s", len(recovered), ", ".join(recovered))
+    worker = RunWorker(
+        store,
+        program or ReplanProgram(lookup(CELLS, settings.executor, "executor")),
+        settings.max_concurrent_runs,
+        settings.run_capacity,
+        settings.heartbeat_seconds,
+        owner,
+        settings.database_url if settings.run_isolation == "process" else None,
+    )
+    app.state.settings = settings
+    app.state.store = store
+    app.state.worker = worker
+    app.state.planner = PlanService(settings.planner_time_limit)
+    try:
+        yield
+    finally:
+        worker.shutdown(wait=True)
+        engine.dispose()

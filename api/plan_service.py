@@ -81,16 +81,11 @@ class PlanService:
         explanation = None
         if result.status in SOLVED:
             explanation = explain_plan(problem, to_up_plan(problem, result.plan))
-        return PlanPublic(
-            status=result.status.name.lower(),
-            solved=result.status in SOLVED,
-            engine=result.engine,
-            compilations=list(result.compilations),
-            plan=[str(a) for a in result.plan],
-            validated_by=UP_VALIDATOR,
-            reason=result.reason,
-            explanation=_explanation_public(explanation),
-            timings=_timings(read, planned, clock.lap()),
+        return _public_of(result, UP_VALIDATOR).model_copy(
+            update={
+                "explanation": _explanation_public(explanation),
+                "timings": _timings(read, planned, clock.lap()),
+            }
         )
 
     def plan_state(self, request: StatePlanCreate, cached_only: bool = False) -> PlanPublic:

@@ -138,24 +138,46 @@ class ReplanLoop:
             return obs, "", plan_text, True
         action = packed.plan[0]
         fastener = self._fastener_of(action, state)
-        local = _local_state(state, fastener)
-        spent = self.ledger.exhausted(fastener or "", action.name, local) if fastener else ""
+        spent = self._charge(fastener, action, state)
         if spent and fastener:
             marked = self._mark(obs, {fastener: spent}, Fault.BUDGET)
             self._emit("replan", {"cause": spent, "fastener": fastener})
             return marked, spent, previous, False
-        if fastener:
-            self.ledger.spend(fastener, action.name, local)
         plan_changed = plan_text != previous[1:] if previous else True
         if plan_changed and trace.steps:
             trace.replans += 1
             self._emit("replan", {"cause": cause or "plan changed", "step": len(trace.steps)})
+        step_cause = cause if plan_changed else ""
+        obs, next_cause = self._dispatch(trace, obs, state, packed, plan_text, action, step_cause, fastener)
+        return obs, next_cause, plan_text, False
+
+    def _charge(self, fastener: str | None, action: GroundAction, state: State) -> str:
+        """Spend one try of the fastener's budget on ``action``; return why it is spent, if it is."""
+        if not fastener:
+            return ""
+        local = _local_state(state, fastener)
+        spent = self.ledger.exhausted(fastener, action.name, local)
+        if not spent:
+            self.ledger.spend(fastener, action.name, local)
+        return spent
+
+    def _dispatch(
+        self,
+        trace: Trace,
+        obs: Observation,
+        state: State,
+        packed: PackPlan,
+        plan_text: list[str],
+        action: GroundAction,
+        cause: str,
+        fastener: str | None,
+    ) -> tuple[Observation, str]:
+        """Run ``action``, re-ground, check its PDDL effects, record the step; return why to replan."""
         start = time.perf_counter()
         outcome = self.executor.execute(action.name, action.args, obs)
         dispatch = time.perf_counter() - start
         obs = merge(obs, outcome)
-        after = self.ground(obs)
-        checks = effect_checks(self.model.strips.effects(action), after)
+        checks = effect_checks(self.model.strips.effects(action), self.ground(obs))
         mismatches = [
             f"expected {c.fact} {'true' if c.expected else 'false'}, observed "
             f"{'true' if c.observed else 'false'}"
@@ -164,20 +186,10 @@ class ReplanLoop:
         ]
         next_cause = outcome.reason if not outcome.ok else "; ".join(mismatches)
         self._record(
-            trace,
-            state,
-            packed,
-            plan_text,
-            action,
-            cause if plan_changed else "",
-            outcome,
-            checks,
-            dispatch,
-            obs,
-            fastener,
+            trace, state, packed, plan_text, action, cause, outcome, checks, dispatch, obs, fastener,
             mismatches,
         )
-        return obs, next_cause, plan_text, False
+        return obs, next_cause
 
     def _record(
         self,

@@ -14,9 +14,10 @@ cycles (tactile paper, Algorithm 2) in :mod:`primitives.skills.nut_turning`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from domain.errors import SafetyLimitError
 from domain.iso_hex import hex_size
@@ -35,6 +36,8 @@ SEIZE_SECONDS = 0.6  # torque at the limit this long without turning means seize
 SEIZE_ANGLE = math.radians(10)
 CONTACT_LOST_N = 1.5
 MAX_LENGTH_DIAMETERS = 2.5  # longest engaged thread assumed when the drawing gives none
+
+FloatArray = NDArray[np.float64]
 
 
 @dataclass
@@ -97,70 +100,94 @@ def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
 
 def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
     """Turn (``hand`` +1 loosens right-hand, −1 left-hand) and retract until free, seized, stripped or θ_t."""
-    cfg = ctx.config.nut_runner
-    dims = hex_size(reading.size)
-    length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
-    theta_t = math.radians(theta_total(length, dims.pitch, ctx.config.theta_safety_deg))
-    limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.config.limits.tool_torque)
-    ctx.recorder.sample(
-        theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), dims.pitch)
-    )
-    start_pose = ctx.backend.tool_pose()
-    axis = axis_of(start_pose)
-    origin = np.asarray(start_pose.position, dtype=np.float64)
-    angle0 = ctx.backend.spindle().angle
-    x0 = ctx.backend.sleeve_force() / cfg.sleeve_stiffness
-    log = TurnLog()
-    stalled = 0.0
-    while log.angle < theta_t:
+    turning = _Turning.start(ctx, reading, hand)
+    while turning.log.angle < turning.theta_t:
+        ended = turning.tick()
+        if ended is not None:
+            return ended
+    ctx.guard.spindle(0.0, turning.limit)
+    partial = reading.updated(travel_mm=turning.log.travel * 1000)
+    return Outcome(OutcomeStatus.FAILED, reason="not free after θ_t", readings=(partial,))
+
+
+@dataclass
+class _Turning:
+    """One cooperated turn-off: where it started, its limits, and what it measured so far."""
+
+    ctx: Context
+    reading: FastenerReading
+    hand: float
+    limit: float  # N·m the spindle may apply
+    theta_t: float  # rad, θ_t of the vision paper
+    pitch: float  # m
+    origin: FloatArray
+    axis: FloatArray
+    angle0: float
+    x0: float  # m of sleeve compression at the start
+    log: TurnLog = field(default_factory=TurnLog)
+    stalled: float = 0.0  # s at the torque limit without turning
+
+    @classmethod
+    def start(cls, ctx: Context, reading: FastenerReading, hand: float) -> _Turning:
+        """Start the spindle and record the starting pose, angle and sleeve compression."""
+        cfg = ctx.config.nut_runner
+        dims = hex_size(reading.size)
+        length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
+        theta_t = math.radians(theta_total(length, dims.pitch, ctx.config.theta_safety_deg))
+        limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.config.limits.tool_torque)
+        ctx.recorder.sample(
+            theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), dims.pitch)
+        )
+        start_pose = ctx.backend.tool_pose()
+        origin = np.asarray(start_pose.position, dtype=np.float64)
+        angle0 = ctx.backend.spindle().angle
+        x0 = ctx.backend.sleeve_force() / cfg.sleeve_stiffness
+        return cls(ctx, reading, hand, limit, theta_t, dims.pitch, origin, axis_of(start_pose), angle0, x0)
+
+    def tick(self) -> Outcome | None:
+        """Run one control cycle: turn, follow the thread, measure; return the outcome once it ends."""
+        ctx, log = self.ctx, self.log
         ctx.backend.wait(TICK)
         spindle = ctx.backend.spindle()
-        log.angle = hand * (spindle.angle - angle0)
-        retract = FOLLOW * max(log.angle, 0.0) / (2 * math.pi) * dims.pitch
+        log.angle = self.hand * (spindle.angle - self.angle0)
+        retract = FOLLOW * max(log.angle, 0.0) / (2 * math.pi) * self.pitch
         try:
-            slide(ctx, origin + retract * axis, force_limit=1e4)
+            slide(ctx, self.origin + retract * self.axis, force_limit=1e4)
         except SafetyLimitError:
             # a wrist-force spike at the instant the head leaves its thread (the socket takes it)
-            if ctx.backend.sleeve_force() < CONTACT_LOST_N and log.travel >= 0.5 * dims.pitch:
-                return _free(ctx, reading, log, note="; wrist force spike at release")
+            if ctx.backend.sleeve_force() < CONTACT_LOST_N and log.travel >= 0.5 * self.pitch:
+                return _free(ctx, self.reading, log, note="; wrist force spike at release")
             raise
         force = ctx.backend.sleeve_force()
-        rim = (
-            float((np.asarray(ctx.backend.tool_pose().position) - origin) @ axis)
-            + force / cfg.sleeve_stiffness
-            - x0
-        )
+        stiffness = ctx.config.nut_runner.sleeve_stiffness
+        moved = float((np.asarray(ctx.backend.tool_pose().position) - self.origin) @ self.axis)
+        rim = moved + force / stiffness - self.x0
         torque = abs(spindle.torque)
         log.peak_torque = max(log.peak_torque, torque)
-        ctx.recorder.sample(
-            t=ctx.backend.time(), spindle_angle=log.angle, spindle_torque=torque, sleeve=force
-        )
-        stalled = stalled + TICK if torque >= 0.9 * limit and abs(spindle.velocity) < 0.5 else 0.0
-        if stalled >= SEIZE_SECONDS and log.angle < SEIZE_ANGLE:
-            return _fault(
-                ctx, reading, log, Fault.SEIZED, f"seized: torque at the {limit:.0f} N·m limit, no rotation"
-            )
+        now = ctx.backend.time()
+        ctx.recorder.sample(t=now, spindle_angle=log.angle, spindle_torque=torque, sleeve=force)
+        return self._judge(abs(spindle.velocity), torque, force, rim, retract)
+
+    def _judge(self, speed: float, torque: float, force: float, rim: float, retract: float) -> Outcome | None:
+        """Return seized, stripped or free from this cycle's readings, or None to keep turning."""
+        log, limit = self.log, self.limit
+        self.stalled = self.stalled + TICK if torque >= 0.9 * limit and speed < 0.5 else 0.0
+        if self.stalled >= SEIZE_SECONDS and log.angle < SEIZE_ANGLE:
+            why = f"seized: torque at the {limit:.0f} N·m limit, no rotation"
+            return _fault(self.ctx, self.reading, log, Fault.SEIZED, why)
         if force >= CONTACT_LOST_N:
             log.travel = max(log.travel, rim)
             if torque < 0.9 * limit:
                 log.running_torque = 0.9 * log.running_torque + 0.1 * torque
-            continue
-        if retract < x0 + 0.002:
-            continue
+            return None
+        if retract < self.x0 + 0.002:
+            return None
         # the sleeve let go: either the head came free (torque fell too) or it turns in place
-        if log.travel >= 0.5 * dims.pitch and torque < max(0.3 * log.running_torque, 0.15):
-            return _free(ctx, reading, log)
+        if log.travel >= 0.5 * self.pitch and torque < max(0.3 * log.running_torque, 0.15):
+            return _free(self.ctx, self.reading, log)
         turns = log.angle / (2 * math.pi)
-        return _fault(
-            ctx,
-            reading,
-            log,
-            Fault.STRIPPED,
-            f"stripped: turned {turns:.1f} rev with {log.travel * 1000:.1f} mm travel",
-        )
-    ctx.guard.spindle(0.0, limit)
-    partial = reading.updated(travel_mm=log.travel * 1000)
-    return Outcome(OutcomeStatus.FAILED, reason="not free after θ_t", readings=(partial,))
+        why = f"stripped: turned {turns:.1f} rev with {log.travel * 1000:.1f} mm travel"
+        return _fault(self.ctx, self.reading, log, Fault.STRIPPED, why)
 
 
 def _free(ctx: Context, reading: FastenerReading, log: TurnLog, note: str = "") -> Outcome:
