@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from types import MappingProxyType
 
+from domain.evidence import ContactEvidence
 from domain.geometry import Pose
 from domain.robot_backend import ToolName
 
@@ -56,7 +57,7 @@ class FastenerReading:
     obstacle_probs: Mapping[str, float] = field(default_factory=dict)
     aim_error_mm: float | None = None
     sleeve_force: float | None = None
-    contact_probs: Mapping[ContactState, float] = field(default_factory=dict)
+    contact_evidence: ContactEvidence | None = None  # the probe's measurements at the last contact
     force_estimate: Pose | None = None
     explored_std_mm: float | None = None
     grasp_prob: float | None = None

@@ -34,6 +34,7 @@ class Belief:
 
     value: bool
     confidence: float = 1.0
+    source: str = ""  # the grounding that gave it, when not a plain reading (e.g. "contact-rule v1")
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.confidence <= 1.0:

@@ -13,7 +13,13 @@ from planner.trace import EffectCheck, FactBelief, PreconditionSeen, Why
 def fact_beliefs(state: State) -> list[FactBelief]:
     """Return the grounded facts of a state with their confidences, sorted."""
     return [
-        FactBelief(fact=str(f), value=b.value, confidence=round(b.confidence, 4), known=state.is_known(f))
+        FactBelief(
+            fact=str(f),
+            value=b.value,
+            confidence=round(b.confidence, 4),
+            known=state.is_known(f),
+            source=b.source,
+        )
         for f, b in sorted(state.beliefs.items())
     ]
 

@@ -36,12 +36,17 @@ class _Frozen(BaseModel):
 
 
 class FactBelief(_Frozen):
-    """A grounded fact with its confidence; ``known`` is confidence ≥ threshold."""
+    """A grounded fact with its confidence; ``known`` is confidence ≥ threshold.
+
+    ``source`` names the grounding that decided it (a model and its version, or a rule) when
+    it is not a plain reading; a fact from a model that is not ``known`` is an abstention.
+    """
 
     fact: str
     value: bool
     confidence: float
     known: bool
+    source: str = ""
 
 
 class PreconditionSeen(_Frozen):

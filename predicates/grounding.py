@@ -1,7 +1,11 @@
 """One grounding function per PDDL predicate: readings in, a belief (value, confidence) out.
 
 ``GROUNDINGS`` is the registry, keyed by the PDDL predicate names of
-``domain/disassembly.pddl``; a test checks it against the domain both ways.
+``domain/disassembly.pddl``; a test checks it against the domain both ways. The
+contact-state predicates (clamped, part-clamped, lost, and secured for screws) are
+grounded from the probe's :class:`~domain.evidence.ContactEvidence` by a
+:class:`~predicates.contact.contact_classifier.ContactClassifier` chosen by mode
+(:data:`GROUNDING_MODES`); the names and signatures are the same in every mode.
 A grounding's ``sensed_by`` names the knowledge predicate the problem builder
 clears when the fact is unknown, so that the sensing action gets planned.
 """
@@ -12,8 +16,11 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from itertools import product
 
+from domain.errors import lookup
 from domain.observation import ContactState, FastenerKind, FastenerReading, Observation
 from domain.state import Belief, Fact, State
+from predicates.contact.contact_classifier import CachedContact, ContactClassifier
+from predicates.contact.contact_rule import ContactRule
 
 GroundingFn = Callable[[Observation, tuple[str, ...]], Belief]
 
@@ -50,22 +57,30 @@ def _probability(p: float | None) -> Belief:
     return Belief(p >= 0.5, max(p, 1.0 - p))
 
 
-def _contact(state: ContactState) -> GroundingFn:
+def _contact(classifier: ContactClassifier, state: ContactState) -> GroundingFn:
+    source = f"{classifier.name} v{classifier.version}"
+
     def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
-        probs = _reading(obs, args).contact_probs
-        if not probs:
+        evidence = _reading(obs, args).contact_evidence
+        if evidence is None:
             return FALSE
+        probs = classifier.probabilities(evidence)
         top = max(probs, key=lambda s: probs[s])
-        return Belief(top is state, min(1.0, probs[top]))
+        return Belief(top is state, min(1.0, probs[top]), source)
 
     return ground
 
 
-def _secured(obs: Observation, args: tuple[str, ...]) -> Belief:
-    reading = _reading(obs, args)
-    if reading.kind is FastenerKind.NUT:
-        return _probability(reading.grasp_prob) if reading.grasp_prob is not None else FALSE
-    return _contact(ContactState.SUCCESS)(obs, args)
+def _secured(classifier: ContactClassifier) -> GroundingFn:
+    clamped = _contact(classifier, ContactState.SUCCESS)
+
+    def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
+        reading = _reading(obs, args)
+        if reading.kind is FastenerKind.NUT:
+            return _probability(reading.grasp_prob) if reading.grasp_prob is not None else FALSE
+        return clamped(obs, args)
+
+    return ground
 
 
 def _obstructs(obs: Observation, args: tuple[str, ...]) -> Belief:
@@ -73,49 +88,70 @@ def _obstructs(obs: Observation, args: tuple[str, ...]) -> Belief:
     return FALSE if p is None else _probability(p)
 
 
+def _tool_idle(obs: Observation, args: tuple[str, ...]) -> Belief:
+    return _flag(obs.tool.committed_to is None and obs.tool.holding is None)
+
+
+def _aimed(obs: Observation, args: tuple[str, ...]) -> Belief:
+    error = _reading(obs, args).aim_error_mm
+    return _flag(error is not None and error <= AIM_MM)
+
+
+def _grasped(obs: Observation, args: tuple[str, ...]) -> Belief:
+    p = _reading(obs, args).grasp_prob
+    return FALSE if p is None else _probability(p)
+
+
 def _target_clear(obs: Observation, args: tuple[str, ...]) -> Belief:
     return _probability(_reading(obs, args).clear_prob)
 
 
-GROUNDINGS: dict[str, Grounding] = {
-    "is-screw": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.SCREW)),
-    "is-nut": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.NUT)),
-    "mounted": Grounding(lambda o, a: _flag(o.tool.mounted.value == a[0]), ("tool",)),
-    "hand-empty": Grounding(lambda o, a: Belief(o.tool.holding is None, o.tool.holding_prob), ()),
-    "tool-idle": Grounding(lambda o, a: _flag(o.tool.committed_to is None and o.tool.holding is None), ()),
-    "committed": Grounding(lambda o, a: _flag(o.tool.committed_to == a[0])),
-    "holding": Grounding(lambda o, a: Belief(o.tool.holding == a[0], o.tool.holding_prob)),
-    "located": Grounding(
-        lambda o, a: _flag((s := _reading(o, a).pose_std_mm) is not None and s <= POSE_STD_MM)
-    ),
-    "target-clear": Grounding(_target_clear, sensed_by="located"),
-    "obstructs": Grounding(_obstructs, ("obstacle", "fastener"), sensed_by="located"),
-    "aimed": Grounding(lambda o, a: _flag((e := _reading(o, a).aim_error_mm) is not None and e <= AIM_MM)),
-    "engaged": Grounding(
-        lambda o, a: _flag((f := _reading(o, a).sleeve_force) is not None and f >= CONTACT_N)
-    ),
-    "clamped": Grounding(_contact(ContactState.SUCCESS)),
-    "part-clamped": Grounding(_contact(ContactState.PART)),
-    "lost": Grounding(_contact(ContactState.LOST)),
-    "repositioned": Grounding(lambda o, a: _flag(_reading(o, a).force_estimate is not None)),
-    "explored": Grounding(
-        lambda o, a: _flag((s := _reading(o, a).explored_std_mm) is not None and s <= POSE_STD_MM)
-    ),
-    "grasped": Grounding(lambda o, a: FALSE if (p := _reading(o, a).grasp_prob) is None else _probability(p)),
-    "secured": Grounding(_secured),
-    "unfastened": Grounding(
-        lambda o, a: _flag(
-            (r := _reading(o, a)).travel_mm is not None
-            and r.engaged_length_mm is not None
-            and r.travel_mm >= r.engaged_length_mm
-        )
-    ),
-    "removed": Grounding(lambda o, a: _flag(_reading(o, a).in_bin)),
-    "needs-person": Grounding(lambda o, a: _flag(_reading(o, a).fault is not None)),
-    "handed-over": Grounding(lambda o, a: _flag(_reading(o, a).handed_over)),
-    "done": Grounding(lambda o, a: _flag(_reading(o, a).in_bin or _reading(o, a).handed_over)),
-}
+def groundings(contact: ContactClassifier) -> dict[str, Grounding]:
+    """Return the registry with the contact-state predicates grounded by ``contact``."""
+    return {
+        "is-screw": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.SCREW)),
+        "is-nut": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.NUT)),
+        "mounted": Grounding(lambda o, a: _flag(o.tool.mounted.value == a[0]), ("tool",)),
+        "hand-empty": Grounding(lambda o, a: Belief(o.tool.holding is None, o.tool.holding_prob), ()),
+        "tool-idle": Grounding(_tool_idle, ()),
+        "committed": Grounding(lambda o, a: _flag(o.tool.committed_to == a[0])),
+        "holding": Grounding(lambda o, a: Belief(o.tool.holding == a[0], o.tool.holding_prob)),
+        "located": Grounding(
+            lambda o, a: _flag((s := _reading(o, a).pose_std_mm) is not None and s <= POSE_STD_MM)
+        ),
+        "target-clear": Grounding(_target_clear, sensed_by="located"),
+        "obstructs": Grounding(_obstructs, ("obstacle", "fastener"), sensed_by="located"),
+        "aimed": Grounding(_aimed),
+        "engaged": Grounding(
+            lambda o, a: _flag((f := _reading(o, a).sleeve_force) is not None and f >= CONTACT_N)
+        ),
+        "clamped": Grounding(_contact(contact, ContactState.SUCCESS)),
+        "part-clamped": Grounding(_contact(contact, ContactState.PART)),
+        "lost": Grounding(_contact(contact, ContactState.LOST)),
+        "repositioned": Grounding(lambda o, a: _flag(_reading(o, a).force_estimate is not None)),
+        "explored": Grounding(
+            lambda o, a: _flag((s := _reading(o, a).explored_std_mm) is not None and s <= POSE_STD_MM)
+        ),
+        "grasped": Grounding(_grasped),
+        "secured": Grounding(_secured(contact)),
+        "unfastened": Grounding(
+            lambda o, a: _flag(
+                (r := _reading(o, a)).travel_mm is not None
+                and r.engaged_length_mm is not None
+                and r.travel_mm >= r.engaged_length_mm
+            )
+        ),
+        "removed": Grounding(lambda o, a: _flag(_reading(o, a).in_bin)),
+        "needs-person": Grounding(lambda o, a: _flag(_reading(o, a).fault is not None)),
+        "handed-over": Grounding(lambda o, a: _flag(_reading(o, a).handed_over)),
+        "done": Grounding(lambda o, a: _flag(_reading(o, a).in_bin or _reading(o, a).handed_over)),
+    }
 
+
+GROUNDING_MODES = ("geometric", "neural")
+DEFAULT_MODE = "geometric"
+
+GROUNDINGS = groundings(CachedContact(ContactRule()))
 TOOLS = ("nut-runner", "gripper")
 SENSED_BY: dict[str, str] = {name: g.sensed_by for name, g in GROUNDINGS.items() if g.sensed_by}
 THRESHOLDS: dict[str, float] = {name: g.threshold for name, g in GROUNDINGS.items()}
@@ -126,13 +162,37 @@ def _arguments(obs: Observation, signature: tuple[str, ...]) -> Iterator[tuple[s
     return product(*(pools[t] for t in signature))
 
 
-def ground(obs: Observation) -> State:
-    """Ground every predicate over every argument tuple; keep facts that are true or unknown."""
-    beliefs: dict[Fact, Belief] = {}
-    for name, grounding in GROUNDINGS.items():
-        for args in _arguments(obs, grounding.signature):
-            belief = grounding.fn(obs, args)
-            if belief.value or belief.confidence < grounding.threshold:
-                beliefs[Fact(name, args)] = belief
-    kinds = {fid: r.kind.value for fid, r in obs.fasteners.items()}
-    return State(fasteners=kinds, obstacles=obs.obstacles, beliefs=beliefs, thresholds=THRESHOLDS)
+def contact_classifier(mode: str) -> ContactClassifier:
+    """Return the contact-state grounding of ``mode`` (the neural one loads its shipped weights)."""
+    lookup({m: m for m in GROUNDING_MODES}, mode, "grounding mode")
+    if mode == "geometric":
+        return CachedContact(ContactRule())
+    from predicates.contact.contact_net import load_contact_net  # torch loads only when asked
+
+    return CachedContact(load_contact_net())
+
+
+class Grounder:
+    """Grounds every predicate of a registry over every argument tuple of an observation."""
+
+    def __init__(self, registry: dict[str, Grounding]) -> None:
+        self.registry = registry
+
+    def __call__(self, obs: Observation) -> State:
+        """Ground every predicate; keep the facts that are true or unknown."""
+        beliefs: dict[Fact, Belief] = {}
+        for name, grounding in self.registry.items():
+            for args in _arguments(obs, grounding.signature):
+                belief = grounding.fn(obs, args)
+                if belief.value or belief.confidence < grounding.threshold:
+                    beliefs[Fact(name, args)] = belief
+        kinds = {fid: r.kind.value for fid, r in obs.fasteners.items()}
+        return State(fasteners=kinds, obstacles=obs.obstacles, beliefs=beliefs, thresholds=THRESHOLDS)
+
+
+def grounder(mode: str = DEFAULT_MODE) -> Grounder:
+    """Return the grounder of ``mode``: ``geometric`` (hand-set rules) or ``neural`` (torch models)."""
+    return Grounder(groundings(contact_classifier(mode)))
+
+
+ground = Grounder(GROUNDINGS)

@@ -117,7 +117,7 @@ class Primitive(ABC):
         if not known:
             return ()
         reading = ctx.reading(known[-1])
-        return (reading.updated(sleeve_force=self.backend.sleeve_force(), contact_probs={}),)
+        return (reading.updated(sleeve_force=self.backend.sleeve_force(), contact_evidence=None),)
 
     def _start_safe(self, guard: SafetyGuard) -> None:
         """Check the limits before starting; a contact left by an earlier stop is backed off first."""

@@ -16,10 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from domain.evidence import ContactEvidence
 from domain.frames import rotation_matrix, yaw_in_frame
 from domain.geometry import Pose
 from domain.iso_hex import hex_size
 from domain.observation import ContactState, Observation
+from predicates.contact.contact_classifier import ContactClassifier
+from predicates.contact.contact_rule import decide
+from predicates.grounding import DEFAULT_MODE, contact_classifier
 from primitives.cell_config import CellConfig
 from primitives.perception.hex_pose import wrap_periodic
 from primitives.robot_executor import RobotExecutor
@@ -63,6 +67,7 @@ class InsertTrial:
     decisions: tuple[tuple[ContactState, ContactState], ...]  # (ground truth, predicted)
     sim_seconds: float
     wall: float
+    evidence: tuple[ContactEvidence, ...] = ()  # what the probe measured at each decision
 
 
 def random_world(rng: np.random.Generator, index: int) -> Scenario:
@@ -176,14 +181,18 @@ def _locate_once(backend: PyBulletBackend, fid: str, name: str, kalman: bool, ra
     return LocateTrial(name, True, error, normal_error, yaw_error, views, wall, inserted)
 
 
-def insert_trials(n: int, seed: int) -> list[InsertTrial]:
-    """Run ``n`` insertions from estimates 2.5–9.5 mm off through the contact MDP (§IV.C)."""
+def insert_trials(n: int, seed: int, contact: ContactClassifier | None = None) -> list[InsertTrial]:
+    """Run ``n`` insertions from estimates 2.5–9.5 mm off through the contact MDP (§IV.C).
+
+    ``contact`` decides each contact state (default: the grounding of the default mode).
+    """
+    classifier = contact or contact_classifier(DEFAULT_MODE)
     rng = np.random.default_rng(seed + 7)
     trials: list[InsertTrial] = []
     for backend, ids in worlds(n, seed):
         for fid in ids:
             with backend.snapshot():
-                trials.append(_insert_once(backend, fid, rng))
+                trials.append(_insert_once(backend, fid, rng, classifier))
     return trials
 
 
@@ -204,12 +213,15 @@ def _offset_observation(
     return obs.with_readings(reading.updated(pose=pose)), radius * 1000
 
 
-def _insert_once(backend: PyBulletBackend, fid: str, rng: np.random.Generator) -> InsertTrial:
+def _insert_once(
+    backend: PyBulletBackend, fid: str, rng: np.random.Generator, contact: ContactClassifier
+) -> InsertTrial:
     executor = RobotExecutor(backend)
     stiffness = executor.config.nut_runner.sleeve_stiffness
     obs, offset = _offset_observation(executor, fid, rng)
     sim0, start = backend.time(), time.perf_counter()
     decisions: list[tuple[ContactState, ContactState]] = []
+    measured: list[ContactEvidence] = []
     reinserts = actions = 0
     action = "insert"
     while actions < MAX_ACTIONS:
@@ -217,18 +229,19 @@ def _insert_once(backend: PyBulletBackend, fid: str, rng: np.random.Generator) -
         obs = obs.with_readings(*out.readings)
         actions += 1
         reinserts += action == "re-insert"
-        probs = obs.fasteners[fid].contact_probs
+        evidence = obs.fasteners[fid].contact_evidence
         if not out.ok and action != "search":
             action = "insert"  # a limit stop backed the sleeve off: start again from the estimate
             continue
         if action == "search":
             action = "re-insert" if out.ok else "insert"
             continue
-        if not probs:
+        if evidence is None:
             action = "insert"
             continue
-        predicted = max(probs, key=lambda s: probs[s])
+        predicted = decide(contact.probabilities(evidence))
         decisions.append((true_contact(backend, fid, stiffness), predicted))
+        measured.append(evidence)
         if predicted is ContactState.SUCCESS:
             break
         action = "fumble" if predicted is ContactState.PART else "search"
@@ -241,4 +254,5 @@ def _insert_once(backend: PyBulletBackend, fid: str, rng: np.random.Generator) -
         tuple(decisions),
         backend.time() - sim0,
         time.perf_counter() - start,
+        tuple(measured),
     )

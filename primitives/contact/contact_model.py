@@ -2,15 +2,14 @@
 
 Pure functions over force windows: the contact coefficient C_c (eq. 8), the
 clamp coefficient C_s (eq. 9), the state transitions after insert (eq. 7),
-fumble (eq. 10) and search (eq. 11), the force-based re-positioning (eq. 12),
-and the active ±x/±y probe that turns its measured evidence into
-probabilities over {success, part, lost}.
+fumble (eq. 10) and search (eq. 11) that steer the skills, and the
+force-based re-positioning (eq. 12). What the active ±x/±y probe measured is
+:class:`~domain.evidence.ContactEvidence`; ``predicates/contact`` grounds it.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -83,74 +82,3 @@ def reposition(sleeve_position: FloatArray, force: FloatArray, r_sleeve: float, 
     if norm < 1e-9:
         return np.asarray(sleeve_position, dtype=np.float64)
     return np.asarray(sleeve_position - (r_sleeve + r_screw) * direction / norm, dtype=np.float64)
-
-
-@dataclass(frozen=True)
-class ProbeEvidence:
-    """What the active probe measured.
-
-    ``rim_offset`` is the sleeve rim height at contact minus the located head top (m);
-    ``blocked`` holds, for the +x, −x, +y, −y moves, whether the lateral force rose
-    above threshold before the move's end; ``dropped`` whether the axial force fell
-    suddenly during a move (the rim slid off the head's edge); ``turn_blocked`` whether a
-    slow low-torque turn of the socket stalled (the 12-point socket holds the head's flats).
-    """
-
-    rim_offset: float
-    blocked: tuple[bool, bool, bool, bool]
-    dropped: bool
-    turn_blocked: bool = False
-
-
-@dataclass(frozen=True)
-class ProbeModel:
-    """Expected evidence per contact state, from the socket and head geometry (m)."""
-
-    socket_depth: float
-    protrusion: float
-    height_sigma: float = 0.0012
-    block_prob: Mapping[ContactState, float] | None = None
-    drop_prob: Mapping[ContactState, float] | None = None
-    stall_prob: Mapping[ContactState, float] | None = None
-
-    def expected_offset(self, state: ContactState) -> float:
-        """Return the rim height below the head top expected in ``state``."""
-        if state is ContactState.SUCCESS:
-            return -min(self.socket_depth, self.protrusion)
-        if state is ContactState.PART:
-            return 0.0
-        return -self.protrusion
-
-    def probabilities(self, evidence: ProbeEvidence) -> dict[ContactState, float]:
-        """Return P(state | evidence) over success / part / lost (naive Bayes, flat prior)."""
-        blocks = self.block_prob or _PRIORS["block"]
-        drops = self.drop_prob or _PRIORS["drop"]
-        stalls = self.stall_prob or _PRIORS["stall"]
-        logs: dict[ContactState, float] = {}
-        for state in (ContactState.SUCCESS, ContactState.PART, ContactState.LOST):
-            z = (evidence.rim_offset - self.expected_offset(state)) / self.height_sigma
-            log = -0.5 * z * z
-            p = blocks[state]
-            log += sum(math.log(p if b else 1.0 - p) for b in evidence.blocked)
-            q = drops[state]
-            log += math.log(q if evidence.dropped else 1.0 - q)
-            r = stalls[state]
-            log += math.log(r if evidence.turn_blocked else 1.0 - r)
-            logs[state] = log
-        top = max(logs.values())
-        weights = {s: math.exp(v - top) for s, v in logs.items()}
-        total = sum(weights.values())
-        return {s: w / total for s, w in weights.items()}
-
-
-_PRIORS: dict[str, Mapping[ContactState, float]] = {
-    # P(lateral move blocked | state), P(axial force drop | state), P(low-torque turn stalls | state)
-    "block": {ContactState.SUCCESS: 0.3, ContactState.PART: 0.25, ContactState.LOST: 0.3},
-    "drop": {ContactState.SUCCESS: 0.05, ContactState.PART: 0.5, ContactState.LOST: 0.1},
-    "stall": {ContactState.SUCCESS: 0.97, ContactState.PART: 0.03, ContactState.LOST: 0.03},
-}
-
-
-def decide(probs: Mapping[ContactState, float]) -> ContactState:
-    """Return the most probable contact state."""
-    return max(probs, key=lambda s: probs[s])

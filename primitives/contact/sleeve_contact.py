@@ -2,8 +2,8 @@
 
 Force-controlled descent with a slow engaging turn (the 12-point socket seats
 within 30°), the sliding force window F(n) of eq. 6 with C_c (eq. 8) and C_s
-(eq. 9), and the active ±x/±y probe whose evidence the
-:class:`~primitives.contact.contact_model.ProbeModel` turns into state probabilities.
+(eq. 9), and the active ±x/±y probe, whose :class:`~domain.evidence.ContactEvidence`
+``predicates/contact`` grounds into state probabilities.
 """
 
 from __future__ import annotations
@@ -14,16 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.evidence import ContactEvidence
 from domain.frames import rotation_matrix, yaw_in_frame
 from domain.geometry import Pose
 from domain.iso_hex import HexSize
-from domain.observation import ContactState, FastenerReading
-from primitives.contact.contact_model import (
-    ProbeEvidence,
-    ProbeModel,
-    clamp_coefficient,
-    contact_coefficient,
-)
+from domain.observation import FastenerReading
+from primitives.contact.contact_model import clamp_coefficient, contact_coefficient
 from primitives.motion.approach import axis_of, coaxial
 from primitives.perception.hex_pose import wrap_periodic
 from primitives.primitive import Context
@@ -172,20 +168,20 @@ def seat(ctx: Context) -> None:
     ctx.backend.wait(0.01)
 
 
-def turn_test(ctx: Context) -> bool:
-    """Turn the socket both ways with a small torque limit; return whether it stalled both ways (clamped).
+def turn_test(ctx: Context) -> tuple[float, float]:
+    """Turn the socket both ways with a small torque limit; return the angle it went each way (rad).
 
     A socket over the flats cannot turn either way; a rib rubbing on a corner slips one way.
     """
     cfg = ctx.config.nut_runner
-    stalled = True
+    angles: list[float] = []
     for direction, seconds in ((1.0, TURN_TEST_S), (-1.0, 2 * TURN_TEST_S)):
         before = ctx.backend.spindle().angle
         ctx.guard.spindle(direction * cfg.engage_speed * 2, cfg.engage_torque)
         ctx.backend.wait(seconds)
-        stalled &= abs(ctx.backend.spindle().angle - before) < STALL_ANGLE
+        angles.append(ctx.backend.spindle().angle - before)
     ctx.guard.spindle(0.0, cfg.engage_torque)
-    return stalled
+    return angles[0], angles[1]
 
 
 def align_spindle(ctx: Context, geo: Geometry) -> None:
@@ -200,16 +196,20 @@ def align_spindle(ctx: Context, geo: Geometry) -> None:
     ctx.guard.spindle(0.0, cfg.engage_torque)
 
 
-def active_probe(ctx: Context, geo: Geometry) -> tuple[ProbeEvidence, dict[ContactState, float]]:
-    """Make the two-way ±x/±y probe moves and a low-torque turn; return the evidence and P(state)."""
+def active_probe(ctx: Context, geo: Geometry, window: ForceWindow | None = None) -> ContactEvidence:
+    """Make the two-way ±x/±y probe moves and a low-torque turn; return what they measured.
+
+    ``window`` is the force window held before the probe, if the skill held one.
+    """
     cfg = ctx.config.nut_runner
     start = ctx.backend.tool_pose()
     rim = rim_height(ctx, geo)
-    stalled = turn_test(ctx)
+    turned = turn_test(ctx)
     rot = rotation_matrix(start.orientation)
     base_force = ctx.backend.sleeve_force()
-    blocked: list[bool] = []
-    dropped = False
+    rises: list[float] = []
+    stops: list[bool] = []
+    changes: list[float] = []
     for direction in (rot[:, 0], -rot[:, 0], rot[:, 1], -rot[:, 1]):
         target = np.asarray(start.position) + cfg.probe_step * direction
         before = float(np.linalg.norm(lateral_force(ctx)))
@@ -217,28 +217,39 @@ def active_probe(ctx: Context, geo: Geometry) -> tuple[ProbeEvidence, dict[Conta
         goal = Pose((float(target[0]), float(target[1]), float(target[2])), start.orientation)
         result, _ = ctx.guard.touch(goal, limit, speed=0.01)
         ctx.backend.wait(0.005)
-        lateral = float(np.linalg.norm(lateral_force(ctx)))
-        blocked.append(result.stopped_by_force or lateral - before > ctx.config.contact.rise)
-        dropped |= ctx.backend.sleeve_force() < base_force - ctx.config.contact.drop
+        rises.append(float(np.linalg.norm(lateral_force(ctx))) - before)
+        stops.append(result.stopped_by_force)
+        changes.append(ctx.backend.sleeve_force() - base_force)
         ctx.sample_forces()
         ctx.guard.move(start, speed=0.01, force_limit=1e4)
     ctx.backend.wait(0.01)
-    evidence = ProbeEvidence(
-        rim_offset=rim,
-        blocked=(blocked[0], blocked[1], blocked[2], blocked[3]),
-        dropped=dropped,
-        turn_blocked=stalled,
-    )
-    model = ProbeModel(socket_depth=geo.socket_depth, protrusion=geo.protrusion)
+    stalled = all(abs(a) < STALL_ANGLE for a in turned)
     ctx.recorder.sample(probe_rim_mm=rim * 1000, probe_stalled=float(stalled))
-    return evidence, model.probabilities(evidence)
+    return ContactEvidence(
+        rim_offset=rim,
+        lateral_rise=(rises[0], rises[1], rises[2], rises[3]),
+        stopped=(stops[0], stops[1], stops[2], stops[3]),
+        sleeve_change=(changes[0], changes[1], changes[2], changes[3]),
+        turn_angles=turned,
+        socket_depth=geo.socket_depth,
+        protrusion=geo.protrusion,
+        window_fz=window.fz if window else (),
+        window_fx=window.fx if window else (),
+        window_fy=window.fy if window else (),
+    )
 
 
-def contact_reading(
-    reading: FastenerReading, ctx: Context, probs: dict[ContactState, float]
-) -> FastenerReading:
-    """Return the reading after a contact decision: sleeve force and contact-state probabilities."""
-    return reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_probs=probs)
+def probe_summary(evidence: ContactEvidence) -> str:
+    """Return what the probe measured in one line (the state itself is the groundings' to decide)."""
+    turned = max(abs(a) for a in evidence.turn_angles)
+    rises = "/".join(f"{r:+.1f}" for r in evidence.lateral_rise)
+    rim = evidence.rim_offset * 1000
+    return f"probe: rim {rim:+.1f} mm, turn {math.degrees(turned):.1f}°, lateral {rises} N"
+
+
+def contact_reading(reading: FastenerReading, ctx: Context, evidence: ContactEvidence) -> FastenerReading:
+    """Return the reading after a contact measurement: the sleeve force and the probe's evidence."""
+    return reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_evidence=evidence)
 
 
 def plane_axes(ctx: Context) -> tuple[FloatArray, FloatArray]:

@@ -20,7 +20,7 @@ class Deposit(Primitive):
         arrived = ctx.backend.deposit()
         ctx.sample_forces()
         cleared = reading.updated(
-            in_bin=arrived, contact_probs={}, sleeve_force=0.0, aim_error_mm=None, grasp_prob=None
+            in_bin=arrived, contact_evidence=None, sleeve_force=0.0, aim_error_mm=None, grasp_prob=None
         )
         if not arrived:
             # the part is not where the tool is: a person has to find it, it is never counted removed

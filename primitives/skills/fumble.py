@@ -26,6 +26,7 @@ from primitives.contact.sleeve_contact import (
     geometry,
     plane_axes,
     press,
+    probe_summary,
     sample_window,
 )
 from primitives.primitive import Context, Primitive
@@ -101,9 +102,8 @@ class Fumble(Primitive):
         press(ctx, geo)
         window = sample_window(ctx, th.window)
         state = after_fumble(delta, window.c_s, th, len(window.fz))
-        _, probs = active_probe(ctx, geo)
-        top = max(probs, key=lambda s: probs[s])
-        reason = f"eq. 10: {state} (ΔF_v={delta:+.1f} N); probe: {top} ({probs[top]:.2f})"
+        evidence = active_probe(ctx, geo, window)
+        reason = f"eq. 10: {state} (ΔF_v={delta:+.1f} N); {probe_summary(evidence)}"
         return Outcome(
-            OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, probs),)
+            OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, evidence),)
         )

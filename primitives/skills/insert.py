@@ -18,6 +18,7 @@ from primitives.contact.sleeve_contact import (
     contact_reading,
     descend,
     geometry,
+    probe_summary,
     sample_window,
 )
 from primitives.primitive import Context, Primitive
@@ -44,16 +45,16 @@ def insert_at(ctx: Context, reading: FastenerReading, geo: Geometry, centre: obj
     ctx.memory.of(reading.fastener_id).inserts += 1
     force = descend(ctx, geo, np.asarray(centre, dtype=np.float64))
     if force is None:
-        missed = reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_probs={})
+        missed = reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_evidence=None)
         return Outcome(
             OutcomeStatus.FAILED, reason="no contact within the sleeve's reach", readings=(missed,)
         )
     window = sample_window(ctx, ctx.config.contact.window)
     state = after_insert(window.c_c, window.c_s, ctx.config.contact, len(window.fz))
-    evidence, probs = active_probe(ctx, geo)
+    evidence = active_probe(ctx, geo, window)
     ctx.recorder.sample(c_c=window.c_c, c_s=window.c_s, rim_offset_mm=evidence.rim_offset * 1000)
-    top = max(probs, key=lambda s: probs[s])
-    reason = f"eq. 7: {state}; probe: {top} ({probs[top]:.2f}); C_c={window.c_c:.1f} C_s={window.c_s:.1f}"
+    reason = f"eq. 7: {state}; {probe_summary(evidence)}; C_c={window.c_c:.1f} C_s={window.c_s:.1f}"
     if state is ContactState.INIT and window.mean_fz < 1.0:
         reason += "; force fell off during the window"
-    return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, probs),))
+    measured = contact_reading(reading, ctx, evidence)
+    return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(measured,))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
-from primitives.contact.sleeve_contact import active_probe, contact_reading, geometry
+from primitives.contact.sleeve_contact import active_probe, contact_reading, geometry, probe_summary
 from primitives.primitive import Context, Primitive
 
 
@@ -18,10 +18,8 @@ class Probe(Primitive):
         reading = ctx.reading(ctx.args[0])
         if reading.pose is None:
             return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
-        evidence, probs = active_probe(ctx, geometry(ctx, reading))
-        top = max(probs, key=lambda s: probs[s])
-        rim = evidence.rim_offset * 1000
-        reason = f"probe: {top} ({probs[top]:.2f}), rim {rim:+.1f} mm, turn stalled {evidence.turn_blocked}"
+        evidence = active_probe(ctx, geometry(ctx, reading))
+        reason = probe_summary(evidence)
         return Outcome(
-            OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, probs),)
+            OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, evidence),)
         )

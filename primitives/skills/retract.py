@@ -24,6 +24,6 @@ class Retract(Primitive):
             ctx.guard.grip(ctx.config.gripper_open, ctx.config.grip_force)
         back_off(ctx.guard, CLEARANCE)
         cleared = reading.updated(
-            contact_probs={}, sleeve_force=0.0, aim_error_mm=None, grasp_prob=None, force_estimate=None
+            contact_evidence=None, sleeve_force=0.0, aim_error_mm=None, grasp_prob=None, force_estimate=None
         )
         return Outcome(OutcomeStatus.SUCCEEDED, readings=(cleared,))

@@ -46,7 +46,7 @@ class Search(Primitive):
         first = bump(ctx, geo, here, direction)
         if first is None:
             lift(ctx, geo, ctx.config.nut_runner.approach)
-            cleared = reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_probs={})
+            cleared = reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_evidence=None)
             return Outcome(
                 OutcomeStatus.FAILED, reason="no lateral contact with the head", readings=(cleared,)
             )
@@ -62,7 +62,7 @@ class Search(Primitive):
         pose = pose_at(estimate, frame_from_normal(geo.normal, geo.yaw))
         ctx.recorder.sample(bumps=float(len(estimates)))
         updated = reading.updated(
-            force_estimate=pose, contact_probs={}, sleeve_force=ctx.backend.sleeve_force()
+            force_estimate=pose, contact_evidence=None, sleeve_force=ctx.backend.sleeve_force()
         )
         offset = float(np.linalg.norm(estimate - geo.head_top)) * 1000
         reason = f"eq. 12 from {len(estimates)} bump(s): head {offset:.1f} mm from the located pose"

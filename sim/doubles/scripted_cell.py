@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from domain.errors import lookup
+from domain.evidence import ContactEvidence
 from domain.geometry import Pose
 from domain.iso_hex import ISO_SIZES
 from domain.observation import (
@@ -27,6 +28,15 @@ from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 
 CONTACT_SLEEVE_FORCE = 12.0  # N the double reports after every contact reading, lost contact included
+SOCKET_DEPTH, PROTRUSION = 0.0054, 0.0064  # m: an M10 head in the 12-point socket
+TURNS = (0.05, -0.1)  # rad a socket that is not over the flats turns in the low-torque test
+# Rim offset (m) of a sure and of an unsure probe per state: an unsure one lies between two states,
+# where a grounding's best guess is still the state but far below the confidence a fact needs.
+RIM_OFFSET = {
+    ContactState.SUCCESS: (-SOCKET_DEPTH, -0.0103),
+    ContactState.PART: (0.0, -0.0035),
+    ContactState.LOST: (-PROTRUSION, -0.0033),
+}
 DURATION_S = {
     "change-tool": 8.0,
     "locate": 1.5,
@@ -184,10 +194,10 @@ class ScriptedCell:
 
     def _contact_reading(self, fid: str, state: ContactState, sure: bool) -> Outcome:
         self.cell.truths[fid].contact = state
-        others = [s for s in (ContactState.SUCCESS, ContactState.PART, ContactState.LOST) if s is not state]
-        top = 0.95 if sure else 0.55
-        probs = {state: top, others[0]: (1 - top) * 0.6, others[1]: (1 - top) * 0.4}
-        return self._update(fid, contact_probs=probs, sleeve_force=CONTACT_SLEEVE_FORCE, force_estimate=None)
+        evidence = probe_evidence(state, sure)
+        return self._update(
+            fid, contact_evidence=evidence, sleeve_force=CONTACT_SLEEVE_FORCE, force_estimate=None
+        )
 
     def _draw_contact(self) -> ContactState:
         draw = self.rng.random()
@@ -237,7 +247,7 @@ class ScriptedCell:
 
     def _search(self, args: tuple[str, ...]) -> Outcome:
         self.cell.truths[args[0]].contact = ContactState.INIT
-        return self._update(args[0], contact_probs={}, sleeve_force=0.0, force_estimate=Pose((0.0, 0.0, 0.0)))
+        return self._update(args[0], contact_evidence=None, sleeve_force=0.0, force_estimate=Pose((0.0, 0.0, 0.0)))
 
     def _reinsert(self, args: tuple[str, ...]) -> Outcome:
         ok = self.rng.random() < self.rates.reinsert_success
@@ -272,7 +282,7 @@ class ScriptedCell:
         return self._update(
             args[0],
             travel_mm=t.reading.engaged_length_mm,
-            contact_probs={},
+            contact_evidence=None,
             sleeve_force=0.0,
             grasp_prob=None,
             aim_error_mm=None,
@@ -289,7 +299,7 @@ class ScriptedCell:
         self.cell.committed = None
         return self._update(
             args[0],
-            contact_probs={},
+            contact_evidence=None,
             sleeve_force=0.0,
             aim_error_mm=None,
             grasp_prob=None,
@@ -298,3 +308,22 @@ class ScriptedCell:
 
     def _hand_over(self, args: tuple[str, ...]) -> Outcome:
         return self._update(args[0], handed_over=True)
+
+
+def probe_evidence(state: ContactState, sure: bool) -> ContactEvidence:
+    """Return the probe evidence a clean probe of ``state`` gives (an ambiguous one if not ``sure``).
+
+    Clamped: the rim is down on the cover and the socket does not turn; part clamp: the rim sits
+    on the head top and slides off it in one move; lost: the rim is beside the head and turns.
+    """
+    stalled = state is ContactState.SUCCESS
+    dropped = state is ContactState.PART
+    return ContactEvidence(
+        rim_offset=RIM_OFFSET[state][0 if sure else 1],
+        lateral_rise=(0.0, 0.0, 0.0, 0.0),
+        stopped=(False, False, False, False),
+        sleeve_change=(-6.0 if dropped else 0.0, 0.0, 0.0, 0.0),
+        turn_angles=(0.0, 0.0) if stalled else TURNS,
+        socket_depth=SOCKET_DEPTH,
+        protrusion=PROTRUSION,
+    )

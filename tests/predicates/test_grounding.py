@@ -1,3 +1,6 @@
+import pytest
+
+from domain.errors import UnknownNameError
 from domain.observation import (
     ContactState,
     FastenerKind,
@@ -8,7 +11,8 @@ from domain.observation import (
 )
 from domain.robot_backend import ToolName
 from domain.state import Fact
-from predicates.grounding import SENSED_BY, ground
+from predicates.grounding import SENSED_BY, ground, grounder
+from sim.doubles.scripted_cell import probe_evidence
 
 
 def observe(**changes):
@@ -37,14 +41,24 @@ def test_obstacle_probability_grounds_obstructs_and_clearance():
     assert state.confidence(Fact("obstructs", ("o1", "s1"))) == 0.9
 
 
-def test_contact_probabilities_ground_one_contact_state_or_none():
-    sure = ground(
-        observe(sleeve_force=10.0, contact_probs={ContactState.PART: 0.9, ContactState.SUCCESS: 0.1})
-    )
+def test_contact_evidence_grounds_one_contact_state_or_none():
+    part = probe_evidence(ContactState.PART, sure=True)
+    sure = ground(observe(sleeve_force=10.0, contact_evidence=part))
     assert sure.holds(Fact("part-clamped", ("s1",))) and sure.holds(Fact("engaged", ("s1",)))
     assert not sure.holds(Fact("clamped", ("s1",)))
-    unsure = ground(observe(contact_probs={ContactState.PART: 0.5, ContactState.SUCCESS: 0.45}))
+    assert sure.beliefs[Fact("part-clamped", ("s1",))].source == "contact-rule v1"
+    unsure = ground(observe(contact_evidence=probe_evidence(ContactState.PART, sure=False)))
     assert {Fact(p, ("s1",)) for p in ("clamped", "part-clamped", "lost")} <= unsure.unknown_facts()
+
+
+def test_no_contact_evidence_grounds_no_contact_state():
+    state = ground(observe(sleeve_force=0.0))
+    assert not {Fact(p, ("s1",)) for p in ("clamped", "part-clamped", "lost", "secured")} & set(state.beliefs)
+
+
+def test_unknown_grounding_mode_suggests_the_known_ones():
+    with pytest.raises(UnknownNameError, match="did you mean 'neural'"):
+        grounder("nueral")
 
 
 def test_fault_grounds_needs_person_and_bin_grounds_removed():

@@ -4,14 +4,11 @@ import pytest
 from domain.observation import ContactState
 from primitives.contact.contact_model import (
     ContactThresholds,
-    ProbeEvidence,
-    ProbeModel,
     after_fumble,
     after_insert,
     after_search,
     clamp_coefficient,
     contact_coefficient,
-    decide,
     reposition,
     window,
 )
@@ -58,36 +55,3 @@ def test_reposition_eq12_puts_screw_opposite_the_force() -> None:
     est = reposition(sleeve, np.array([5.0, 0.0, 0.0]), r_sleeve=0.012, r_screw=0.009)
     assert est == pytest.approx([0.10 - 0.021, 0.20, 0.05])
     assert reposition(sleeve, np.zeros(3), 0.01, 0.01) == pytest.approx(sleeve)
-
-
-MODEL = ProbeModel(socket_depth=0.005, protrusion=0.0064)
-
-
-@pytest.mark.parametrize(
-    ("evidence", "state"),
-    [
-        (
-            ProbeEvidence(-0.0054, (False, False, False, False), False, turn_blocked=True),
-            ContactState.SUCCESS,
-        ),
-        (ProbeEvidence(0.0002, (False, False, True, False), True), ContactState.PART),
-        (ProbeEvidence(-0.0064, (False, False, False, True), False), ContactState.LOST),
-    ],
-)
-def test_probe_decides_state_with_normalised_probabilities(
-    evidence: ProbeEvidence, state: ContactState
-) -> None:
-    probs = MODEL.probabilities(evidence)
-    assert sum(probs.values()) == pytest.approx(1.0)
-    assert decide(probs) is state
-    assert probs[state] > 0.8
-
-
-def test_turn_stall_separates_success_from_lost_at_equal_height() -> None:
-    model = ProbeModel(socket_depth=0.008, protrusion=0.006)  # socket deeper than the head: rim on cover
-    clamped = model.probabilities(
-        ProbeEvidence(-0.006, (False, False, False, False), False, turn_blocked=True)
-    )
-    free = model.probabilities(ProbeEvidence(-0.006, (False, False, False, False), False))
-    assert decide(clamped) is ContactState.SUCCESS
-    assert decide(free) is ContactState.LOST

@@ -56,5 +56,5 @@ def test_force_above_the_limit_is_a_limit_stop_with_reason() -> None:
     out = Pusher(backend, CellConfig(limits=SafetyLimits(contact_force=80.0))).run(("s1",), observation())
     assert out.status is OutcomeStatus.LIMIT_STOP
     assert "80 N" in out.reason
-    assert out.readings and out.readings[0].contact_probs == {}
+    assert out.readings and out.readings[0].contact_evidence is None
     assert backend.spindle_cmd[0] == 0.0
