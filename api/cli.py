@@ -14,6 +14,7 @@ from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
 from api.commands import run as run_commands
 from api.commands import serve as serve_commands
+from api.commands import train as train_commands
 
 app = typer.Typer(
     name="unfasten",
@@ -36,6 +37,7 @@ REGISTRARS: tuple[Registrar, ...] = (
     serve_commands.register,
     run_commands.register,
     bench_commands.register,
+    train_commands.register,
 )
 
 for _register in REGISTRARS:

@@ -96,12 +96,26 @@ SKILL_BENCHES: dict[str, Callable[..., None]] = {
 }
 
 
+def bench_predicates(
+    n: Annotated[int, typer.Option("--n", min=10, help="held-out samples per model and condition")] = 400,
+    seed: Annotated[int, typer.Option(help="seed of the held-out data (never used in training)")] = 1000,
+    model: Annotated[str | None, typer.Option(help="only this model's rows")] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Each grounding on fresh held-out data: accuracy, recall, ECE, abstention, ms per call."""
+    from api.bench.predicates import run_predicates_bench
+    from api.bench.report import print_report, progress_printer
+
+    print_report(run_predicates_bench(n, seed, progress_printer(not as_json), model), as_json)
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     """Add every benchmark to the bench group; the skill benches also as ``bench skills …``."""
     del app
     bench.command("planner")(bench_planner)
     bench.command("sim")(bench_sim)
     bench.command("api")(bench_api)
+    bench.command("predicates")(bench_predicates)
     skills = typer.Typer(help="The papers' skill experiments in simulation (locate, insert, pack).",
                          no_args_is_help=True)
     bench.add_typer(skills, name="skills")

@@ -1,0 +1,49 @@
+"""The explicit registry of trainers behind ``unfasten train``: model name → how to train it.
+
+Each entry names the module and function that train one model, so that the CLI imports torch and
+the simulator only when a model is trained. A trainer takes the number of samples, the seed of the
+data recipe and a progress printer, writes ``predicates/weights/<name>.*`` and returns its card.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from domain.errors import UnknownNameError
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class Trainer:
+    """One model's training: what it grounds, its default recipe size, where its code is."""
+
+    name: str
+    predicates: tuple[str, ...]  # the PDDL predicates the model grounds
+    description: str
+    default_samples: int
+    default_seed: int
+    entry: str  # "module:function" taking (samples, seed, out_dir, progress) and returning a ModelCard
+
+    def run(self, samples: int, seed: int, out_dir: Path | None, progress: Progress) -> object:
+        """Import the training code and run it; return the model card it wrote."""
+        module, function = self.entry.split(":")
+        train = getattr(importlib.import_module(module), function)
+        return train(samples, seed, out_dir, progress)
+
+
+TRAINERS: dict[str, Trainer] = {}
+
+
+def trainer_for(name: str) -> Trainer:
+    """Return the trainer of a model name or of a PDDL predicate it grounds, with "did you mean"."""
+    if name in TRAINERS:
+        return TRAINERS[name]
+    for trainer in TRAINERS.values():
+        if name in trainer.predicates:
+            return trainer
+    names = list(TRAINERS) + [p for t in TRAINERS.values() for p in t.predicates]
+    raise UnknownNameError("model or predicate", name, names)
