@@ -8,14 +8,14 @@ from typing import Annotated
 
 import typer
 
-
 MODEL_HELP = "model name (e.g. contact-state) or a PDDL predicate it grounds"
+N_HELP = "labelled samples (default: the recipe's)"
 OUT_HELP = "write weights and card here (default predicates/weights)"
 
 
 def train(
     model: Annotated[str, typer.Argument(help=MODEL_HELP)],
-    n: Annotated[int | None, typer.Option("--n", min=10, help="labelled samples (default: the card's)")] = None,
+    n: Annotated[int | None, typer.Option("--n", min=10, help=N_HELP)] = None,
     seed: Annotated[int | None, typer.Option(help="seed of the data recipe (default: the card's)")] = None,
     out: Annotated[Path | None, typer.Option(help=OUT_HELP)] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print the model card as JSON")] = False,
