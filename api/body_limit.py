@@ -6,7 +6,8 @@ import json
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from api.problem_details import MEDIA_TYPE, TYPE_BASE
+from api.problem_details import MEDIA_TYPE, rendered
+from domain.errors import TooLargeError
 
 
 class BodyLimit:
@@ -52,15 +53,10 @@ class BodyLimit:
                 raise
 
     async def _refuse(self, scope: Scope, send: Send) -> None:
-        body = json.dumps(
-            {
-                "type": TYPE_BASE + "too-large",
-                "title": "Content Too Large",
-                "status": 413,
-                "detail": f"request bodies are limited to {self.max_bytes} bytes",
-                "instance": scope.get("path", ""),
-            }
-        ).encode()
+        refusal = TooLargeError(f"request bodies are limited to {self.max_bytes} bytes")
+        status, problem, extra = rendered(refusal, scope.get("path", ""))
+        body = json.dumps(problem).encode()
         headers = [(b"content-type", MEDIA_TYPE.encode()), (b"content-length", str(len(body)).encode())]
-        await send({"type": "http.response.start", "status": 413, "headers": headers})
+        headers += [(k.lower().encode(), v.encode()) for k, v in extra.items()]
+        await send({"type": "http.response.start", "status": status, "headers": headers})
         await send({"type": "http.response.body", "body": body})

@@ -25,6 +25,7 @@ from domain.errors import (
     RunEndedError,
     SafetyLimitError,
     ScenarioError,
+    TooLargeError,
     UnauthorizedError,
     UnfastenError,
     UnknownNameError,
@@ -48,22 +49,37 @@ STATUS_OF: tuple[tuple[type[UnfastenError], int, str, dict[str, str]], ...] = (
     (UnauthorizedError, 401, "unauthorized", {"WWW-Authenticate": "APIKey"}),
     (RunEndedError, 409, "run-ended", {}),
     (CapacityError, 429, "too-many-runs", {"Retry-After": "5"}),
+    (TooLargeError, 413, "too-large", {}),
     (RegistryMismatchError, 500, "registry-mismatch", {}),
     (BackendError, 503, "backend-failure", {}),
 )
 
 
-def problem(status: int, slug: str, detail: str, request: Request, **extra: Any) -> JSONResponse:
-    """Return a problem-details response."""
+def problem_body(status: int, slug: str, detail: str, instance: str, **extra: Any) -> dict[str, Any]:
+    """Return an RFC 9457 problem-details body."""
     body: dict[str, Any] = {
         "type": TYPE_BASE + slug,
         "title": HTTPStatus(status).phrase,
         "status": status,
         "detail": detail,
-        "instance": request.url.path,
+        "instance": instance,
     }
     body.update({k: v for k, v in extra.items() if v is not None})
+    return body
+
+
+def problem(status: int, slug: str, detail: str, request: Request, **extra: Any) -> JSONResponse:
+    """Return a problem-details response."""
+    body = problem_body(status, slug, detail, request.url.path, **extra)
     return JSONResponse(body, status_code=status, media_type=MEDIA_TYPE)
+
+
+def rendered(error: UnfastenError, instance: str) -> tuple[int, dict[str, Any], dict[str, str]]:
+    """Return the status, problem body and headers of a domain error (for code outside a handler)."""
+    for cls, status, kind, headers in STATUS_OF:
+        if isinstance(error, cls):
+            return status, problem_body(status, kind, str(error), instance, **domain_extras(error)), headers
+    return 500, problem_body(500, "internal", "the service failed; the fault is logged", instance), {}
 
 
 def domain_extras(error: UnfastenError) -> dict[str, Any]:
@@ -82,15 +98,10 @@ def domain_extras(error: UnfastenError) -> dict[str, Any]:
 async def on_domain_error(request: Request, error: Exception) -> JSONResponse:
     """Map an UnfastenError subclass to its status and problem type."""
     assert isinstance(error, UnfastenError)
-    for cls, status, kind, headers in STATUS_OF:
-        if isinstance(error, cls):
-            if status >= 500:
-                log.error("domain fault on %s: %s", request.url.path, error)
-            response = problem(status, kind, str(error), request, **domain_extras(error))
-            response.headers.update(headers)
-            return response
-    log.error("unmapped domain fault on %s: %r", request.url.path, error)
-    return problem(500, "internal", "the service failed; the fault is logged", request)
+    status, body, headers = rendered(error, request.url.path)
+    if status >= 500:
+        log.error("domain fault on %s: %r", request.url.path, error)
+    return JSONResponse(body, status_code=status, media_type=MEDIA_TYPE, headers=headers)
 
 
 async def on_validation_error(request: Request, error: Exception) -> JSONResponse:

@@ -17,7 +17,8 @@ Faults are exceptions; outcomes are data. The tree::
         ├── NotFoundError         no such run, step or telemetry
         ├── UnauthorizedError     a mutating request without the configured API key
         ├── RunEndedError         the run already ended: it takes no more steps and cannot be cancelled
-        └── CapacityError         every run slot is taken; try again later
+        ├── CapacityError         every run slot is taken; try again later
+        └── TooLargeError         a request body above the configured size
 
 The HTTP mapping of these lives only in ``api/problem_details.py``.
 """
@@ -151,6 +152,10 @@ class RunEndedError(RequestRefusedError):
 
 class CapacityError(RequestRefusedError):
     """Every run slot is taken; the request may be sent again later."""
+
+
+class TooLargeError(RequestRefusedError):
+    """A request body above the configured size (refused before it is read whole)."""
 
 
 def check_registry(kind: str, registered: Iterable[str], declared: Iterable[str]) -> None:
