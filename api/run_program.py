@@ -22,7 +22,8 @@ from domain.outcome import Outcome
 from planner.problem_builder import DomainModel
 from planner.replan_loop import Grounder, LoopConfig, ReplanLoop, RunObserver
 from planner.trace import Trace
-from predicates.grounding import GROUNDINGS, SENSED_BY, ground
+from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY
+from predicates.grounding import grounder as predicate_grounder
 from primitives.robot_executor import RobotExecutor
 from sim.doubles.scripted_cell import ScriptedCell
 from sim.scenario import Scenario, load_scenario, parse_scenario
@@ -74,19 +75,22 @@ def replan_loop(
     observer: RunObserver | None = None,
     should_stop: Callable[[], bool] | None = None,
     *,
-    grounder: Grounder = ground,
+    grounding: str = DEFAULT_MODE,
+    grounder: Grounder | None = None,
     model: DomainModel | None = None,
 ) -> ReplanLoop:
-    """Return the replan loop over ``executor``, grounded by the predicates' registry.
+    """Return the replan loop over ``executor``, grounded by the predicates of mode ``grounding``.
 
-    ``grounder`` may wrap the registry's :func:`~predicates.grounding.ground` (the planner bench
-    records every state it grounds). Raises :class:`~domain.errors.RegistryMismatchError` when
-    the groundings or the executor's actions do not match the PDDL domain both ways.
+    ``grounding`` is ``geometric`` (the hand-set rules) or ``neural`` (the shipped torch models);
+    ``grounder`` replaces it outright (the planner bench wraps :func:`~predicates.grounding.ground`
+    to record every state). Raises :class:`~domain.errors.RegistryMismatchError` when the
+    groundings or the executor's actions do not match the PDDL domain both ways.
     """
     model = model or DomainModel()
     check_registry("grounding", GROUNDINGS, model.predicate_names)
+    chosen = grounder or predicate_grounder(grounding)
     return ReplanLoop(
-        executor, grounder, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop
+        executor, chosen, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop
     )
 
 
@@ -108,9 +112,11 @@ def sim_cell(scenario: Scenario, seed: int) -> Iterator[Cell]:
 CELLS: dict[str, CellFactory] = {"sim": sim_cell, "scripted": scripted_cell}
 
 
-def run_library_scenario(name_or_path: str, seed: int | None = None) -> RunResult:
+def run_library_scenario(
+    name_or_path: str, seed: int | None = None, grounding: str = DEFAULT_MODE
+) -> RunResult:
     """Run a library scenario (or a scenario file) on the simulator, with its own seed by default."""
-    return run_scenario(load_scenario(name_or_path), seed)
+    return run_scenario(load_scenario(name_or_path), seed, grounding=grounding)
 
 
 def run_scenario(
@@ -122,13 +128,15 @@ def run_scenario(
     should_stop: Callable[[], bool] | None = None,
     max_steps: int = 4000,
     time_limit: float | None = None,
+    grounding: str = DEFAULT_MODE,
 ) -> RunResult:
     """Run ``scenario`` (its own seed unless ``seed`` is given) on a cell from ``factory``."""
     seed = scenario.seed if seed is None else seed
     config = LoopConfig(scenario=scenario.name, seed=seed, max_steps=max_steps, time_limit=time_limit)
+    loop_grounder = predicate_grounder(grounding)  # before the world: a bad mode costs no scene
     with factory(scenario, seed) as cell:
         executor = cell.executor if observer is None else AnnouncingExecutor(cell.executor, observer)
-        trace = replan_loop(executor, config, observer, should_stop).run()
+        trace = replan_loop(executor, config, observer, should_stop, grounder=loop_grounder).run()
         return RunResult(trace, None if cell.truth is None else cell.truth())
 
 

@@ -38,3 +38,37 @@ class ContactEvidence:
     window_fz: tuple[float, ...] = ()
     window_fx: tuple[float, ...] = ()
     window_fy: tuple[float, ...] = ()
+
+
+#: Side (cells) of the square crop of :class:`ClearanceEvidence`, and its metric half-width (m).
+CLEARANCE_CROP = 32
+CLEARANCE_HALF_WIDTH = 0.024
+#: Height step (m) of one unit of the crop's height codes; :data:`HOLE` marks a pixel without depth.
+HEIGHT_STEP = 0.0005
+HOLE = -128
+
+
+@dataclass(frozen=True)
+class ClearanceEvidence:
+    """What the eye-in-hand camera saw around a head when target-clear was to be decided.
+
+    The crop is :data:`CLEARANCE_CROP` × :data:`CLEARANCE_CROP` cells spanning
+    ±``half_width`` (m) around the head-top centre in the image, row-major: ``height`` holds
+    int8 codes of the height above the head-top plane along the optical axis in
+    :data:`HEIGHT_STEP` units (:data:`HOLE` where the camera had no depth), ``grey`` the uint8
+    grey level. ``obstruction`` is the fraction of the tool footprint (radius
+    ``footprint_radius``, m, less a nut's stud of radius ``stud_radius``) with something
+    above the head top as the camera measured it; ``head_found`` whether the detector found the
+    head (if not, the crop is centred on the expected head), and ``depth_offset`` (m) how much
+    closer to the camera the found head top is than the expected one (a block lying on the head
+    can pass for it).
+    """
+
+    obstruction: float
+    footprint_radius: float
+    head_found: bool
+    height: bytes = b""
+    grey: bytes = b""
+    stud_radius: float = 0.0
+    depth_offset: float = 0.0
+    half_width: float = CLEARANCE_HALF_WIDTH

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from types import MappingProxyType
 
-from domain.evidence import ContactEvidence
+from domain.evidence import ClearanceEvidence, ContactEvidence
 from domain.geometry import Pose
 from domain.robot_backend import ToolName
 
@@ -54,7 +54,8 @@ class FastenerReading:
     pose: Pose | None = None
     pose_std_mm: float | None = None
     clear_prob: float | None = None
-    obstacle_probs: Mapping[str, float] = field(default_factory=dict)
+    obstacle_probs: Mapping[str, float] = field(default_factory=dict)  # names what lies over it
+    clearance_evidence: ClearanceEvidence | None = None  # the camera crop of the last locate view
     aim_error_mm: float | None = None
     sleeve_force: float | None = None
     contact_evidence: ContactEvidence | None = None  # the probe's measurements at the last contact

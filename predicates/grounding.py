@@ -6,6 +6,10 @@ contact-state predicates (clamped, part-clamped, lost, and secured for screws) a
 grounded from the probe's :class:`~domain.evidence.ContactEvidence` by a
 :class:`~predicates.contact.contact_classifier.ContactClassifier` chosen by mode
 (:data:`GROUNDING_MODES`); the names and signatures are the same in every mode.
+target-clear and obstructs are grounded from locate's camera crop
+(:class:`~domain.evidence.ClearanceEvidence`) by a
+:class:`~predicates.clearance.clearance_classifier.ClearanceClassifier` of the same mode;
+locate's ``obstacle_probs`` only names the obstacle that obstructs.
 A grounding's ``sensed_by`` names the knowledge predicate the problem builder
 clears when the fact is unknown, so that the sensing action gets planned.
 """
@@ -19,6 +23,8 @@ from itertools import product
 from domain.errors import lookup
 from domain.observation import ContactState, FastenerKind, FastenerReading, Observation
 from domain.state import Belief, Fact, State
+from predicates.clearance.clearance_classifier import CachedClearance, ClearanceClassifier
+from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.contact.contact_classifier import CachedContact, ContactClassifier
 from predicates.contact.contact_rule import ContactRule
 
@@ -83,9 +89,35 @@ def _secured(classifier: ContactClassifier) -> GroundingFn:
     return ground
 
 
-def _obstructs(obs: Observation, args: tuple[str, ...]) -> Belief:
-    p = obs.fasteners[args[1]].obstacle_probs.get(args[0])
-    return FALSE if p is None else _probability(p)
+def _clear(classifier: ClearanceClassifier) -> GroundingFn:
+    """Ground target-clear from the camera's crop; a reading without one keeps its ``clear_prob``."""
+    source = f"{classifier.name} v{classifier.version}"
+
+    def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
+        reading = _reading(obs, args)
+        if reading.clearance_evidence is None:
+            return _probability(reading.clear_prob)
+        p = classifier.clear_probability(reading.clearance_evidence)
+        return Belief(p >= 0.5, max(p, 1.0 - p), source)
+
+    return ground
+
+
+def _obstructs(classifier: ClearanceClassifier) -> GroundingFn:
+    """Ground obstructs(o, f): the obstacle is named by locate, whether it lies over f by the crop."""
+    clear = _clear(classifier)
+
+    def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
+        reading = obs.fasteners[args[1]]
+        p = reading.obstacle_probs.get(args[0])
+        if p is None:
+            return FALSE
+        if reading.clearance_evidence is None:
+            return _probability(p)
+        belief = clear(obs, args[1:])
+        return Belief(not belief.value, belief.confidence, belief.source)
+
+    return ground
 
 
 def _tool_idle(obs: Observation, args: tuple[str, ...]) -> Belief:
@@ -102,12 +134,15 @@ def _grasped(obs: Observation, args: tuple[str, ...]) -> Belief:
     return FALSE if p is None else _probability(p)
 
 
-def _target_clear(obs: Observation, args: tuple[str, ...]) -> Belief:
-    return _probability(_reading(obs, args).clear_prob)
+def groundings(
+    contact: ContactClassifier, clearance: ClearanceClassifier | None = None
+) -> dict[str, Grounding]:
+    """Return the registry with the contact state grounded by ``contact``, target-clear by ``clearance``.
 
-
-def groundings(contact: ContactClassifier) -> dict[str, Grounding]:
-    """Return the registry with the contact-state predicates grounded by ``contact``."""
+    A "clear" answer of ``clearance`` abstains below its ``clear_threshold`` (the predicate's
+    threshold), since a falsely clear head sends the tool into a cable.
+    """
+    clearance = clearance or CachedClearance(ClearanceRule())
     return {
         "is-screw": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.SCREW)),
         "is-nut": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.NUT)),
@@ -119,8 +154,10 @@ def groundings(contact: ContactClassifier) -> dict[str, Grounding]:
         "located": Grounding(
             lambda o, a: _flag((s := _reading(o, a).pose_std_mm) is not None and s <= POSE_STD_MM)
         ),
-        "target-clear": Grounding(_target_clear, sensed_by="located"),
-        "obstructs": Grounding(_obstructs, ("obstacle", "fastener"), sensed_by="located"),
+        "target-clear": Grounding(
+            _clear(clearance), threshold=clearance.clear_threshold, sensed_by="located"
+        ),
+        "obstructs": Grounding(_obstructs(clearance), ("obstacle", "fastener"), sensed_by="located"),
         "aimed": Grounding(_aimed),
         "engaged": Grounding(
             lambda o, a: _flag((f := _reading(o, a).sleeve_force) is not None and f >= CONTACT_N)
@@ -151,7 +188,7 @@ def groundings(contact: ContactClassifier) -> dict[str, Grounding]:
 GROUNDING_MODES = ("geometric", "neural")
 DEFAULT_MODE = "geometric"
 
-GROUNDINGS = groundings(CachedContact(ContactRule()))
+GROUNDINGS = groundings(CachedContact(ContactRule()), CachedClearance(ClearanceRule()))
 TOOLS = ("nut-runner", "gripper")
 SENSED_BY: dict[str, str] = {name: g.sensed_by for name, g in GROUNDINGS.items() if g.sensed_by}
 THRESHOLDS: dict[str, float] = {name: g.threshold for name, g in GROUNDINGS.items()}
@@ -172,11 +209,22 @@ def contact_classifier(mode: str) -> ContactClassifier:
     return CachedContact(load_contact_net())
 
 
+def clearance_classifier(mode: str) -> ClearanceClassifier:
+    """Return the target-clear grounding of ``mode`` (the neural one loads its shipped weights)."""
+    lookup({m: m for m in GROUNDING_MODES}, mode, "grounding mode")
+    if mode == "geometric":
+        return CachedClearance(ClearanceRule())
+    from predicates.clearance.clearance_net import load_clearance_net  # torch loads only when asked
+
+    return CachedClearance(load_clearance_net())
+
+
 class Grounder:
     """Grounds every predicate of a registry over every argument tuple of an observation."""
 
     def __init__(self, registry: dict[str, Grounding]) -> None:
         self.registry = registry
+        self.thresholds = {name: g.threshold for name, g in registry.items()}
 
     def __call__(self, obs: Observation) -> State:
         """Ground every predicate; keep the facts that are true or unknown."""
@@ -187,12 +235,12 @@ class Grounder:
                 if belief.value or belief.confidence < grounding.threshold:
                     beliefs[Fact(name, args)] = belief
         kinds = {fid: r.kind.value for fid, r in obs.fasteners.items()}
-        return State(fasteners=kinds, obstacles=obs.obstacles, beliefs=beliefs, thresholds=THRESHOLDS)
+        return State(fasteners=kinds, obstacles=obs.obstacles, beliefs=beliefs, thresholds=self.thresholds)
 
 
 def grounder(mode: str = DEFAULT_MODE) -> Grounder:
     """Return the grounder of ``mode``: ``geometric`` (hand-set rules) or ``neural`` (torch models)."""
-    return Grounder(groundings(contact_classifier(mode)))
+    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode)))
 
 
 ground = Grounder(GROUNDINGS)

@@ -23,7 +23,10 @@ TARGETS = (
 
 RowMaker = Callable[[int, int, Progress], list[BenchRow]]
 # model name → "module:function" taking (held-out samples, seed, progress) and returning its rows
-PREDICATE_BENCHES: dict[str, str] = {}
+PREDICATE_BENCHES: dict[str, str] = {
+    "contact-state": "api.bench.contact_state_bench:contact_state_rows",
+    "target-clear": "api.bench.target_clear_bench:target_clear_rows",
+}
 
 
 def run_predicates_bench(

@@ -71,6 +71,9 @@ def run(
         Path | None, typer.Option("--trace", help="trace JSON path (default traces/SCENARIO-seedN.json)")
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print the run summary as JSON")] = False,
+    grounding: Annotated[
+        str, typer.Option(help="predicate groundings: geometric (hand-set rules) or neural (torch models)")
+    ] = "geometric",
 ) -> None:
     """Unfasten a simulated pack: plan, dispatch each action to its robot skill, re-ground, replan."""
     from rich.console import Console
@@ -78,11 +81,13 @@ def run(
 
     from api.telemetry_files import TelemetryFiles, telemetry_dir
     from api.trace_summary import print_summary, write_trace
-    from domain.errors import UnfastenError
+    from domain.errors import UnfastenError, lookup
     from planner.trace import RunStatus
+    from predicates.grounding import GROUNDING_MODES
     from sim.scenario import load_scenario
 
     try:
+        lookup({m: m for m in GROUNDING_MODES}, grounding, "grounding mode")
         world = load_scenario(scenario)
     except UnfastenError as exc:
         typer.echo(f"error: {exc}", err=True)
@@ -95,7 +100,7 @@ def run(
     with Progress(*columns, console=Console(stderr=True), transient=True, disable=as_json) as progress:
         task = progress.add_task("building the world", total=len(world.fasteners))
         observer = TelemetryFiles(telemetry_dir(path), _Progress(progress, task))
-        trace = run_scenario(world, seed, observer=observer).trace
+        trace = run_scenario(world, seed, observer=observer, grounding=grounding).trace
     write_trace(trace, path)
     if as_json:
         typer.echo(json.dumps(summary(trace)))

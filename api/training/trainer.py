@@ -35,7 +35,24 @@ class Trainer:
         return train(samples, seed, out_dir, progress)
 
 
-TRAINERS: dict[str, Trainer] = {}
+TRAINERS: dict[str, Trainer] = {
+    "contact-state": Trainer(
+        name="contact-state",
+        predicates=("clamped", "part-clamped", "lost"),
+        description="sleeve contact state (success / part / lost) from the probe evidence and force window",
+        default_samples=1600,
+        default_seed=0,
+        entry="api.training.contact_state:train_contact_state",
+    ),
+    "target-clear": Trainer(
+        name="target-clear",
+        predicates=("target-clear", "obstructs"),
+        description="is something (cable, foam) over the fastener head, from the RGB-D crop around it",
+        default_samples=6000,
+        default_seed=0,
+        entry="api.training.target_clear:train_target_clear",
+    ),
+}
 
 
 def trainer_for(name: str) -> Trainer:

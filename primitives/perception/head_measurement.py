@@ -15,10 +15,12 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.evidence import ClearanceEvidence
 from domain.frames import yaw_in_frame
 from domain.geometry import CameraFrame
 from domain.iso_hex import HexSize
 from primitives.perception.camera_model import direction_to_world, focal, pixel_ray, project, to_world
+from primitives.perception.clearance_crop import clearance_evidence
 from primitives.perception.detector import Detection, ScrewDetector
 from primitives.perception.hex_pose import estimate_hex, wrap_periodic
 from primitives.perception.plane_fit import (
@@ -49,6 +51,7 @@ class HeadView:
     normal_std: float = 0.0
     protrusion: float | None = None  # head top above the cover plane (m)
     detection: Detection | None = None
+    clearance: ClearanceEvidence | None = None  # the crop the obstruction was measured in
 
 
 @dataclass(frozen=True)
@@ -68,7 +71,12 @@ class HeadMeasurer:
         f = focal(frame.intrinsics)
         detection = self._pick(frame, u0, v0, f * self.dims.s / d0)
         if detection is None:
-            return HeadView(found=False, obstruction=self._obstruction(frame, u0, v0, d0))
+            blocked = self._obstruction(frame, u0, v0, d0)
+            return HeadView(
+                found=False,
+                obstruction=blocked,
+                clearance=self._clearance(frame, (u0, v0, d0), blocked, None),
+            )
         u, v, yaw_img, z_hex = self._refine(frame, detection, f)
         z = self._fuse_depth(frame, u, v, z_hex, f * self.dims.s / d0)
         point_cam = pixel_ray(frame.intrinsics, u, v) * z
@@ -98,6 +106,9 @@ class HeadMeasurer:
             normal_std=normal_std,
             protrusion=protrusion,
             detection=detection,
+            clearance=self._clearance(
+                frame, (u, v, float(point_cam[2])), obstruction, d0 - float(point_cam[2])
+            ),
         )
 
     def _pick(self, frame: CameraFrame, u0: float, v0: float, flats_px: float) -> Detection | None:
@@ -190,6 +201,21 @@ class HeadMeasurer:
             return least_squares_plane(points[inside], toward=-head_cam).normal, 0.035
         normal = three_point_normal(points[inside], toward=-head_cam)
         return (normal if normal is not None else fallback), 0.15
+
+    def _clearance(
+        self, frame: CameraFrame, centre: tuple[float, float, float], obstruction: float, offset: float | None
+    ) -> ClearanceEvidence:
+        """Return the crop around pixel ``centre`` (u, v, head-top depth); ``offset`` None: no head found."""
+        stud = 0.36 * self.dims.s if self.kind == "nut" else 0.0
+        return clearance_evidence(
+            frame,
+            centre,
+            obstruction,
+            self.footprint_radius,
+            found=offset is not None,
+            stud_radius=stud,
+            depth_offset=offset or 0.0,
+        )
 
     def _obstruction(self, frame: CameraFrame, u0: float, v0: float, d0: float) -> float:
         """Return the fraction of the tool footprint with something closer than the head top."""

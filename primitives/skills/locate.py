@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.evidence import ClearanceEvidence
 from domain.frames import frame_from_normal, pose_at, rotation_matrix
 from domain.geometry import Pose
 from domain.iso_hex import hex_size
@@ -50,6 +51,11 @@ class LocateResult:
     def obstruction(self) -> float:
         """Return the largest obstructed fraction over the views."""
         return max((v.obstruction for v in self.views), default=0.0)
+
+    def clearance(self) -> ClearanceEvidence | None:
+        """Return the crop of the most obstructed view, the evidence target-clear is grounded from."""
+        worst = max(self.views, key=lambda v: v.obstruction, default=None)
+        return None if worst is None else worst.clearance
 
 
 class Locate(Primitive):
@@ -142,13 +148,21 @@ class Locate(Primitive):
         over = {name: 0.97 for name, under in ctx.memory.obstacles.items() if under == fid}
         if obstruction < OBSTRUCTED:
             over = {name: 0.03 for name in over}
+        # the rule's probability stays for push's retry; groundings decide from the evidence
         clear = float(np.clip(1.0 - obstruction / OBSTRUCTED, 0.02, 0.98))
+        evidence = result.clearance()
         kalman = result.kalman
         if not result.seen:
             if obstruction >= OBSTRUCTED:
                 # the head is hidden: keep the drawing's estimate, good enough to push the obstacle off
                 pose = pose_at(kalman.position, frame_from_normal(kalman.normal))
-                updated = reading.updated(pose=pose, pose_std_mm=1.0, clear_prob=clear, obstacle_probs=over)
+                updated = reading.updated(
+                    pose=pose,
+                    pose_std_mm=1.0,
+                    clear_prob=clear,
+                    obstacle_probs=over,
+                    clearance_evidence=evidence,
+                )
                 return Outcome(
                     OutcomeStatus.SUCCEEDED,
                     reason=f"head hidden under {obstacle}",
@@ -159,6 +173,7 @@ class Locate(Primitive):
                 fault=Fault.UNREACHABLE,
                 fault_reason=f"{fid}: no {reading.size} head seen within the drawing's tolerance",
                 clear_prob=clear,
+                clearance_evidence=evidence,
             )
             return Outcome(OutcomeStatus.FAILED, reason=missing.fault_reason, readings=(missing,))
         notes = ctx.memory.of(fid)
@@ -171,6 +186,7 @@ class Locate(Primitive):
             pose_std_mm=kalman.position_std() * 1000.0,
             clear_prob=clear,
             obstacle_probs=over,
+            clearance_evidence=evidence,
         )
         return Outcome(
             OutcomeStatus.SUCCEEDED,
@@ -188,4 +204,3 @@ class Locate(Primitive):
             pose = prior.nominal_pose
         rot = rotation_matrix(pose.orientation)
         return np.asarray(pose.position, dtype=np.float64), np.asarray(rot[:, 2], dtype=np.float64)
-

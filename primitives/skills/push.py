@@ -44,7 +44,8 @@ class Push(Primitive):
         normal = rotation_matrix(reading.pose.orientation)[:, 2]
         blob = self._obstacle_points(ctx, centre, normal)
         if blob is None or len(blob) < 10:
-            cleared = reading.updated(clear_prob=0.9, obstacle_probs={obstacle: 0.1})
+            # no view of the head here: drop the old crop, which showed the obstacle still over it
+            cleared = reading.updated(clear_prob=0.9, obstacle_probs={obstacle: 0.1}, clearance_evidence=None)
             return Outcome(
                 OutcomeStatus.SUCCEEDED, reason="nothing over the fastener any more", readings=(cleared,)
             )

@@ -13,7 +13,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from domain.errors import lookup
-from domain.evidence import ContactEvidence
+from domain.evidence import (
+    CLEARANCE_CROP,
+    CLEARANCE_HALF_WIDTH,
+    HEIGHT_STEP,
+    ClearanceEvidence,
+    ContactEvidence,
+)
 from domain.geometry import Pose
 from domain.iso_hex import ISO_SIZES
 from domain.observation import (
@@ -29,13 +35,15 @@ from domain.robot_backend import ToolName
 
 CONTACT_SLEEVE_FORCE = 12.0  # N the double reports after every contact reading, lost contact included
 SOCKET_DEPTH, PROTRUSION = 0.0054, 0.0064  # m: an M10 head in the 12-point socket
-TURNS = (0.05, -0.1)  # rad a socket that is not over the flats turns in the low-torque test
+# rad a socket that is not over the flats turns in the low-torque test (the whole test, as in the sim)
+TURNS = (0.24, -0.478)
+SEATED = 0.0005  # m the simulated rim sits below a state's nominal offset once pressed to F*
 # Rim offset (m) of a sure and of an unsure probe per state: an unsure one lies between two states,
 # where a grounding's best guess is still the state but far below the confidence a fact needs.
 RIM_OFFSET = {
-    ContactState.SUCCESS: (-SOCKET_DEPTH, -0.0103),
-    ContactState.PART: (0.0, -0.0035),
-    ContactState.LOST: (-PROTRUSION, -0.0033),
+    ContactState.SUCCESS: (-SOCKET_DEPTH - SEATED, -0.0103),
+    ContactState.PART: (0.0002, -0.0028),
+    ContactState.LOST: (-PROTRUSION - SEATED, -0.0033),
 }
 DURATION_S = {
     "change-tool": 8.0,
@@ -218,14 +226,23 @@ class ScriptedCell:
         t = self.cell.truths[args[0]]
         probs = {t.obstacle: 0.95} if t.obstacle else {}
         clear = 0.04 if t.obstacle else 0.97
-        return self._update(args[0], pose=t.pose, pose_std_mm=0.3, clear_prob=clear, obstacle_probs=probs)
+        return self._update(
+            args[0],
+            pose=t.pose,
+            pose_std_mm=0.3,
+            clear_prob=clear,
+            obstacle_probs=probs,
+            clearance_evidence=clearance_crop(t.obstacle is not None),
+        )
 
     def _push(self, args: tuple[str, ...]) -> Outcome:
         obstacle, fid = args
         t = self.cell.truths[fid]
         if t.obstacle == obstacle:
             t.obstacle = None
-        return self._update(fid, clear_prob=0.97, obstacle_probs={obstacle: 0.03})
+        return self._update(
+            fid, clear_prob=0.97, obstacle_probs={obstacle: 0.03}, clearance_evidence=clearance_crop(False)
+        )
 
     def _mate(self, args: tuple[str, ...]) -> Outcome:
         if self.cell.truths[args[0]].obstacle:
@@ -247,7 +264,9 @@ class ScriptedCell:
 
     def _search(self, args: tuple[str, ...]) -> Outcome:
         self.cell.truths[args[0]].contact = ContactState.INIT
-        return self._update(args[0], contact_evidence=None, sleeve_force=0.0, force_estimate=Pose((0.0, 0.0, 0.0)))
+        return self._update(
+            args[0], contact_evidence=None, sleeve_force=0.0, force_estimate=Pose((0.0, 0.0, 0.0))
+        )
 
     def _reinsert(self, args: tuple[str, ...]) -> Outcome:
         ok = self.rng.random() < self.rates.reinsert_success
@@ -313,17 +332,43 @@ class ScriptedCell:
 def probe_evidence(state: ContactState, sure: bool) -> ContactEvidence:
     """Return the probe evidence a clean probe of ``state`` gives (an ambiguous one if not ``sure``).
 
-    Clamped: the rim is down on the cover and the socket does not turn; part clamp: the rim sits
-    on the head top and slides off it in one move; lost: the rim is beside the head and turns.
+    Clamped: the rim is down over the head and the socket does not turn; part clamp: the rim sits
+    on the head top and the socket turns; lost: the rim is beside the head and turns. The values
+    are the simulator's (an M10 probed at F*): the lateral moves neither stop nor shift the sleeve.
     """
     stalled = state is ContactState.SUCCESS
-    dropped = state is ContactState.PART
     return ContactEvidence(
         rim_offset=RIM_OFFSET[state][0 if sure else 1],
         lateral_rise=(0.0, 0.0, 0.0, 0.0),
         stopped=(False, False, False, False),
-        sleeve_change=(-6.0 if dropped else 0.0, 0.0, 0.0, 0.0),
+        sleeve_change=(0.0, 0.0, 0.0, 0.0),
         turn_angles=(0.0, 0.0) if stalled else TURNS,
         socket_depth=SOCKET_DEPTH,
         protrusion=PROTRUSION,
+    )
+
+
+def clearance_crop(obstructed: bool) -> ClearanceEvidence:
+    """Return the camera evidence of a clean view of an M10 head, with a cable across it if ``obstructed``.
+
+    The head top is the zero of the crop's heights and the cover lies a head height below it; the
+    cable (10 mm thick, 10 mm wide) lies across the centre and covers 42 % of the tool footprint.
+    """
+    cell = 2 * CLEARANCE_HALF_WIDTH / CLEARANCE_CROP
+    steps = (np.arange(CLEARANCE_CROP) + 0.5) * cell - CLEARANCE_HALF_WIDTH
+    x, y = np.meshgrid(steps, steps)
+    head = np.hypot(x, y) <= 0.0085
+    height = np.where(head, 0.0, -PROTRUSION)
+    grey = np.where(head, 170, 90)
+    if obstructed:
+        cable = np.abs(x - y) / np.sqrt(2.0) <= 0.005
+        height = np.where(cable, 0.010, height)
+        grey = np.where(cable, 130, grey)
+    codes = np.clip(np.rint(height / HEIGHT_STEP), -127, 127).astype(np.int8)
+    return ClearanceEvidence(
+        obstruction=0.42 if obstructed else 0.0,
+        footprint_radius=0.015,
+        head_found=not obstructed,
+        height=codes.tobytes(),
+        grey=grey.astype(np.uint8).tobytes(),
     )
