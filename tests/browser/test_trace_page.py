@@ -8,7 +8,7 @@ from api.run_program import replan_loop
 from api.trace_summary import write_trace
 from domain.observation import Fault
 from planner.replan_loop import LoopConfig
-from sim.doubles.scripted_cell import ScriptedCell
+from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates
 
 
 @pytest.fixture(scope="module")
@@ -34,3 +34,16 @@ def test_viewer_screenshot_is_a_picture(page, screenshot):
     path, _ = page
     png = screenshot(path.as_uri())
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+
+
+@pytest.mark.browser
+def test_viewer_shows_which_grounding_decided_and_its_abstentions(tmp_path, dump_dom):
+    cell = ScriptedCell.random_pack(1, seed=3, rates=ScriptedRates(unsure_probe=1.0, obstacle=0.0))
+    trace = replan_loop(cell, LoopConfig(scenario="browser-abstain", seed=3)).run()
+    abstained = next(
+        s.index for s in trace.steps if any(b.source and not b.known for b in s.state)
+    )  # an unsure probe leaves the contact state unknown: the rule abstained
+    path = write_trace(trace, tmp_path / "abstain.json")
+    dom = dump_dom(f"{path.as_uri()}#step={abstained}")
+    assert "grounded by" in dom and "contact-rule v1" in dom
+    assert ">abstained<" in dom
