@@ -16,10 +16,12 @@ import hashlib
 import io
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
+from numpy.typing import NDArray
 from torch import nn
 
 from api.training.contact_data import NOMINAL, PLACEMENTS, ContactSample, Progress, cached
@@ -140,30 +142,68 @@ def metrics(probs: np.ndarray, truth: Sequence[ContactState]) -> tuple[dict[str,
 def train_contact_state(samples: int, seed: int, out_dir: Path | None, progress: Progress) -> ModelCard:
     """Generate ``samples`` labelled probes from ``seed``, fit, calibrate, test; write weights and card."""
     made = cached(samples, seed, NOMINAL, progress)
-    data = made.samples
-    parts = split(data, seed)
+    parts = split(made.samples, seed)
     progress(" · ".join(f"{k} {len(v)}" for k, v in parts.items()))
+    fitted = _fit_calibrated(parts, seed, progress)
+    scores, recall = metrics(fitted.test_probs, [s.label for s in parts["test"]])
+    directory = out_dir or WEIGHTS_DIR
+    directory.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()
+    torch.save(fitted.model.state_dict(), buffer)
+    weights = buffer.getvalue()
+    (directory / f"{NAME}.pt").write_bytes(weights)
+    metrics_of_card = {
+        **scores,
+        "fitted_temperature": fitted.fitted_temperature,
+        **({"generation_seconds": made.seconds} if made.seconds is not None else {}),
+    }
+    card = _card(fitted, weights, len(made.samples), samples, seed, metrics_of_card, recall)
+    temperature = fitted.temperature
+    card.write(directory)
+    progress(f"test: accuracy {scores['accuracy']:.4f}, ECE {scores['ece']:.4f}, T={temperature:.3f}")
+    return card
+
+
+@dataclass(frozen=True)
+class _Fitted:
+    """A trained, calibrated model and what calibration and the test split said."""
+
+    model: ContactNet
+    temperature: float
+    fitted_temperature: float
+    seconds: float
+    test_probs: NDArray[np.float64]
+
+
+def _fit_calibrated(parts: dict[str, list[ContactSample]], seed: int, progress: Progress) -> _Fitted:
+    """Fit on the train split, temperature-scale on validation, and score the test split (one core)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # one core: the simulator and the other trainers keep the other
     try:
-        fit_start = time.perf_counter()
+        start = time.perf_counter()
         model = fit(parts["train"], parts["validation"], seed, progress)
         fitted_t = fit_temperature(logits_of(model, parts["validation"]), labels_of(parts["validation"]))
         # a validation split the model gets all right drives T towards 0 (ever sharper, never wrong
         # there): it cannot say how sharp to be, so calibration may soften the model but never sharpen it
         temperature = max(fitted_t, MIN_TEMPERATURE)
-        fitted = time.perf_counter() - fit_start
+        seconds = time.perf_counter() - start
         probs = torch.softmax(logits_of(model, parts["test"]) / temperature, dim=1).numpy()
     finally:
         torch.set_num_threads(threads)
-    scores, recall = metrics(probs, [s.label for s in parts["test"]])
-    directory = out_dir or WEIGHTS_DIR
-    directory.mkdir(parents=True, exist_ok=True)
-    buffer = io.BytesIO()
-    torch.save(model.state_dict(), buffer)
-    weights = buffer.getvalue()
-    (directory / f"{NAME}.pt").write_bytes(weights)
-    card = ModelCard(
+    return _Fitted(model, temperature, fitted_t, seconds, np.asarray(probs, dtype=np.float64))
+
+
+def _card(
+    fitted: _Fitted,
+    weights: bytes,
+    made: int,
+    samples: int,
+    seed: int,
+    scores: dict[str, float],
+    recall: dict[str, float],
+) -> ModelCard:
+    """Return the model card of freshly trained weights."""
+    return ModelCard(
         name=NAME,
         version=f"{VERSION}-{hashlib.sha256(weights).hexdigest()[:8]}",
         task="contact state of the nut-runner's sleeve on a screw head: success / part / lost",
@@ -173,27 +213,20 @@ def train_contact_state(samples: int, seed: int, out_dir: Path | None, progress:
         "the geometric rule's log posterior) + force window fz/fx/fy (masked when empty)",
         architecture=f"Conv1d(3→8→8, k3) mean+max pooled, masked; "
         f"MLP ({PROBE_FEATURES}+16)→{HIDDEN}→{HIDDEN}→3; temperature-scaled",
-        parameters=sum(p.numel() for p in model.parameters()),
+        parameters=sum(p.numel() for p in fitted.model.parameters()),
         weights_file=f"{NAME}.pt",
         weights_bytes=len(weights),
         recipe=DataRecipe(
             generator="api.training.contact_data:generate",
-            samples=len(data),
+            samples=made,
             seed=seed,
             randomisation={**NOMINAL.as_recipe(), "sizes": "M5–M20", "placements_per_screw": PLACEMENTS,
                            "augment_bias_n": AUGMENT_BIAS, "augment_noise_n": AUGMENT_NOISE},
             split=SPLIT,
         ),
-        temperature=temperature,
-        metrics={
-            **scores,
-            "fitted_temperature": fitted_t,
-            **({"generation_seconds": made.seconds} if made.seconds is not None else {}),
-        },
+        temperature=fitted.temperature,
+        metrics=scores,
         per_class_recall=recall,
-        training_seconds=round(fitted, 1),
+        training_seconds=round(fitted.seconds, 1),
         command=f"unfasten train contact-state --n {samples} --seed {seed}",
     )
-    card.write(directory)
-    progress(f"test: accuracy {scores['accuracy']:.4f}, ECE {scores['ece']:.4f}, T={temperature:.3f}")
-    return card
