@@ -15,6 +15,7 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from api.bench.bench_row import BenchRow
 from api.bench.report import Progress
@@ -27,19 +28,26 @@ CONDITIONS: dict[str, int] = {"nominal": 0, "randomised": 1}  # condition → se
 BAND = (0.06, 0.18)  # true covered fraction around the 12 % label boundary, where labels are near-ties
 
 
-def _rows(
-    condition: str, grounding: str, classifier: ClearanceClassifier, samples: Sequence[ClearanceSample]
-) -> tuple[list[BenchRow], float]:
+def _timed(
+    classifier: ClearanceClassifier, samples: Sequence[ClearanceSample]
+) -> tuple[NDArray[np.float64], float]:
+    """Return P(clear) of every sample and the mean milliseconds per call on one thread."""
     import torch
 
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         start = time.perf_counter()
-        p = np.array([classifier.clear_probability(s.evidence) for s in samples])
-        ms = (time.perf_counter() - start) / max(len(samples), 1) * 1000
+        p = np.array([classifier.clear_probability(s.evidence) for s in samples], dtype=np.float64)
+        return p, (time.perf_counter() - start) / max(len(samples), 1) * 1000
     finally:
         torch.set_num_threads(threads)
+
+
+def _rows(
+    condition: str, grounding: str, classifier: ClearanceClassifier, samples: Sequence[ClearanceSample]
+) -> tuple[list[BenchRow], float]:
+    p, ms = _timed(classifier, samples)
     threshold = classifier.clear_threshold
     scores, recall = metrics(p, [s.obstructed for s in samples], threshold)
     neural = grounding == "neural"
