@@ -150,30 +150,17 @@ class Locate(Primitive):
             over = {name: 0.03 for name in over}
         # the rule's probability stays for push's retry; groundings decide from the evidence
         clear = float(np.clip(1.0 - obstruction / OBSTRUCTED, 0.02, 0.98))
-        evidence = result.clearance()
+        sensed = reading.updated(clear_prob=clear, clearance_evidence=result.clearance())
         kalman = result.kalman
+        if not result.seen and obstruction >= OBSTRUCTED:
+            # the head is hidden: keep the drawing's estimate, good enough to push the obstacle off
+            pose = pose_at(kalman.position, frame_from_normal(kalman.normal))
+            hidden = sensed.updated(pose=pose, pose_std_mm=1.0, obstacle_probs=over)
+            return self._located(ctx, hidden, f"head hidden under {obstacle}")
         if not result.seen:
-            if obstruction >= OBSTRUCTED:
-                # the head is hidden: keep the drawing's estimate, good enough to push the obstacle off
-                pose = pose_at(kalman.position, frame_from_normal(kalman.normal))
-                updated = reading.updated(
-                    pose=pose,
-                    pose_std_mm=1.0,
-                    clear_prob=clear,
-                    obstacle_probs=over,
-                    clearance_evidence=evidence,
-                )
-                return Outcome(
-                    OutcomeStatus.SUCCEEDED,
-                    reason=f"head hidden under {obstacle}",
-                    readings=(updated,),
-                    obstacles=tuple(sorted(ctx.memory.obstacles)),
-                )
-            missing = reading.updated(
+            missing = sensed.updated(
                 fault=Fault.UNREACHABLE,
                 fault_reason=f"{fid}: no {reading.size} head seen within the drawing's tolerance",
-                clear_prob=clear,
-                clearance_evidence=evidence,
             )
             return Outcome(OutcomeStatus.FAILED, reason=missing.fault_reason, readings=(missing,))
         notes = ctx.memory.of(fid)
@@ -181,19 +168,15 @@ class Locate(Primitive):
         notes.protrusion = float(np.median(protrusions)) if protrusions else None
         notes.yaw = result.yaw
         pose = pose_at(kalman.position, frame_from_normal(kalman.normal, result.yaw or 0.0))
-        updated = reading.updated(
-            pose=pose,
-            pose_std_mm=kalman.position_std() * 1000.0,
-            clear_prob=clear,
-            obstacle_probs=over,
-            clearance_evidence=evidence,
-        )
-        return Outcome(
-            OutcomeStatus.SUCCEEDED,
-            reason=f"{len(result.seen)} view(s), σ={kalman.position_std() * 1000:.2f} mm",
-            readings=(updated,),
-            obstacles=tuple(sorted(ctx.memory.obstacles)),
-        )
+        std_mm = kalman.position_std() * 1000.0
+        located = sensed.updated(pose=pose, pose_std_mm=std_mm, obstacle_probs=over)
+        return self._located(ctx, located, f"{len(result.seen)} view(s), σ={std_mm:.2f} mm")
+
+    @staticmethod
+    def _located(ctx: Context, reading: FastenerReading, reason: str) -> Outcome:
+        """Return a located reading with the obstacles seen so far."""
+        seen = tuple(sorted(ctx.memory.obstacles))
+        return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(reading,), obstacles=seen)
 
     @staticmethod
     def _start(ctx: Context, reading: FastenerReading) -> tuple[FloatArray, FloatArray]:
