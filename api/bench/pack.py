@@ -35,19 +35,28 @@ class _KindTally:
     scenarios: set[str] = field(default_factory=set)
 
 
-def run_pack_bench(scenarios: Sequence[str] = (), progress: Progress | None = None) -> BenchReport:
-    """Run ``scenarios`` (default: the whole library) and count outcomes per fault kind."""
+def run_pack_bench(
+    scenarios: Sequence[str] = (),
+    progress: Progress | None = None,
+    groundings: Sequence[str] = ("geometric",),
+) -> BenchReport:
+    """Run ``scenarios`` (default: the whole library) per grounding mode; count outcomes per fault kind.
+
+    With more than one grounding mode the rows stand side by side, their case naming the mode.
+    """
     names = list(scenarios) or list(library())
-    tallies: dict[str, _KindTally] = {}
-    for name in names:
-        if progress is not None:
-            progress(name)
-        _pack_scenario(name, tallies)
     rows: list[BenchRow] = []
-    for kind, tally in tallies.items():
-        rows += _kind_rows(kind, tally)
-    title = f"bench pack · {len(names)} library scenarios through the planner loop"
-    return BenchReport("pack", title, tuple(rows), TARGETS, trials=len(names))
+    for grounding in groundings:
+        tallies: dict[str, _KindTally] = {}
+        for name in names:
+            if progress is not None:
+                progress(f"{name} · {grounding}")
+            _pack_scenario(name, tallies, grounding)
+        for kind, tally in tallies.items():
+            rows += _kind_rows(kind if len(groundings) == 1 else f"{kind} · {grounding}", tally)
+    modes = ", ".join(groundings)
+    title = f"bench pack · {len(names)} library scenarios through the planner loop · {modes} groundings"
+    return BenchReport("pack", title, tuple(rows), TARGETS, trials=len(names) * len(groundings))
 
 
 def _kind_rows(kind: str, t: _KindTally) -> list[BenchRow]:
@@ -63,11 +72,11 @@ def _kind_rows(kind: str, t: _KindTally) -> list[BenchRow]:
     ]
 
 
-def _pack_scenario(name: str, tallies: dict[str, _KindTally]) -> None:
-    """Run one scenario and add its fasteners to the per-kind tallies."""
+def _pack_scenario(name: str, tallies: dict[str, _KindTally], grounding: str = "geometric") -> None:
+    """Run one scenario with the groundings of ``grounding`` and add its fasteners to the tallies."""
     scenario = load_scenario(name)
     start = time.perf_counter()
-    result = run_scenario(scenario)
+    result = run_scenario(scenario, grounding=grounding)
     wall = time.perf_counter() - start
     trace, truth = result.trace, result.truth
     assert truth is not None, "a simulated cell reports its ground truth"

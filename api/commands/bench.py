@@ -68,25 +68,40 @@ def bench_locate(
 def bench_insert(
     n: Annotated[int, typer.Option("--n", min=1, help="insertions")] = 200,
     seed: Annotated[int, typer.Option(help="seed of the offsets")] = 0,
+    grounding: Annotated[
+        str, typer.Option(help="who decides the contact state: geometric or neural")
+    ] = "geometric",
     as_json: JsonOption = False,
 ) -> None:
     """§IV.C: insertions from 2.5–9.5 mm off; success, re-inserts, and the probe's confusion matrix."""
     from api.bench.report import print_report
     from api.bench.skills import run_insert_bench
 
-    print_report(run_insert_bench(n, seed), as_json)
+    print_report(run_insert_bench(n, seed, grounding), as_json)
 
 
 def bench_pack(
     scenarios: Annotated[str, typer.Option(help="comma-separated library names (default: all)")] = "",
+    grounding: Annotated[
+        str, typer.Option(help="comma-separated grounding modes, side by side (geometric, neural)")
+    ] = "geometric",
     as_json: JsonOption = False,
 ) -> None:
     """Every library scenario through the loop: removed / handed over / wrongly reported per fault kind."""
     from api.bench.pack import run_pack_bench
     from api.bench.report import print_report, progress_printer
+    from domain.errors import UnknownNameError, lookup
+    from predicates.grounding import GROUNDING_MODES
 
     names = [s for s in scenarios.split(",") if s]
-    print_report(run_pack_bench(names, progress_printer(not as_json)), as_json)
+    modes = [g for g in grounding.split(",") if g]
+    try:
+        for mode in modes:
+            lookup({m: m for m in GROUNDING_MODES}, mode, "grounding mode")
+    except UnknownNameError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    print_report(run_pack_bench(names, progress_printer(not as_json), modes), as_json)
 
 
 SKILL_BENCHES: dict[str, Callable[..., None]] = {
