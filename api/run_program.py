@@ -25,6 +25,7 @@ from planner.trace import Trace
 from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY
 from predicates.grounding import grounder as predicate_grounder
 from primitives.robot_executor import RobotExecutor
+from primitives.skill_models import SkillModels
 from sim.doubles.scripted_cell import ScriptedCell
 from sim.scenario import Scenario, load_scenario, parse_scenario
 from sim.truth import WorldTruth
@@ -65,7 +66,7 @@ class RunResult:
         return self.truth
 
 
-CellFactory = Callable[[Scenario, int], AbstractContextManager[Cell]]
+CellFactory = Callable[[Scenario, int, SkillModels], AbstractContextManager[Cell]]
 RunProgram = Callable[[RunSpec, RunObserver, Callable[[], bool]], Trace]
 
 
@@ -94,17 +95,25 @@ def replan_loop(
     )
 
 
-def scripted_cell(scenario: Scenario, seed: int) -> AbstractContextManager[Cell]:
-    """Return the scripted cell (test double) with as many fasteners as the scenario, seeded."""
+def skill_models(mode: str = DEFAULT_MODE) -> SkillModels:
+    """Return what the skills judge their sensor data with on the groundings of ``mode``."""
+    return SkillModels()
+
+
+def scripted_cell(scenario: Scenario, seed: int, models: SkillModels) -> AbstractContextManager[Cell]:
+    """Return the scripted cell (test double) with as many fasteners as the scenario, seeded.
+
+    The scripted cell synthesises its readings; it runs no skill, so ``models`` is not used.
+    """
     return nullcontext(Cell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed)))
 
 
 @contextmanager
-def sim_cell(scenario: Scenario, seed: int) -> Iterator[Cell]:
+def sim_cell(scenario: Scenario, seed: int, models: SkillModels) -> Iterator[Cell]:
     """Build the scenario's PyBullet world and drive it through the robot executor; close it after."""
     backend = build_backend(scenario, seed)
     try:
-        yield Cell(RobotExecutor(backend), backend.truth)
+        yield Cell(RobotExecutor(backend, models=models), backend.truth)
     finally:
         backend.close()
 
@@ -134,7 +143,7 @@ def run_scenario(
     seed = scenario.seed if seed is None else seed
     config = LoopConfig(scenario=scenario.name, seed=seed, max_steps=max_steps, time_limit=time_limit)
     loop_grounder = predicate_grounder(grounding)  # before the world: a bad mode costs no scene
-    with factory(scenario, seed) as cell:
+    with factory(scenario, seed, skill_models(grounding)) as cell:
         executor = cell.executor if observer is None else AnnouncingExecutor(cell.executor, observer)
         trace = replan_loop(executor, config, observer, should_stop, grounder=loop_grounder).run()
         return RunResult(trace, None if cell.truth is None else cell.truth())

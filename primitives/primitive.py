@@ -23,6 +23,7 @@ from primitives.motion.transit import back_off
 from primitives.recorder import Recorder
 from primitives.safety_guard import SafetyGuard
 from primitives.skill_memory import SkillMemory
+from primitives.skill_models import SkillModels
 
 RECOVERY_BACK_OFF = 0.03  # m
 
@@ -38,6 +39,7 @@ class Context:
     args: tuple[str, ...]
     config: CellConfig
     memory: SkillMemory = field(default_factory=SkillMemory)
+    models: SkillModels = field(default_factory=SkillModels)
 
     def reading(self, fastener_id: str) -> FastenerReading:
         """Return the latest reading of a fastener (a bare one from the drawing if none yet)."""
@@ -72,11 +74,16 @@ class Primitive(ABC):
     arity: ClassVar[int] = 1
 
     def __init__(
-        self, backend: RobotBackend, config: CellConfig | None = None, memory: SkillMemory | None = None
+        self,
+        backend: RobotBackend,
+        config: CellConfig | None = None,
+        memory: SkillMemory | None = None,
+        models: SkillModels | None = None,
     ) -> None:
         self.backend = backend
         self.config = config or CellConfig()
         self.memory = memory or SkillMemory()
+        self.models = models or SkillModels()
 
     def run(self, args: tuple[str, ...], observation: Observation) -> Outcome:
         """Check the declared needs, run the skill under the safety guard, stamp telemetry and time."""
@@ -92,7 +99,7 @@ class Primitive(ABC):
             )
         guard = SafetyGuard(self.backend, self.config.limits)
         recorder = Recorder()
-        ctx = Context(self.backend, guard, recorder, observation, args, self.config, self.memory)
+        ctx = Context(self.backend, guard, recorder, observation, args, self.config, self.memory, self.models)
         try:
             self._start_safe(guard)
             outcome = self._run(ctx)

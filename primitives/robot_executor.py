@@ -18,6 +18,7 @@ from domain.robot_backend import RobotBackend
 from primitives.cell_config import CellConfig
 from primitives.primitive import Primitive
 from primitives.skill_memory import SkillMemory
+from primitives.skill_models import SkillModels
 from primitives.skills.change_tool import ChangeTool
 from primitives.skills.deposit import Deposit
 from primitives.skills.explore import Explore
@@ -66,12 +67,14 @@ class RobotExecutor:
         backend: RobotBackend,
         config: CellConfig | None = None,
         registry: Mapping[str, type[Primitive]] = PRIMITIVES,
+        models: SkillModels | None = None,
     ) -> None:
         self.backend = backend
         self.config = config or CellConfig()
         self.memory = SkillMemory()
+        self.models = models or SkillModels()
         self.skills: dict[str, Primitive] = {
-            name: cls(backend, self.config, self.memory) for name, cls in registry.items()
+            name: cls(backend, self.config, self.memory, self.models) for name, cls in registry.items()
         }
         self.committed: str | None = None
         self.holding: str | None = None

@@ -1,4 +1,4 @@
-"""Screw-head detection in an RGB-D frame, behind an interface a neural detector can implement.
+"""Classical screw-head detection in an RGB-D frame (the ablation twin of the learned detector).
 
 The paper uses YOLOv5 for the bounding box; here a classical OpenCV detector
 stands in: heads protrude from the cover, so depth steps (Sobel) and depth
@@ -10,33 +10,13 @@ match and solidity, and ordered by score.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.detection import Detection
 from domain.geometry import CameraFrame
-
-Box = tuple[int, int, int, int]
-
-
-@dataclass(frozen=True)
-class Detection:
-    """A detected head: bounding box (x0, y0, x1, y1), its centre in pixels, and a score in [0, 1]."""
-
-    box: Box
-    centre_px: tuple[float, float]
-    score: float
-    label: str = "fastener"
-
-
-class ScrewDetector(Protocol):
-    """Finds fastener heads of an expected size in a frame (classical now, neural later)."""
-
-    def detect(self, frame: CameraFrame, expected_flats_px: float) -> tuple[Detection, ...]:
-        """Return detections, best first, for heads about ``expected_flats_px`` wide across flats."""
-        ...
 
 
 @dataclass(frozen=True)

@@ -15,13 +15,13 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.detection import Detection, ScrewDetector
 from domain.evidence import ClearanceEvidence
 from domain.frames import yaw_in_frame
 from domain.geometry import CameraFrame
 from domain.iso_hex import HexSize
 from primitives.perception.camera_model import direction_to_world, focal, pixel_ray, project, to_world
 from primitives.perception.clearance_crop import clearance_evidence
-from primitives.perception.detector import Detection, ScrewDetector
 from primitives.perception.hex_pose import estimate_hex, wrap_periodic
 from primitives.perception.plane_fit import (
     deproject,

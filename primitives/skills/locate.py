@@ -24,7 +24,6 @@ from primitives.cell_config import LocateConfig
 from primitives.motion.approach import measured_camera_mount, viewing_pose
 from primitives.motion.transit import transit
 from primitives.perception.camera_model import calibrated
-from primitives.perception.detector import ClassicalDetector, ScrewDetector
 from primitives.perception.head_measurement import HeadMeasurer, HeadView
 from primitives.perception.hex_pose import periodic_mean
 from primitives.perception.kalman_pose import PoseKalman, measurement_noise
@@ -62,7 +61,6 @@ class Locate(Primitive):
     """Kalman loop positioning of a fastener from camera views (no tool requirement)."""
 
     name = "locate"
-    detector: ScrewDetector = ClassicalDetector()
 
     def _run(self, ctx: Context) -> Outcome:
         fid = ctx.args[0]
@@ -76,7 +74,7 @@ class Locate(Primitive):
         prior_std = cfg.prior_std if reading.pose_std_mm is None else max(reading.pose_std_mm * 1e-3, 0.0005)
         kalman = PoseKalman.from_prior(position, normal, prior_std, cfg.prior_normal_std)
         measurer = HeadMeasurer(
-            self.detector, hex_size(reading.size), reading.kind.value, cfg.use_ransac, cfg.pixel_std
+            ctx.models.detector, hex_size(reading.size), reading.kind.value, cfg.use_ransac, cfg.pixel_std
         )
         rng = np.random.default_rng(ctx.config.seed + int(ctx.backend.time() * 1000))
         mount: Pose | None = None

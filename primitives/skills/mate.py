@@ -16,7 +16,6 @@ from primitives.contact.sleeve_contact import aligned_pose, geometry
 from primitives.motion.approach import lateral_offset
 from primitives.motion.transit import transit
 from primitives.perception.camera_model import calibrated
-from primitives.perception.detector import ClassicalDetector, ScrewDetector
 from primitives.perception.head_measurement import HeadMeasurer
 from primitives.primitive import Context, Primitive
 
@@ -29,7 +28,6 @@ class Mate(Primitive):
 
     name = "mate"
     tool = ToolName.NUT_RUNNER
-    detector: ScrewDetector = ClassicalDetector()
 
     def _run(self, ctx: Context) -> Outcome:
         reading = ctx.reading(ctx.args[0])
@@ -56,7 +54,7 @@ class Mate(Primitive):
         cfg = ctx.config.locate
         frame = calibrated(ctx.backend.camera_frame(*cfg.frame_size), cfg.pixel_offset)
         ctx.recorder.image("mate", frame)
-        measurer = HeadMeasurer(self.detector, hex_size(size), kind, use_ransac=False)
+        measurer = HeadMeasurer(ctx.models.detector, hex_size(size), kind, use_ransac=False)
         view = measurer.measure(frame, centre, np.random.default_rng(ctx.config.seed))
         if not view.found or view.position is None:
             return None
