@@ -186,7 +186,7 @@ def groundings(
 
 
 GROUNDING_MODES = ("geometric", "neural")
-DEFAULT_MODE = "geometric"
+DEFAULT_MODE = "neural"
 
 GROUNDINGS = groundings(CachedContact(ContactRule()), CachedClearance(ClearanceRule()))
 TOOLS = ("nut-runner", "gripper")

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from api.bench.bench_row import BenchRow
 from api.bench.report import BenchReport, Progress
 from api.run_program import run_scenario
+from predicates.grounding import DEFAULT_MODE
 from planner.trace import FastenerOutcome
 from sim.scenario import FaultKind, library, load_scenario
 
@@ -38,7 +39,7 @@ class _KindTally:
 def run_pack_bench(
     scenarios: Sequence[str] = (),
     progress: Progress | None = None,
-    groundings: Sequence[str] = ("geometric",),
+    groundings: Sequence[str] = (DEFAULT_MODE,),
 ) -> BenchReport:
     """Run ``scenarios`` (default: the whole library) per grounding mode; count outcomes per fault kind.
 
@@ -72,7 +73,7 @@ def _kind_rows(kind: str, t: _KindTally) -> list[BenchRow]:
     ]
 
 
-def _pack_scenario(name: str, tallies: dict[str, _KindTally], grounding: str = "geometric") -> None:
+def _pack_scenario(name: str, tallies: dict[str, _KindTally], grounding: str = DEFAULT_MODE) -> None:
     """Run one scenario with the groundings of ``grounding`` and add its fasteners to the tallies."""
     scenario = load_scenario(name)
     start = time.perf_counter()

@@ -69,8 +69,8 @@ def bench_insert(
     n: Annotated[int, typer.Option("--n", min=1, help="insertions")] = 200,
     seed: Annotated[int, typer.Option(help="seed of the offsets")] = 0,
     grounding: Annotated[
-        str, typer.Option(help="who decides the contact state: geometric or neural")
-    ] = "geometric",
+        str, typer.Option(help="who decides the contact state: neural or geometric")
+    ] = "neural",
     as_json: JsonOption = False,
 ) -> None:
     """§IV.C: insertions from 2.5–9.5 mm off; success, re-inserts, and the probe's confusion matrix."""
@@ -83,8 +83,8 @@ def bench_insert(
 def bench_pack(
     scenarios: Annotated[str, typer.Option(help="comma-separated library names (default: all)")] = "",
     grounding: Annotated[
-        str, typer.Option(help="comma-separated grounding modes, side by side (geometric, neural)")
-    ] = "geometric",
+        str, typer.Option(help="comma-separated grounding modes, side by side (neural, geometric)")
+    ] = "neural",
     as_json: JsonOption = False,
 ) -> None:
     """Every library scenario through the loop: removed / handed over / wrongly reported per fault kind."""

@@ -72,8 +72,8 @@ def run(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print the run summary as JSON")] = False,
     grounding: Annotated[
-        str, typer.Option(help="predicate groundings: geometric (hand-set rules) or neural (torch models)")
-    ] = "geometric",
+        str, typer.Option(help="predicate groundings: neural (torch models) or geometric (hand-set rules)")
+    ] = "neural",
 ) -> None:
     """Unfasten a simulated pack: plan, dispatch each action to its robot skill, re-ground, replan."""
     from rich.console import Console

@@ -38,13 +38,17 @@ SOCKET_DEPTH, PROTRUSION = 0.0054, 0.0064  # m: an M10 head in the 12-point sock
 # rad a socket that is not over the flats turns in the low-torque test (the whole test, as in the sim)
 TURNS = (0.24, -0.478)
 SEATED = 0.0005  # m the simulated rim sits below a state's nominal offset once pressed to F*
-# Rim offset (m) of a sure and of an unsure probe per state: an unsure one lies between two states,
-# where a grounding's best guess is still the state but far below the confidence a fact needs.
+# Rim offset (m) of a sure probe per state.
 RIM_OFFSET = {
-    ContactState.SUCCESS: (-SOCKET_DEPTH - SEATED, -0.0103),
-    ContactState.PART: (0.0002, -0.0028),
-    ContactState.LOST: (-PROTRUSION - SEATED, -0.0033),
+    ContactState.SUCCESS: -SOCKET_DEPTH - SEATED,
+    ContactState.PART: 0.0002,
+    ContactState.LOST: -PROTRUSION - SEATED,
 }
+# An unsure probe, whatever the true state: the rim 3 mm below the head top (between a part clamp
+# on the top and a sleeve beside the head) and a socket that turned two thirds as far as a free
+# one, so that it may or may not have caught the flats. It says too little for any grounding.
+AMBIGUOUS_RIM = -0.0030
+AMBIGUOUS_TURN = 0.65
 DURATION_S = {
     "change-tool": 8.0,
     "locate": 1.5,
@@ -330,19 +334,24 @@ class ScriptedCell:
 
 
 def probe_evidence(state: ContactState, sure: bool) -> ContactEvidence:
-    """Return the probe evidence a clean probe of ``state`` gives (an ambiguous one if not ``sure``).
+    """Return the probe evidence a clean probe of ``state`` gives (the ambiguous one if not ``sure``).
 
     Clamped: the rim is down over the head and the socket does not turn; part clamp: the rim sits
     on the head top and the socket turns; lost: the rim is beside the head and turns. The values
     are the simulator's (an M10 probed at F*): the lateral moves neither stop nor shift the sleeve.
+    An unsure probe is the same for every state (:data:`AMBIGUOUS_RIM`, :data:`AMBIGUOUS_TURN`):
+    no grounding may decide it.
     """
     stalled = state is ContactState.SUCCESS
+    turns = (0.0, 0.0) if stalled else TURNS
+    if not sure:
+        turns = (AMBIGUOUS_TURN * TURNS[0], AMBIGUOUS_TURN * TURNS[1])
     return ContactEvidence(
-        rim_offset=RIM_OFFSET[state][0 if sure else 1],
+        rim_offset=RIM_OFFSET[state] if sure else AMBIGUOUS_RIM,
         lateral_rise=(0.0, 0.0, 0.0, 0.0),
         stopped=(False, False, False, False),
         sleeve_change=(0.0, 0.0, 0.0, 0.0),
-        turn_angles=(0.0, 0.0) if stalled else TURNS,
+        turn_angles=turns,
         socket_depth=SOCKET_DEPTH,
         protrusion=PROTRUSION,
     )

@@ -45,5 +45,5 @@ def test_viewer_shows_which_grounding_decided_and_its_abstentions(tmp_path, dump
     )  # an unsure probe leaves the contact state unknown: the rule abstained
     path = write_trace(trace, tmp_path / "abstain.json")
     dom = dump_dom(f"{path.as_uri()}#step={abstained}")
-    assert "grounded by" in dom and "contact-rule v1" in dom
+    assert "grounded by" in dom and "contact-net v" in dom  # the neural groundings are the default
     assert ">abstained<" in dom

@@ -11,7 +11,7 @@ from domain.observation import (
 )
 from domain.robot_backend import ToolName
 from domain.state import Fact
-from predicates.grounding import SENSED_BY, ground, grounder
+from predicates.grounding import GROUNDING_MODES, SENSED_BY, ground, grounder
 from sim.doubles.scripted_cell import probe_evidence
 
 
@@ -74,3 +74,14 @@ def test_travel_past_engaged_length_grounds_unfastened():
 
 def test_clearance_and_obstruction_are_sensed_by_locate():
     assert SENSED_BY == {"target-clear": "located", "obstructs": "located"}
+
+
+@pytest.mark.parametrize("mode", GROUNDING_MODES)
+@pytest.mark.parametrize("state", [ContactState.SUCCESS, ContactState.PART, ContactState.LOST])
+def test_the_scripted_cells_unsure_probe_is_unknown_to_every_grounding(mode, state):
+    # the planner-loop tests rely on it: an unsure probe makes the loop plan the probe action
+    unsure = grounder(mode)(observe(contact_evidence=probe_evidence(state, sure=False)))
+    sure = grounder(mode)(observe(contact_evidence=probe_evidence(state, sure=True)))
+    facts = {Fact(p, ("s1",)) for p in ("clamped", "part-clamped", "lost")}
+    assert facts <= unsure.unknown_facts()
+    assert not facts & sure.unknown_facts()
