@@ -35,6 +35,8 @@ class Belief:
     value: bool
     confidence: float = 1.0
     source: str = ""  # the grounding that gave it, when not a plain reading (e.g. "contact-rule v1")
+    # what that grounding said per class (e.g. (("success", 0.62), ("part", 0.30), ("lost", 0.08)))
+    probabilities: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.confidence <= 1.0:

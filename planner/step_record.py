@@ -19,6 +19,7 @@ def fact_beliefs(state: State) -> list[FactBelief]:
             confidence=round(b.confidence, 4),
             known=state.is_known(f),
             source=b.source,
+            probabilities=dict(b.probabilities),
         )
         for f, b in sorted(state.beliefs.items())
     ]

@@ -39,7 +39,8 @@ class FactBelief(_Frozen):
     """A grounded fact with its confidence; ``known`` is confidence ≥ threshold.
 
     ``source`` names the grounding that decided it (a model and its version, or a rule) when
-    it is not a plain reading; a fact from a model that is not ``known`` is an abstention.
+    it is not a plain reading, and ``probabilities`` what it said of each class; a fact from a
+    model that is not ``known`` is an abstention.
     """
 
     fact: str
@@ -47,6 +48,7 @@ class FactBelief(_Frozen):
     confidence: float
     known: bool
     source: str = ""
+    probabilities: dict[str, float] = {}  # the grounding's class probabilities behind the value
 
 
 class PreconditionSeen(_Frozen):

@@ -72,7 +72,8 @@ def _contact(classifier: ContactClassifier, state: ContactState) -> GroundingFn:
             return FALSE
         probs = classifier.probabilities(evidence)
         top = max(probs, key=lambda s: probs[s])
-        return Belief(top is state, min(1.0, probs[top]), source)
+        said = tuple((s.value, round(p, 4)) for s, p in probs.items())
+        return Belief(top is state, min(1.0, probs[top]), source, said)
 
     return ground
 
@@ -98,7 +99,8 @@ def _clear(classifier: ClearanceClassifier) -> GroundingFn:
         if reading.clearance_evidence is None:
             return _probability(reading.clear_prob)
         p = classifier.clear_probability(reading.clearance_evidence)
-        return Belief(p >= 0.5, max(p, 1.0 - p), source)
+        said = (("clear", round(p, 4)), ("obstructed", round(1.0 - p, 4)))
+        return Belief(p >= 0.5, max(p, 1.0 - p), source, said)
 
     return ground
 
@@ -115,7 +117,7 @@ def _obstructs(classifier: ClearanceClassifier) -> GroundingFn:
         if reading.clearance_evidence is None:
             return _probability(p)
         belief = clear(obs, args[1:])
-        return Belief(not belief.value, belief.confidence, belief.source)
+        return Belief(not belief.value, belief.confidence, belief.source, belief.probabilities)
 
     return ground
 

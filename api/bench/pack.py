@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 from api.bench.bench_row import BenchRow
 from api.bench.report import BenchReport, Progress
 from api.run_program import run_scenario
-from predicates.grounding import DEFAULT_MODE
 from planner.trace import FastenerOutcome
+from predicates.grounding import DEFAULT_MODE
 from sim.scenario import FaultKind, library, load_scenario
 
 TARGETS = (

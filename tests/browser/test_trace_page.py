@@ -47,3 +47,4 @@ def test_viewer_shows_which_grounding_decided_and_its_abstentions(tmp_path, dump
     dom = dump_dom(f"{path.as_uri()}#step={abstained}")
     assert "grounded by" in dom and "contact-net v" in dom  # the neural groundings are the default
     assert ">abstained<" in dom
+    assert re.search(r"success \d\.\d\d · part \d\.\d\d · lost \d\.\d\d", dom)  # what the model said

@@ -85,3 +85,11 @@ def test_the_scripted_cells_unsure_probe_is_unknown_to_every_grounding(mode, sta
     facts = {Fact(p, ("s1",)) for p in ("clamped", "part-clamped", "lost")}
     assert facts <= unsure.unknown_facts()
     assert not facts & sure.unknown_facts()
+
+
+def test_a_model_grounded_fact_carries_what_the_model_said_of_each_class():
+    state = grounder("neural")(observe(contact_evidence=probe_evidence(ContactState.PART, sure=False)))
+    belief = state.beliefs[Fact("part-clamped", ("s1",))]
+    said = dict(belief.probabilities)
+    assert set(said) == {"success", "part", "lost"} and abs(sum(said.values()) - 1.0) < 1e-3
+    assert belief.confidence == pytest.approx(max(said.values()), abs=1e-4)
