@@ -4,12 +4,15 @@ from domain.observation import Fault
 from planner.replan_loop import LoopConfig, ReplanLoop
 from planner.retry_budget import RetryBudget
 from planner.trace import FastenerOutcome, RunStatus, Trace
-from predicates.grounding import SENSED_BY, ground
+from predicates.grounding import DEFAULT_MODE, SENSED_BY, grounder
 from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates
 
 
+GROUND = grounder(DEFAULT_MODE)  # the neural groundings: the loop is tested as it runs
+
+
 def run(cell, **config):
-    return ReplanLoop(cell, ground, SENSED_BY, LoopConfig(**config)).run()
+    return ReplanLoop(cell, GROUND, SENSED_BY, LoopConfig(**config)).run()
 
 
 def actions(trace, fastener=None):
