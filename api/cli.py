@@ -12,6 +12,7 @@ import typer
 from api.commands import bench as bench_commands
 from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
+from api.commands import replay as replay_commands
 from api.commands import run as run_commands
 from api.commands import serve as serve_commands
 from api.commands import train as train_commands
@@ -34,6 +35,7 @@ Registrar = Callable[[typer.Typer, typer.Typer], None]
 REGISTRARS: tuple[Registrar, ...] = (
     plan_commands.register,
     rehearse_commands.register,
+    replay_commands.register,
     serve_commands.register,
     run_commands.register,
     bench_commands.register,

@@ -15,12 +15,15 @@ from collections.abc import Callable, Iterator, Set
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 
+from api.run_header import run_header
 from domain.errors import BackendError, check_registry
 from domain.executor import Executor
 from domain.observation import Observation
 from domain.outcome import Outcome
+from planner.pack_planner import Signature, Template
 from planner.problem_builder import DomainModel
 from planner.replan_loop import Grounder, LoopConfig, ReplanLoop, RunObserver
+from planner.run_record import RecordingExecutor, RunRecord
 from planner.trace import Trace
 from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY
 from predicates.grounding import grounder as predicate_grounder
@@ -50,6 +53,7 @@ class Cell:
 
     executor: Executor
     truth: Callable[[], WorldTruth] | None = None
+    state_hash: Callable[[], str] | None = None  # the world's state hash, from a simulator
 
 
 @dataclass(frozen=True)
@@ -58,6 +62,7 @@ class RunResult:
 
     trace: Trace
     truth: WorldTruth | None = None
+    record: RunRecord | None = None  # what the decisions were made from (docs/replay.md)
 
     def world_truth(self) -> WorldTruth:
         """Return the simulated world's ground truth; a run on a cell without one has none to give."""
@@ -66,7 +71,7 @@ class RunResult:
         return self.truth
 
 
-CellFactory = Callable[[Scenario, int, SkillModels], AbstractContextManager[Cell]]
+CellFactory = Callable[[Scenario, int, str], AbstractContextManager[Cell]]  # scenario, seed, grounding
 RunProgram = Callable[[RunSpec, RunObserver, Callable[[], bool]], Trace]
 
 
@@ -79,19 +84,22 @@ def replan_loop(
     grounding: str = DEFAULT_MODE,
     grounder: Grounder | None = None,
     model: DomainModel | None = None,
+    templates: dict[Signature, Template] | None = None,
 ) -> ReplanLoop:
     """Return the replan loop over ``executor``, grounded by the predicates of mode ``grounding``.
 
     ``grounding`` is ``geometric`` (the hand-set rules) or ``neural`` (the shipped torch models);
     ``grounder`` replaces it outright (the planner bench wraps :func:`~predicates.grounding.ground`
-    to record every state). Raises :class:`~domain.errors.RegistryMismatchError` when the
+    to record every state); ``templates`` is a template cache to share with other loops of the
+    same domain and engine. Raises :class:`~domain.errors.RegistryMismatchError` when the
     groundings or the executor's actions do not match the PDDL domain both ways.
     """
     model = model or DomainModel()
     check_registry("grounding", GROUNDINGS, model.predicate_names)
     chosen = grounder or predicate_grounder(grounding)
     return ReplanLoop(
-        executor, chosen, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop
+        executor, chosen, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop,
+        templates=templates,
     )
 
 
@@ -100,20 +108,24 @@ def skill_models(mode: str = DEFAULT_MODE) -> SkillModels:
     return SkillModels()
 
 
-def scripted_cell(scenario: Scenario, seed: int, models: SkillModels) -> AbstractContextManager[Cell]:
+def scripted_cell(scenario: Scenario, seed: int, grounding: str) -> AbstractContextManager[Cell]:
     """Return the scripted cell (test double) with as many fasteners as the scenario, seeded.
 
-    The scripted cell synthesises its readings; it runs no skill, so ``models`` is not used.
+    The scripted cell synthesises its readings and runs no skill: ``grounding`` chooses no models.
     """
     return nullcontext(Cell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed)))
 
 
 @contextmanager
-def sim_cell(scenario: Scenario, seed: int, models: SkillModels) -> Iterator[Cell]:
-    """Build the scenario's PyBullet world and drive it through the robot executor; close it after."""
+def sim_cell(scenario: Scenario, seed: int, grounding: str) -> Iterator[Cell]:
+    """Build the scenario's PyBullet world and drive it through the robot executor; close it after.
+
+    The skills judge their sensor data with the :func:`skill_models` of ``grounding``.
+    """
+    models = skill_models(grounding)
     backend = build_backend(scenario, seed)
     try:
-        yield Cell(RobotExecutor(backend, models=models), backend.truth)
+        yield Cell(RobotExecutor(backend, models=models), backend.truth, backend.state_hash)
     finally:
         backend.close()
 
@@ -143,10 +155,12 @@ def run_scenario(
     seed = scenario.seed if seed is None else seed
     config = LoopConfig(scenario=scenario.name, seed=seed, max_steps=max_steps, time_limit=time_limit)
     loop_grounder = predicate_grounder(grounding)  # before the world: a bad mode costs no scene
-    with factory(scenario, seed, skill_models(grounding)) as cell:
-        executor = cell.executor if observer is None else AnnouncingExecutor(cell.executor, observer)
+    header = run_header(scenario, grounding, loop_grounder.thresholds, config)
+    with factory(scenario, seed, grounding) as cell:
+        recording = RecordingExecutor(cell.executor, header, cell.state_hash)
+        executor = recording if observer is None else AnnouncingExecutor(recording, observer)
         trace = replan_loop(executor, config, observer, should_stop, grounder=loop_grounder).run()
-        return RunResult(trace, None if cell.truth is None else cell.truth())
+        return RunResult(trace, None if cell.truth is None else cell.truth(), recording.record)
 
 
 class AnnouncingExecutor:

@@ -130,6 +130,10 @@ class SafetyLimitError(UnfastenError):
     """A command would exceed a configured force or torque limit."""
 
 
+class RecordError(UnfastenError):
+    """A run record (the evidence beside a trace) that cannot be read; says where and what is wrong."""
+
+
 class TemplateMissError(UnfastenError):
     """A plan request allowed only cached templates and needed one that is not cached yet."""
 

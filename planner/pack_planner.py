@@ -80,13 +80,16 @@ class PackPlanner:
         engine: str = DEFAULT_ENGINE,
         time_limit: float | None = None,
         monolithic: bool = False,
+        templates: dict[Signature, Template] | None = None,
     ) -> None:
         self.model = model
         self.sensed_by = dict(sensed_by)
         self.engine = engine
         self.time_limit = time_limit
         self.monolithic = monolithic
-        self.templates: dict[Signature, Template] = {}
+        # solved templates; a caller may share one dict between planners of one domain, engine and
+        # sensing map (a replay of many traces does)
+        self.templates: dict[Signature, Template] = {} if templates is None else templates
 
     def plan(self, state: State, fasteners: Iterable[str] | None = None) -> PackPlan:
         """Return a plan that makes every fastener in ``fasteners`` (default all) done."""

@@ -21,7 +21,7 @@ from domain.observation import Fault, Observation
 from domain.outcome import Outcome, Telemetry
 from domain.state import Fact, State
 from planner.engines import DEFAULT_ENGINE
-from planner.pack_planner import PackPlan, PackPlanner
+from planner.pack_planner import PackPlan, PackPlanner, Signature, Template
 from planner.problem_builder import DomainModel
 from planner.retry_budget import BudgetLedger, RetryBudget
 from planner.step_record import effect_checks, fact_beliefs, why_of
@@ -76,6 +76,7 @@ class ReplanLoop:
         model: DomainModel | None = None,
         observer: RunObserver | None = None,
         should_stop: Callable[[], bool] | None = None,
+        templates: dict[Signature, Template] | None = None,
     ) -> None:
         self.executor = executor
         self.ground = grounder
@@ -83,7 +84,8 @@ class ReplanLoop:
         self.model = model or DomainModel()
         check_registry("primitive", executor.action_names(), self.model.action_names)
         self.planner = PackPlanner(
-            self.model, sensed_by, self.config.engine, self.config.time_limit, self.config.monolithic
+            self.model, sensed_by, self.config.engine, self.config.time_limit, self.config.monolithic,
+            templates,
         )
         self.observer = observer
         self.should_stop = should_stop or (lambda: False)

@@ -82,6 +82,7 @@ def run(
     from api.telemetry_files import TelemetryFiles, telemetry_dir
     from api.trace_summary import print_summary, write_trace
     from domain.errors import UnfastenError, lookup
+    from planner.run_record import record_path
     from planner.trace import RunStatus
     from predicates.grounding import GROUNDING_MODES
     from sim.scenario import load_scenario
@@ -100,8 +101,11 @@ def run(
     with Progress(*columns, console=Console(stderr=True), transient=True, disable=as_json) as progress:
         task = progress.add_task("building the world", total=len(world.fasteners))
         observer = TelemetryFiles(telemetry_dir(path), _Progress(progress, task))
-        trace = run_scenario(world, seed, observer=observer, grounding=grounding).trace
+        result = run_scenario(world, seed, observer=observer, grounding=grounding)
+    trace = result.trace
     write_trace(trace, path)
+    if result.record is not None:
+        result.record.write(record_path(path))  # what `unfasten replay` re-decides from
     if as_json:
         typer.echo(json.dumps(summary(trace)))
     else:

@@ -18,7 +18,6 @@ from api.storage.database import make_engine
 from api.storage.run_store import RunStore
 from domain.observation import Observation
 from domain.outcome import Outcome, Telemetry
-from primitives.skill_models import SkillModels
 from sim.doubles.scripted_cell import ScriptedCell
 from sim.scenario import Scenario
 
@@ -71,7 +70,7 @@ class SlowCell:
 
 
 def slow_program(delay: float, gate: threading.Event | None = None) -> ReplanProgram:
-    def factory(scenario: Scenario, seed: int, models: SkillModels) -> AbstractContextManager[Cell]:
+    def factory(scenario: Scenario, seed: int, grounding: str) -> AbstractContextManager[Cell]:
         return nullcontext(
             Cell(SlowCell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed), delay, gate))
         )

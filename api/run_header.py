@@ -1,0 +1,68 @@
+"""The configuration a run records in its header, so that a replay knows what made its decisions.
+
+The domain file's hash, the grounding mode with every shipped model's name and version and every
+predicate's threshold, the loop's engine, step limit and retry budgets, and the scenario itself
+(its validated form, so that a physics replay can rebuild the world).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+from typing import Any
+
+from domain import domain_text
+from planner.replan_loop import LoopConfig
+from planner.retry_budget import RetryBudget
+from predicates.model_card import WEIGHTS_DIR, ModelCard
+from sim.scenario import Scenario
+
+
+def domain_hash(text: str | None = None) -> str:
+    """Return the sha256 of the PDDL domain text (the shipped one by default)."""
+    return hashlib.sha256((text if text is not None else domain_text()).encode("utf-8")).hexdigest()
+
+
+def shipped_models() -> dict[str, str]:
+    """Return every shipped model's name and version, from the cards in ``predicates/weights``."""
+    names = sorted(p.stem for p in WEIGHTS_DIR.glob("*.json"))
+    return {name: ModelCard.read(name).version for name in names}
+
+
+def run_header(
+    scenario: Scenario, grounding: str, thresholds: dict[str, float], config: LoopConfig
+) -> dict[str, Any]:
+    """Return the header of a run's record."""
+    return {
+        "scenario": scenario.name,
+        "seed": config.seed,
+        "scenario_spec": scenario.model_dump(mode="json"),
+        "domain_sha256": domain_hash(),
+        "grounding": grounding,
+        "models": shipped_models() if grounding == "neural" else {},
+        "thresholds": dict(thresholds),
+        "engine": config.engine,
+        "max_steps": config.max_steps,
+        "time_limit": config.time_limit,
+        "budget": {
+            "per_action": dict(config.budget.per_action),
+            "per_fastener": config.budget.per_fastener,
+            "repeat_limit": config.budget.repeat_limit,
+        },
+        "monolithic": config.monolithic,
+    }
+
+
+def loop_config(header: dict[str, Any]) -> LoopConfig:
+    """Return the loop configuration a header recorded."""
+    budget = header.get("budget") or {}
+    return dataclasses.replace(
+        LoopConfig(),
+        engine=str(header.get("engine") or LoopConfig.engine),
+        time_limit=header.get("time_limit"),
+        max_steps=int(header.get("max_steps") or LoopConfig.max_steps),
+        budget=RetryBudget(**budget) if budget else RetryBudget(),
+        monolithic=bool(header.get("monolithic", False)),
+        scenario=str(header.get("scenario", "")),
+        seed=int(header.get("seed", 0)),
+    )
