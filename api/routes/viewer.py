@@ -1,4 +1,4 @@
-"""The trace viewer page of a run (the lead's self-contained page, with the run's trace embedded)."""
+"""The trace viewer page of a run: the same page as a trace file's, following the run while it runs."""
 
 from __future__ import annotations
 
@@ -18,7 +18,10 @@ def viewer(run_id: str, store: StoreDep) -> HTMLResponse:
     """Return the viewer page of one run: its trace so far, images from its telemetry."""
     run = load_run(store, run_id)
     trace = assemble_trace(run, store.steps(run_id))
-    return HTMLResponse(render_trace_page(trace, image_url=f"/v1/runs/{run_id}/telemetry/{{step}}/{{name}}"))
+    base = f"/v1/runs/{run_id}"
+    live = {"events": f"{base}/events", "trace": f"{base}/trace"}
+    page = render_trace_page(trace, image_url=f"{base}/telemetry/{{step}}/{{name}}", live=live)
+    return HTMLResponse(page)
 
 
 @router.get("/", include_in_schema=False)

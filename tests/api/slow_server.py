@@ -43,7 +43,7 @@ class SlowCell:
         return self.inner.time()
 
 
-def slow_factory(scenario: Scenario, seed: int) -> AbstractContextManager[Cell]:
+def slow_factory(scenario: Scenario, seed: int, grounding: str) -> AbstractContextManager[Cell]:
     return nullcontext(Cell(SlowCell(ScriptedCell.random_pack(len(scenario.fasteners), seed=seed))))
 
 
