@@ -14,7 +14,7 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
-from api import problem_details
+from api import offline_docs, problem_details
 from api.body_limit import BodyLimit
 from api.plan_service import PlanService
 from api.routes import plans, runs, traces, viewer
@@ -42,9 +42,13 @@ def create_app(settings: Settings | None = None, program: RunProgram | None = No
         async with _service(app, settings, program):
             yield
 
-    app = FastAPI(title="unfasten", version="0.1.0", description=DESCRIPTION, lifespan=lifespan)
+    app = FastAPI(
+        title="unfasten", version="0.1.0", description=DESCRIPTION, lifespan=lifespan,
+        docs_url=None, redoc_url=None,
+    )
     app.state.settings = settings
     problem_details.install(app)
+    offline_docs.install(app)
     for router in (plans.router, runs.router, traces.router, viewer.router):
         app.include_router(router)
 

@@ -1,13 +1,19 @@
 """Headless Chromium (Debian's /usr/bin/chromium) for viewer tests."""
 
+import os
 import shutil
 import subprocess
+import sys
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
+from api.bench.server_process import free_port, wait_ready
+
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+SLOW_SERVER = Path(__file__).resolve().parents[1] / "api" / "slow_server.py"
 FLAGS = [
     "--headless",
     "--no-sandbox",
@@ -50,3 +56,22 @@ def screenshot(tmp_path):
         return out
 
     return shoot
+
+
+@pytest.fixture()
+def served(tmp_path: Path) -> Iterator[str]:
+    """A service whose scripted cell sleeps before every action, on a fresh SQLite store."""
+    port = free_port()
+    env = {**os.environ, "UNFASTEN_DATABASE_URL": f"sqlite:///{tmp_path / 'runs.sqlite'}"}
+    env.pop("UNFASTEN_API_KEY", None)
+    process = subprocess.Popen(
+        [sys.executable, str(SLOW_SERVER), str(port)], env=env, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL, cwd=SLOW_SERVER.parent,
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_ready(base, process)
+        yield base
+    finally:
+        process.terminate()
+        process.wait(timeout=30)

@@ -3,46 +3,20 @@ the run live over server-sent events and asks nothing of any other origin."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
 import pytest
 from playwright.sync_api import sync_playwright
 
-from api.bench.server_process import free_port, wait_ready
-
 CHROMIUM = "/usr/bin/chromium"
-SLOW_SERVER = Path(__file__).resolve().parents[1] / "api" / "slow_server.py"
 PACK = """name: live-pack
 seed: 3
 covers:
   - {id: top, center: [0, 0, 0.1], size: [0.6, 0.2]}
 fasteners:
 """ + "".join(f"  - {{id: s{i + 1}, size: M8, cover: top, at: [{0.05 * i:.2f}, 0.0]}}\n" for i in range(6))
-
-
-@pytest.fixture()
-def served(tmp_path: Path) -> Iterator[str]:
-    """A service whose scripted cell sleeps before every action, on a fresh SQLite store."""
-    port = free_port()
-    env = {**os.environ, "UNFASTEN_DATABASE_URL": f"sqlite:///{tmp_path / 'runs.sqlite'}"}
-    env.pop("UNFASTEN_API_KEY", None)
-    process = subprocess.Popen(
-        [sys.executable, str(SLOW_SERVER), str(port)], env=env, stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL, cwd=SLOW_SERVER.parent,
-    )
-    base = f"http://127.0.0.1:{port}"
-    try:
-        wait_ready(base, process)
-        yield base
-    finally:
-        process.terminate()
-        process.wait(timeout=30)
 
 
 def steps_shown(page) -> int:  # type: ignore[no-untyped-def]
