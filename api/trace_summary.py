@@ -7,7 +7,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from api.trace_page import render_trace_page
+from api.trace_page import copy_plotly_beside, render_trace_page
 from planner.trace import FastenerOutcome, Trace
 
 STYLE = {
@@ -51,4 +51,5 @@ def write_trace(trace: Trace, path: Path) -> Path:
     page = path.with_suffix(".html")
     images = f"{path.stem}_telemetry/{{step}}/{{name}}.png"
     page.write_text(render_trace_page(trace, images), encoding="utf-8")
+    copy_plotly_beside(page)
     return page

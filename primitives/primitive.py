@@ -99,6 +99,9 @@ class Primitive(ABC):
             )
         guard = SafetyGuard(self.backend, self.config.limits)
         recorder = Recorder()
+        # the limits this run was held to, so that a plot of its forces can draw them
+        limits = self.config.limits
+        recorder.sample(limit_force=limits.contact_force, limit_torque=limits.tool_torque)
         ctx = Context(self.backend, guard, recorder, observation, args, self.config, self.memory, self.models)
         try:
             self._start_safe(guard)

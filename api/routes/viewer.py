@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 from fastapi import APIRouter
-from fastapi.responses import HTMLResponse, RedirectResponse
+from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse
 
 from api.deps import StoreDep
 from api.routes.runs import load_run
 from api.routes.traces import assemble_trace
-from api.trace_page import render_trace_page
+from api.trace_page import plotly_bundle, render_trace_page
 
 router = APIRouter(tags=["viewer"])
+PLOTLY_URL = "/static/plotly.min.js"
 
 
 @router.get("/viewer/{run_id}", response_class=HTMLResponse, include_in_schema=False)
@@ -20,8 +21,16 @@ def viewer(run_id: str, store: StoreDep) -> HTMLResponse:
     trace = assemble_trace(run, store.steps(run_id))
     base = f"/v1/runs/{run_id}"
     live = {"events": f"{base}/events", "trace": f"{base}/trace"}
-    page = render_trace_page(trace, image_url=f"{base}/telemetry/{{step}}/{{name}}", live=live)
+    images = f"{base}/telemetry/{{step}}/{{name}}"
+    page = render_trace_page(trace, image_url=images, live=live, plotly_src=PLOTLY_URL)
     return HTMLResponse(page)
+
+
+@router.get(PLOTLY_URL, include_in_schema=False)
+def plotly_js() -> FileResponse:
+    """Return the Plotly bundle the viewer draws its plots with (shipped in the ``plotly`` package)."""
+    cache = {"Cache-Control": "max-age=86400"}
+    return FileResponse(plotly_bundle(), media_type="text/javascript", headers=cache)
 
 
 @router.get("/", include_in_schema=False)

@@ -1,0 +1,54 @@
+"""The viewer's plots, in a real browser (Playwright, /usr/bin/chromium): Plotly from the bundle
+beside the trace file, axes with units, the tool limits drawn, nothing fetched from the network."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import sync_playwright
+
+from api.run_program import run_library_scenario
+from api.trace_summary import write_trace
+
+CHROMIUM = "/usr/bin/chromium"
+
+
+@pytest.fixture(scope="module")
+def trace_page(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, int]:
+    """A simulated m10_single run written as a trace file: its page, its insert and unfasten steps."""
+    trace = run_library_scenario("m10_single", grounding="geometric").trace
+    path = tmp_path_factory.mktemp("viewer") / "m10.json"
+    page = write_trace(trace, path)
+    index = {s.action.split()[0].strip("("): s.index for s in trace.steps if s.action}
+    return page, index["insert"], index["unfasten"]
+
+
+@pytest.mark.browser
+def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, tmp_path: Path) -> None:
+    page_path, insert, unfasten = trace_page
+    assert (page_path.parent / "plotly.min.js").exists()
+    foreign: list[str] = []
+    errors: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--headless", "--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1280, "height": 1000})
+        page.route("**/*", lambda r: r.continue_() if r.request.url.startswith("file://") else (
+            foreign.append(r.request.url), r.abort())[1])
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.goto(f"{page_path.as_uri()}#step={insert}")
+        page.wait_for_selector("#plots .js-plotly-plot")
+        text = page.locator("#plots").inner_text()
+        assert "time since the skill started (s)" in text and "force (N)" in text
+        assert "limit 80 N" in text
+        page.screenshot(path=str(tmp_path / "insert.png"), full_page=True)
+        page.goto(f"{page_path.as_uri()}#step={unfasten}")
+        page.reload()
+        page.wait_for_selector("#plots .js-plotly-plot")
+        text = page.locator("#plots").inner_text()
+        assert "spindle angle (turns)" in text and "tool limit 60 N·m" in text
+        assert page.locator("#beliefs .js-plotly-plot").count() == 1
+        assert page.locator("#latency .js-plotly-plot").count() == 1
+        browser.close()
+    assert foreign == [] and errors == []
