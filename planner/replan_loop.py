@@ -220,7 +220,9 @@ class ReplanLoop:
             plan_changed=bool(cause) or not trace.steps,
             action=str(action) if action else None,
             fastener=fastener,
-            why=why_of(self.model.strips, action, state, goal, self.planner.sensed_by)
+            why=why_of(
+                self.model.strips, action, state, goal, self.planner.sensed_by, packed.plan, trace.steps
+            )
             if action
             else why_of_done(),
             outcome=outcome.status.value if outcome else "",

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 
 from domain.ground_action import GroundAction
 from domain.state import Fact, State
+from planner.pack_planner import TOOL_OF_KIND
+from planner.problem_builder import initial_facts
 from planner.strips_model import GroundEffects, StripsModel
-from planner.trace import EffectCheck, FactBelief, PreconditionSeen, Why
+from planner.trace import EffectCheck, FactBelief, PreconditionSeen, TraceStep, Why
 
 
 def fact_beliefs(state: State) -> list[FactBelief]:
@@ -41,9 +43,20 @@ def effect_checks(effects: GroundEffects, observed: State) -> list[EffectCheck]:
 
 
 def why_of(
-    model: StripsModel, action: GroundAction, state: State, goal: Iterable[Fact], sensed_by: Mapping[str, str]
+    model: StripsModel,
+    action: GroundAction,
+    state: State,
+    goal: Iterable[Fact],
+    sensed_by: Mapping[str, str],
+    plan: Sequence[GroundAction] = (),
+    history: Sequence[TraceStep] = (),
 ) -> Why:
-    """Explain the chosen action: its preconditions as seen and the goal facts it serves."""
+    """Explain the chosen action (``plan[0]`` when a plan is given) from the plan's causal links.
+
+    The goal fact it serves and the chain of later actions it serves it through; which of its
+    preconditions earlier steps of ``history`` achieved and which a grounding sensed (with what
+    confidence); why its fastener comes now; and for a sensing action, the unknown facts it is for.
+    """
     effects = model.effects(action)
     seen = [
         PreconditionSeen(fact=str(f), required=True, held=state.holds(f), confidence=state.confidence(f))
@@ -53,9 +66,94 @@ def why_of(
         PreconditionSeen(fact=str(f), required=False, held=state.holds(f), confidence=state.confidence(f))
         for f in sorted(effects.pre_neg)
     ]
-    serves = sorted(str(g) for g in goal if set(g.args) & set(action.args))
-    unknown = sorted(str(f) for f in state.unknown_facts() if set(f.args) & set(action.args))
+    goals = list(goal)
+    serves = sorted(str(g) for g in goals if set(g.args) & set(action.args))
+    chain = causal_chain(model, list(plan) or [action], initial_facts(state, sensed_by), goals)
+    unknown = sorted(f for f in state.unknown_facts() if set(f.args) & set(action.args))
+    sensing = action.name in set(sensed_by.values()) | {"locate", "probe", "explore"}
+    needed = [_belief_text(state, f) for f in unknown] if sensing else []
     summary = f"{action} serves {', '.join(serves) or 'the tool for the next fastener'}"
-    if unknown and action.name in set(sensed_by.values()) | {"locate", "probe", "explore"}:
-        summary += f"; senses {', '.join(unknown)} (below threshold)"
-    return Why(preconditions=seen, serves=serves, summary=summary)
+    if len(chain) > 1:
+        summary += f" through {' → '.join(chain[1:])}"
+    if needed:
+        summary += f"; senses {', '.join(str(f) for f in unknown)} (below threshold)"
+    return Why(
+        preconditions=seen,
+        serves=serves,
+        summary=summary,
+        chain=chain,
+        achieved_by=_achieved_by(effects.pre_pos, history),
+        sensed=[_belief_text(state, f) for f in sorted(effects.pre_pos) if _grounded(state, f)],
+        order=order_reason(state, action),
+        needed=needed,
+    )
+
+
+def _grounded(state: State, fact: Fact) -> bool:
+    """Return whether a model or rule (not a plain reading) decided the fact."""
+    belief = state.beliefs.get(fact)
+    return belief is not None and bool(belief.source)
+
+
+def causal_chain(
+    model: StripsModel, plan: Sequence[GroundAction], facts: frozenset[Fact], goal: Iterable[Fact]
+) -> list[str]:
+    """Return the first action and the later ones it serves a goal fact through, by causal links.
+
+    Walking the plan from ``facts``, a later action is linked when it needs a fact that an action
+    already on the chain added and nothing re-made in between; the chain ends at the action that
+    achieves a goal fact.
+    """
+    goals = set(goal)
+    chain = [plan[0]]
+    supplied: set[Fact] = set()
+    current = facts
+    for k, step in enumerate(plan):
+        effects = model.effects(step)
+        if k > 0 and effects.pre_pos & supplied:
+            chain.append(step)
+        if step is chain[-1]:
+            supplied |= effects.add - current
+            if effects.add & goals:
+                break
+        else:
+            supplied -= effects.add  # a fact re-made by an action off the chain is not its link
+        current = effects.apply(current)
+    return [str(a) for a in chain]
+
+
+def order_reason(state: State, action: GroundAction) -> str:
+    """Return why the action's fastener is the one planned now (the pack planner's ordering rule)."""
+    fastener = next((a for a in reversed(action.args) if a in state.fasteners), None)
+    if fastener is None:
+        return "a tool action: it serves the fasteners that follow"
+    facts = state.true_facts()
+    if Fact("committed", (fastener,)) in facts or Fact("holding", (fastener,)) in facts:
+        return f"the tool is busy with {fastener}: it is finished first"
+    mounted = next((f.args[0] for f in facts if f.predicate == "mounted"), "")
+    kind = state.fasteners.get(fastener, "")
+    if TOOL_OF_KIND.get(kind) == mounted:
+        return f"the mounted {mounted} serves {kind}s: they go before a tool change, in drawing order"
+    tool = TOOL_OF_KIND.get(kind)
+    return f"no {kind} is left for the mounted {mounted or 'tool'}: {fastener} needs the {tool}"
+
+
+def _achieved_by(needs: Iterable[Fact], history: Sequence[TraceStep]) -> dict[str, int]:
+    """Return, per precondition, the latest earlier step whose effect made it true (as observed)."""
+    found: dict[str, int] = {}
+    wanted = {str(f) for f in needs}
+    for step in reversed(history):
+        for check in step.expected:
+            if check.fact in wanted and check.fact not in found and check.expected and check.observed:
+                found[check.fact] = step.index
+    return dict(sorted(found.items()))
+
+
+def _belief_text(state: State, fact: Fact) -> str:
+    """Return a fact as a grounding left it: value, known or not, confidence and by whom."""
+    belief = state.beliefs.get(fact)
+    if belief is None:
+        return f"{fact} false"
+    status = "known" if state.is_known(fact) else ("abstained" if belief.source else "unknown")
+    text = f"{fact} {'true' if belief.value else 'false'} {status} at {belief.confidence:.2f}"
+    return text + (f" by {belief.source}" if belief.source else "")

@@ -75,11 +75,23 @@ class EffectCheck(_Frozen):
 
 
 class Why(_Frozen):
-    """Why this action: its preconditions as seen and the goal facts it serves."""
+    """Why this action: its preconditions as seen and the goal facts it serves.
+
+    From the plan's causal links: ``chain`` is the path of later plan actions through which it
+    serves its goal fact (each consumes a fact the one before it added); ``achieved_by`` names,
+    per precondition an earlier step made true, that step's index; ``sensed`` the preconditions
+    a grounding decided, with its confidence; ``order`` why this fastener is the one now; and
+    ``needed`` the unknown facts that made a sensing action necessary.
+    """
 
     preconditions: list[PreconditionSeen] = Field(default_factory=list)
     serves: list[str] = Field(default_factory=list)
     summary: str = ""
+    chain: list[str] = Field(default_factory=list)
+    achieved_by: dict[str, int] = Field(default_factory=dict)
+    sensed: list[str] = Field(default_factory=list)
+    order: str = ""
+    needed: list[str] = Field(default_factory=list)
 
 
 class TelemetryRef(_Frozen):

@@ -8,8 +8,10 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import sync_playwright
 
-from api.run_program import run_library_scenario
+from api.run_program import run_scenario
+from api.telemetry_files import TelemetryFiles, telemetry_dir
 from api.trace_summary import write_trace
+from sim.scenario import load_scenario
 
 CHROMIUM = "/usr/bin/chromium"
 
@@ -17,8 +19,9 @@ CHROMIUM = "/usr/bin/chromium"
 @pytest.fixture(scope="module")
 def trace_page(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, int]:
     """A simulated m10_single run written as a trace file: its page, its insert and unfasten steps."""
-    trace = run_library_scenario("m10_single", grounding="geometric").trace
     path = tmp_path_factory.mktemp("viewer") / "m10.json"
+    scenario = load_scenario("m10_single")
+    trace = run_scenario(scenario, grounding="geometric", observer=TelemetryFiles(telemetry_dir(path))).trace
     page = write_trace(trace, path)
     index = {s.action.split()[0].strip("("): s.index for s in trace.steps if s.action}
     return page, index["insert"], index["unfasten"]
@@ -42,6 +45,14 @@ def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, tm
         text = page.locator("#plots").inner_text()
         assert "time since the skill started (s)" in text and "force (N)" in text
         assert "limit 80 N" in text
+        why = page.locator("#why").inner_text()
+        assert "through (unfasten s1) → (deposit s1)" in why and "why this fastener now" in why
+        assert "its preconditions were achieved by" in why and "(aimed s1) (step" in why
+        page.locator("#why a[data-step]").first.click()  # a causal link opens the step that made the fact
+        assert page.locator("#step-title").inner_text().startswith("Step 1: (mate s1)")
+        page.goto(f"{page_path.as_uri()}#step={insert}")
+        page.reload()
+        page.wait_for_selector("#plots .js-plotly-plot")
         page.screenshot(path=str(tmp_path / "insert.png"), full_page=True)
         page.goto(f"{page_path.as_uri()}#step={unfasten}")
         page.reload()

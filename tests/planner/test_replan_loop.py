@@ -7,7 +7,6 @@ from planner.trace import FastenerOutcome, RunStatus, Trace
 from predicates.grounding import DEFAULT_MODE, SENSED_BY, grounder
 from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates
 
-
 GROUND = grounder(DEFAULT_MODE)  # the neural groundings: the loop is tested as it runs
 
 

@@ -1,0 +1,42 @@
+from api.run_program import run_scenario, scripted_cell
+from planner.trace import Trace
+from sim.scenario import load_scenario
+
+
+def _trace() -> Trace:
+    return run_scenario(load_scenario("pack4"), factory=scripted_cell).trace
+
+
+TRACE = _trace()
+
+
+def step(action: str):
+    return next(s for s in TRACE.steps if s.action == action)
+
+
+def test_an_action_serves_its_goal_through_the_later_actions_of_the_plan():
+    locate = step("(locate s1)")
+    assert locate.why.chain[0] == "(locate s1)" and locate.why.chain[-1] == "(deposit s1)"
+    assert "(unfasten s1)" in locate.why.chain
+    assert locate.why.serves == ["(done s1)"]
+    assert "through (" in locate.why.summary
+
+
+def test_preconditions_name_the_step_that_achieved_them_and_what_was_sensed():
+    unfasten = step("(unfasten s1)")
+    secured_by = unfasten.why.achieved_by["(secured s1)"]
+    assert TRACE.steps[secured_by].action in ("(insert s1)", "(probe s1)", "(fumble s1)", "(re-insert s1)")
+    assert any(s.startswith("(secured s1) true known") and "contact-net" in s for s in unfasten.why.sensed)
+
+
+def test_a_sensing_action_says_which_unknown_fact_it_is_for():
+    locate = step("(locate s1)")
+    assert locate.why.needed and locate.why.needed[0].startswith("(target-clear s1)")
+
+
+def test_the_fastener_order_is_explained():
+    assert "busy with s1" in step("(unfasten s1)").why.order
+    first = step("(locate s1)").why.order
+    assert "mounted nut-runner" in first
+    nut = next(s for s in TRACE.steps if s.fastener and s.fastener.startswith("n") and s.action)
+    assert nut.why.order  # a nut comes after the screws: its tool is not mounted yet, or now it is
