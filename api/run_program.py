@@ -103,6 +103,17 @@ def replan_loop(
     )
 
 
+def pack_drawing(scenario: Scenario) -> dict[str, object]:
+    """Return what the viewer's pack map draws: the covers (m, world frame) and the obstacles."""
+    return {
+        "covers": [
+            {"id": c.id, "center": list(c.center), "normal": c.normal, "size": list(c.size)}
+            for c in scenario.covers
+        ],
+        "obstacles": [{"id": o.id, "kind": o.kind, "over": o.over} for o in scenario.obstacles],
+    }
+
+
 def skill_models(mode: str = DEFAULT_MODE) -> SkillModels:
     """Return what the skills judge their sensor data with on the groundings of ``mode``."""
     return SkillModels()
@@ -153,7 +164,13 @@ def run_scenario(
 ) -> RunResult:
     """Run ``scenario`` (its own seed unless ``seed`` is given) on a cell from ``factory``."""
     seed = scenario.seed if seed is None else seed
-    config = LoopConfig(scenario=scenario.name, seed=seed, max_steps=max_steps, time_limit=time_limit)
+    config = LoopConfig(
+        scenario=scenario.name,
+        seed=seed,
+        max_steps=max_steps,
+        time_limit=time_limit,
+        pack=pack_drawing(scenario),
+    )
     loop_grounder = predicate_grounder(grounding)  # before the world: a bad mode costs no scene
     header = run_header(scenario, grounding, loop_grounder.thresholds, config)
     with factory(scenario, seed, grounding) as cell:

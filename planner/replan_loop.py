@@ -12,7 +12,7 @@ import dataclasses
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 from domain.errors import BackendError, check_registry
 from domain.executor import Executor
@@ -50,6 +50,7 @@ class LoopConfig:
     monolithic: bool = False
     scenario: str = ""
     seed: int = 0
+    pack: Mapping[str, Any] = field(default_factory=dict)  # the pack's drawing, copied into the trace
 
 
 class RunObserver(Protocol):
@@ -94,7 +95,7 @@ class ReplanLoop:
     def run(self) -> Trace:
         """Run to completion (or the step limit, or a stop request) and return the trace."""
         cfg = self.config
-        trace = Trace(scenario=cfg.scenario, seed=cfg.seed, engine=cfg.engine)
+        trace = Trace(scenario=cfg.scenario, seed=cfg.seed, engine=cfg.engine, pack=dict(cfg.pack))
         wall = time.perf_counter()
         obs = self.executor.initial_observation()
         previous: list[str] = []

@@ -7,6 +7,7 @@ tests compare. It round-trips through JSON (``Trace.model_validate_json``).
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -158,3 +159,5 @@ class Trace(BaseModel):
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
     message: str = ""
+    # the pack's drawing for the viewer's map: covers (id, centre, normal, size, m) and obstacles
+    pack: dict[str, Any] = Field(default_factory=dict)

@@ -63,3 +63,23 @@ def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, tm
         assert page.locator("#latency .js-plotly-plot").count() == 1
         browser.close()
     assert foreign == [] and errors == []
+
+
+@pytest.mark.browser
+def test_pack_map_has_its_cover_and_scale_and_a_hand_over_card_links_its_evidence(tmp_path: Path) -> None:
+    path = tmp_path / "seized.json"
+    trace = run_scenario(load_scenario("m10_seized"), grounding="geometric").trace
+    page_path = write_trace(trace, path)
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--headless", "--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        page.goto(f"{page_path.as_uri()}#fastener=s1")
+        page.wait_for_selector("#cards .card")
+        assert "10 cm" in page.locator("#map").inner_html() and page.locator("#planes .tab.on").count() == 1
+        card = page.locator("#cards .card").first.inner_text()
+        assert "s1" in card and "loosen it by hand" in card and "seized" in card
+        page.locator("#cards a[data-step]").first.click()
+        assert "(unfasten s1)" in page.locator("#step-title").inner_text()
+        shown = page.locator("#timeline .step").all_inner_texts()
+        assert shown and all("s1" in t for t in shown[:-1])  # followed: s1's steps (and the last, done)
+        browser.close()
