@@ -8,9 +8,11 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import sync_playwright
 
-from api.run_program import run_scenario
+from api.run_program import replan_loop, run_scenario
 from api.telemetry_files import TelemetryFiles, telemetry_dir
 from api.trace_summary import write_trace
+from planner.replan_loop import LoopConfig
+from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates
 from sim.scenario import load_scenario
 
 CHROMIUM = "/usr/bin/chromium"
@@ -82,4 +84,23 @@ def test_pack_map_has_its_cover_and_scale_and_a_hand_over_card_links_its_evidenc
         assert "(unfasten s1)" in page.locator("#step-title").inner_text()
         shown = page.locator("#timeline .step").all_inner_texts()
         assert shown and all("s1" in t for t in shown[:-1])  # followed: s1's steps (and the last, done)
+        browser.close()
+
+
+@pytest.mark.browser
+def test_a_replan_step_shows_its_cause_the_plan_diff_and_the_plan_stability(tmp_path: Path) -> None:
+    rates = ScriptedRates(partial_clamp=1.0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0)
+    cell = ScriptedCell.random_pack(2, seed=4, rates=rates)
+    trace = replan_loop(cell, LoopConfig(scenario="replans")).run()
+    replan = next(s for s in trace.steps if s.index > 0 and s.replan_cause)
+    page_path = write_trace(trace, tmp_path / "replans.json")
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--headless", "--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        page.goto(f"{page_path.as_uri()}#step={replan.index}")
+        page.wait_for_selector("#why .replan")
+        why = page.locator("#why").inner_text()
+        assert "Replanned because" in why and replan.replan_cause[:30] in why and "plan stability" in why
+        assert page.locator("#plan li.added").count() + page.locator("#plan li.removed").count() >= 1
+        page.screenshot(path=str(tmp_path / "replan.png"), full_page=True)
         browser.close()
