@@ -86,17 +86,36 @@ class UnknownNameError(UnfastenError, KeyError):
 
 
 class ScenarioError(UnfastenError):
-    """A scenario file that does not validate; names file, line and field."""
+    """A scenario file that does not validate; names file, line and field of each problem.
+
+    ``source``, ``line`` and ``field`` are those of the first problem; ``problems`` holds every
+    problem of the file as ``file:line (field f): message`` lines, so that one fix-and-rerun
+    round mends them all.
+    """
 
     def __init__(
-        self, message: str, *, source: str = "<scenario>", line: int | None = None, field: str = ""
+        self,
+        message: str,
+        *,
+        source: str = "<scenario>",
+        line: int | None = None,
+        field: str = "",
+        more: Iterable[str] = (),
     ) -> None:
         self.source = source
         self.line = line
         self.field = field
-        where = source if line is None else f"{source}:{line}"
-        at = f" (field {field})" if field else ""
-        super().__init__(f"{where}{at}: {message}")
+        first = scenario_problem(message, source, line, field)
+        self.problems = (first, *more)
+        count = len(self.problems)
+        super().__init__(first if count == 1 else f"{count} problems:\n" + "\n".join(self.problems))
+
+
+def scenario_problem(message: str, source: str, line: int | None, field: str) -> str:
+    """Return one scenario problem as ``file:line (field f): message``."""
+    where = source if line is None else f"{source}:{line}"
+    at = f" (field {field})" if field else ""
+    return f"{where}{at}: {message}"
 
 
 class InvalidStateError(UnfastenError):

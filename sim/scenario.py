@@ -8,21 +8,23 @@ A bad file raises :class:`~domain.errors.ScenarioError` naming file, line and fi
 
 from __future__ import annotations
 
+import math
 from enum import StrEnum
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator
 
-from domain.errors import ScenarioError, lookup
-from domain.iso_hex import ISO_SIZES
+from domain.errors import ScenarioError, lookup, scenario_problem
+from domain.iso_hex import ISO_SIZES, hex_size
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
 Positive = Annotated[float, Field(gt=0.0)]
 NonNegative = Annotated[float, Field(ge=0.0)]
+MAX_TILT_DEG = 30.0  # beyond this a fastener is not in its hole (and no tool could mate it)
 
 #: Default breakaway torque (N·m) of a tightened fastener, by size; running torque is 8% of it.
 DEFAULT_BREAKAWAY = {"M5": 4.0, "M6": 7.0, "M8": 15.0, "M10": 30.0, "M12": 50.0, "M16": 110.0, "M20": 200.0}
@@ -94,6 +96,14 @@ class FastenerSpec(Strict):
             raise ValueError(_unknown("ISO size", value, dict(ISO_SIZES)))
         return value
 
+    @field_validator("tilt_deg")
+    @classmethod
+    def _tilt_in_reach(cls, value: Vec2) -> Vec2:
+        if any(abs(t) > MAX_TILT_DEG for t in value):
+            limit = f"±{MAX_TILT_DEG:g}°"
+            raise ValueError(f"tilt {list(value)}° is beyond {limit}: such a fastener is not in its hole")
+        return value
+
     def breakaway(self) -> float:
         """Breakaway torque (N·m); infinite when seized."""
         if self.fault is FaultKind.SEIZED:
@@ -116,6 +126,16 @@ class ObstacleSpec(Strict):
     yaw_deg: float = 0.0
     size: Vec3 = (0.04, 0.04, 0.02)  # foam: box; cable: (length, radius, unused)
     mass: Positive = 0.05
+
+    @field_validator("size")
+    @classmethod
+    def _real_size(cls, value: Vec3, info: ValidationInfo) -> Vec3:
+        cable = info.data.get("kind") == "cable"
+        needed = value[:2] if cable else value
+        if any(v <= 0.0 for v in needed) or any(v < 0.0 for v in value):
+            what = "length and radius" if cable else "all three sides"
+            raise ValueError(f"size {list(value)} m: a {info.data.get('kind', 'obstacle')} needs {what} > 0")
+        return value
 
 
 class ToolSpec(Strict):
@@ -152,8 +172,8 @@ class Scenario(Strict):
     carrier: Literal["stage", "kuka"] = "stage"
     physics: Physics = Physics()
     tray: Tray = Tray()
-    covers: tuple[Cover, ...]
-    fasteners: tuple[FastenerSpec, ...]
+    covers: tuple[Cover, ...] = Field(min_length=1)
+    fasteners: tuple[FastenerSpec, ...] = Field(min_length=1)
     obstacles: tuple[ObstacleSpec, ...] = ()
     tool: ToolSpec = ToolSpec()
     noise: NoiseSpec = NoiseSpec()
@@ -205,15 +225,68 @@ def parse_scenario(text: str, *, source: str = "<scenario>") -> Scenario:
     try:
         scenario = Scenario.model_validate({**data, "source": source})
     except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = tuple(err["loc"])
-        raise ScenarioError(err["msg"], source=source, line=_line_of(root, loc), field=_dotted(loc)) from exc
-    _check_references(scenario, root)
+        errors = exc.errors()
+        # an invalid item also empties its list for pydantic ("at least 1 item"): report the item
+        inner = [tuple(e["loc"]) for e in errors]
+        errors = [e for e in errors if e["type"] != "too_short" or not _has_inner(tuple(e["loc"]), inner)]
+        problems = [(tuple(e["loc"]), _message(e, root)) for e in errors]
+        raise _error(problems, source, root) from exc
+    problems = _reference_problems(scenario) + _physical_problems(scenario)
+    if problems:
+        raise _error(problems, source, root)
     return scenario
 
 
-def _check_references(scenario: Scenario, root: yaml.Node | None) -> None:
-    """Check ids are unique and every reference names something that exists."""
+def _has_inner(loc: tuple[Any, ...], locs: list[tuple[Any, ...]]) -> bool:
+    """Return whether some error lies inside ``loc`` (an item of the list at ``loc``)."""
+    return any(len(other) > len(loc) and other[: len(loc)] == loc for other in locs)
+
+
+def _message(error: Any, root: yaml.Node | None) -> str:
+    """Return a validation error's message, with a hint where YAML read a word as a boolean."""
+    message = str(error["msg"]).removeprefix("Value error, ")
+    node = _node_at(root, tuple(error["loc"]))
+    if isinstance(error.get("input"), bool) and isinstance(node, yaml.ScalarNode):
+        message += f" (YAML reads {node.value!r} as a boolean: quote it, '{node.value}')"
+    return message
+
+
+def _error(problems: list[tuple[tuple[Any, ...], str]], source: str, root: yaml.Node | None) -> ScenarioError:
+    """Return one error that names every problem of the file, each with its line and field, in line order."""
+    problems = sorted(problems, key=lambda p: _line_of(root, p[0]) or 0)
+    (loc, message), rest = problems[0], problems[1:]
+    more = [scenario_problem(m, source, _line_of(root, at), _dotted(at)) for at, m in rest]
+    return ScenarioError(message, source=source, line=_line_of(root, loc), field=_dotted(loc), more=more)
+
+
+def _physical_problems(scenario: Scenario) -> list[tuple[tuple[Any, ...], str]]:
+    """Return what makes the pack impossible: overlapping heads, a thread already out, torques."""
+    problems: list[tuple[tuple[Any, ...], str]] = []
+    for i, f in enumerate(scenario.fasteners):
+        if f.initial_travel_mm >= f.engaged_length_mm:
+            problems.append(((("fasteners", i, "initial_travel_mm")), (
+                f"initial travel {f.initial_travel_mm:g} mm is not less than the engaged length "
+                f"{f.engaged_length_mm:g} mm: {f.id} would already be off its thread")))
+        running = f.running_torque if f.running_torque is not None else 0.08 * DEFAULT_BREAKAWAY[f.size]
+        if f.fault is not FaultKind.SEIZED and running >= f.breakaway():
+            field = "running_torque" if f.running_torque is not None else "breakaway_torque"
+            problems.append(((("fasteners", i, field)), (
+                f"running torque {running:g} N·m is not below the breakaway {f.breakaway():g} N·m "
+                "(a thread turns more easily once it has broken away; give both for a hand-tight one)")))
+        for j, g in enumerate(scenario.fasteners[:i]):
+            if g.cover != f.cover:
+                continue
+            gap = math.hypot(f.at[0] - g.at[0], f.at[1] - g.at[1])
+            needed = (hex_size(f.size).e + hex_size(g.size).e) / 2
+            if gap < needed:
+                problems.append(((("fasteners", i, "at")), (
+                    f"{f.id} overlaps {g.id} (fasteners[{j}]): centres {gap * 1000:.1f} mm apart, "
+                    f"their heads need {needed * 1000:.1f} mm")))
+    return problems
+
+
+def _reference_problems(scenario: Scenario) -> list[tuple[tuple[Any, ...], str]]:
+    """Return every duplicate id and every reference to something that does not exist."""
     covers = {c.id: c for c in scenario.covers}
     fasteners = {f.id: f for f in scenario.fasteners}
     problems: list[tuple[tuple[Any, ...], str]] = []
@@ -235,9 +308,7 @@ def _check_references(scenario: Scenario, root: yaml.Node | None) -> None:
             problems.append((("obstacles", i, "over"), _unknown("fastener", o.over, fasteners)))
         elif fasteners[o.over].cover in covers and covers[fasteners[o.over].cover].normal != "+z":
             problems.append((("obstacles", i, "over"), "obstacles can only lie on horizontal covers"))
-    if problems:
-        loc, message = problems[0]
-        raise ScenarioError(message, source=scenario.source, line=_line_of(root, loc), field=_dotted(loc))
+    return problems
 
 
 def _unknown(kind: str, name: str, known: dict[str, Any]) -> str:
@@ -250,6 +321,20 @@ def _unknown(kind: str, name: str, known: dict[str, Any]) -> str:
 
 def _dotted(loc: tuple[Any, ...]) -> str:
     return ".".join(f"[{p}]" if isinstance(p, int) else str(p) for p in loc).replace(".[", "[")
+
+
+def _node_at(node: yaml.Node | None, loc: tuple[Any, ...]) -> yaml.Node | None:
+    """Return the YAML node at ``loc``, or None where the path leaves the document."""
+    for part in loc:
+        child: yaml.Node | None = None
+        if isinstance(node, yaml.MappingNode):
+            child = next((value for key, value in node.value if key.value == part), None)
+        elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and part < len(node.value):
+            child = node.value[part]
+        if child is None:
+            return None
+        node = child
+    return node
 
 
 def _line_of(node: yaml.Node | None, loc: tuple[Any, ...]) -> int | None:

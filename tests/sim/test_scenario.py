@@ -74,3 +74,54 @@ def test_control_character_is_a_scenario_error_with_its_line():
     with pytest.raises(ScenarioError) as info:
         parse_scenario("name: x\nseed: 1\nbad: \x07\n", source="ctl.yaml")
     assert "ctl.yaml:3" in str(info.value) and "not YAML" in str(info.value)
+
+
+IMPOSSIBLE = """\
+name: impossible
+covers:
+  - {id: top, center: [0, 0, 0.1]}
+fasteners:
+  - {id: s1, cover: top, size: M10}
+  - {id: s2, cover: top, size: M10, at: [0.001, 0.0]}
+  - {id: s3, cover: top, size: M8, at: [0.1, 0.0], initial_travel_mm: 12, engaged_length_mm: 10}
+  - {id: s4, cover: top, at: [-0.1, 0.0], running_torque: 40, breakaway_torque: 30}
+"""
+
+
+def test_an_impossible_pack_is_refused_with_every_problem_on_its_line() -> None:
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(IMPOSSIBLE, source="imp.yaml")
+    problems = info.value.problems
+    assert len(problems) == 3 and str(info.value).startswith("3 problems:")
+    assert problems[0].startswith("imp.yaml:6 (field fasteners[1].at): s2 overlaps s1")
+    assert "imp.yaml:7 (field fasteners[2].initial_travel_mm)" in problems[1] and "off its thread" in problems[1]
+    assert "imp.yaml:8 (field fasteners[3].running_torque)" in problems[2]
+
+
+@pytest.mark.parametrize(
+    "change, field, words",
+    [
+        ("{id: s1, cover: top, size: M10}", "fasteners[0].tilt_deg", "beyond ±30°"),
+        ("{id: s1, cover: top, size: M10}", "obstacles[0].size", "needs all three sides > 0"),
+    ],
+)
+def test_schema_problems_are_all_reported(change: str, field: str, words: str) -> None:
+    text = GOOD.replace("    size: M10", "    size: M10\n    tilt_deg: [80, 0]") + (
+        "obstacles:\n  - {id: f1, kind: foam, over: s1, size: [-0.01, 0.02, -0.01]}\n"
+        "  - {id: c1, kind: cable, over: s1, size: [0.1, -0.005, 0]}\n"
+    )
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source="s.yaml")
+    assert len(info.value.problems) == 3  # the tilt, the foam and the cable, not only the first
+    assert any(f"(field {field})" in p and words in p for p in info.value.problems)
+
+
+def test_a_word_yaml_reads_as_a_boolean_gets_a_hint_to_quote_it() -> None:
+    with pytest.raises(ScenarioError, match="YAML reads 'on' as a boolean: quote it"):
+        parse_scenario(GOOD.replace("id: s1", "id: on"))
+
+
+def test_a_pack_without_fasteners_is_refused() -> None:
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario("name: x\ncovers: [{id: top, center: [0, 0, 0.1]}]\nfasteners: []\n")
+    assert info.value.field == "fasteners"
