@@ -47,6 +47,7 @@ def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, tm
         text = page.locator("#plots").inner_text()
         assert "time since the skill started (s)" in text and "force (N)" in text
         assert "limit 80 N" in text
+        assert "decided (clamped s1)" in text and "by contact-" in text  # the probe's decision, marked
         why = page.locator("#why").inner_text()
         assert "through (unfasten s1) → (deposit s1)" in why and "why this fastener now" in why
         assert "its preconditions were achieved by" in why and "(aimed s1) (step" in why
