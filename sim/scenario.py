@@ -25,6 +25,9 @@ Vec3 = tuple[float, float, float]
 Positive = Annotated[float, Field(gt=0.0)]
 NonNegative = Annotated[float, Field(ge=0.0)]
 MAX_TILT_DEG = 30.0  # beyond this a fastener is not in its hole (and no tool could mate it)
+# the 12-point socket's outer radius beyond half the head's corners: its rib ring and 3 rib radii
+# (sim.shape_cache.socket_collision), rounded up
+SOCKET_WALL = 0.003
 
 #: Default breakaway torque (N·m) of a tightened fastener, by size; running torque is 8% of it.
 DEFAULT_BREAKAWAY = {"M5": 4.0, "M6": 7.0, "M8": 15.0, "M10": 30.0, "M12": 50.0, "M16": 110.0, "M20": 200.0}
@@ -246,8 +249,13 @@ def _message(error: Any, root: yaml.Node | None) -> str:
     """Return a validation error's message, with a hint where YAML read a word as a boolean."""
     message = str(error["msg"]).removeprefix("Value error, ")
     node = _node_at(root, tuple(error["loc"]))
-    if isinstance(error.get("input"), bool) and isinstance(node, yaml.ScalarNode):
+    given = error.get("input")
+    if not isinstance(node, yaml.ScalarNode):
+        return message
+    if isinstance(given, bool):
         message += f" (YAML reads {node.value!r} as a boolean: quote it, '{node.value}')"
+    elif isinstance(given, int | float) and error.get("type") == "string_type":
+        message += f" (YAML reads {node.value!r} as a number: quote it, '{node.value}', for a name)"
     return message
 
 
@@ -277,11 +285,24 @@ def _physical_problems(scenario: Scenario) -> list[tuple[tuple[Any, ...], str]]:
             if g.cover != f.cover:
                 continue
             gap = math.hypot(f.at[0] - g.at[0], f.at[1] - g.at[1])
-            needed = (hex_size(f.size).e + hex_size(g.size).e) / 2
-            if gap < needed:
+            heads = (hex_size(f.size).e + hex_size(g.size).e) / 2
+            socket = heads + SOCKET_WALL  # the socket over the larger head must clear the other head
+            if gap < heads:
                 problems.append(((("fasteners", i, "at")), (
                     f"{f.id} overlaps {g.id} (fasteners[{j}]): centres {gap * 1000:.1f} mm apart, "
-                    f"their heads need {needed * 1000:.1f} mm")))
+                    f"their heads need {heads * 1000:.1f} mm")))
+            elif gap < socket:
+                problems.append(((("fasteners", i, "at")), (
+                    f"{f.id} is {gap * 1000:.1f} mm from {g.id} (fasteners[{j}]): a socket over either "
+                    f"would hit the other head (needs {socket * 1000:.1f} mm)")))
+    fasteners = {f.id: f for f in scenario.fasteners}
+    for i, o in enumerate(scenario.obstacles):
+        target = fasteners.get(o.over)
+        reach = max(o.size[0] / 2, o.size[1] if o.kind == "cable" else o.size[1] / 2)
+        if target is not None and math.hypot(*o.offset) > reach + hex_size(target.size).e / 2:
+            away = math.hypot(*o.offset) * 1000
+            problems.append(((("obstacles", i, "offset")), (
+                f"{o.id} lies {away:.0f} mm from {o.over}: it touches nothing it is said to be over")))
     return problems
 
 

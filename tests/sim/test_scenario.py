@@ -94,7 +94,8 @@ def test_an_impossible_pack_is_refused_with_every_problem_on_its_line() -> None:
     problems = info.value.problems
     assert len(problems) == 3 and str(info.value).startswith("3 problems:")
     assert problems[0].startswith("imp.yaml:6 (field fasteners[1].at): s2 overlaps s1")
-    assert "imp.yaml:7 (field fasteners[2].initial_travel_mm)" in problems[1] and "off its thread" in problems[1]
+    assert "imp.yaml:7 (field fasteners[2].initial_travel_mm)" in problems[1]
+    assert "off its thread" in problems[1]
     assert "imp.yaml:8 (field fasteners[3].running_torque)" in problems[2]
 
 
@@ -125,3 +126,20 @@ def test_a_pack_without_fasteners_is_refused() -> None:
     with pytest.raises(ScenarioError) as info:
         parse_scenario("name: x\ncovers: [{id: top, center: [0, 0, 0.1]}]\nfasteners: []\n")
     assert info.value.field == "fasteners"
+
+
+def test_heads_too_close_for_the_socket_and_stray_obstacles_are_named() -> None:
+    text = GOOD + (
+        "  - {id: s2, cover: top, size: M10, at: [0.019, 0.0]}\n"
+        "obstacles:\n  - {id: f1, kind: foam, over: s1, offset: [0.2, 0.0]}\n"
+    )
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source="c.yaml")
+    text_all = "\n".join(info.value.problems)
+    assert "a socket over either would hit the other head" in text_all
+    assert "touches nothing it is said to be over" in text_all
+
+
+def test_a_number_where_a_name_is_meant_gets_a_hint() -> None:
+    with pytest.raises(ScenarioError, match="as a number: quote it, '12'"):
+        parse_scenario(GOOD.replace("id: s1", "id: 12"))
