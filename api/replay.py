@@ -11,7 +11,7 @@ the record was made (domain, models, thresholds), which is usually why.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, MutableMapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -21,6 +21,7 @@ from planner.pack_planner import Signature, Template
 from planner.problem_builder import DomainModel
 from planner.replan_loop import Grounder
 from planner.run_record import ReplayExecutor, RunRecord
+from planner.template_store import TemplateStore, store_path
 from planner.trace import Trace
 from planner.trace_diff import Divergence, first_divergence
 from predicates.grounding import DEFAULT_MODE
@@ -63,14 +64,20 @@ def configuration_changes(header: Mapping[str, Any], thresholds: Mapping[str, fl
 class DecisionReplayer:
     """Replays the decisions of recorded runs; keeps the domain, groundings and solved templates warm.
 
-    The planner's templates do not depend on the run, so replaying many traces in one process
-    (the golden traces) solves each template once.
+    The planner's templates do not depend on the run: they come from the persistent template
+    store (``planner/template_store.py``), so replaying many traces solves each template at most once.
     """
 
     def __init__(self) -> None:
         self.model = DomainModel()
         self.grounders: dict[str, Grounder] = {}
-        self.templates: dict[str, dict[Signature, Template]] = {}  # engine → solved templates
+        self.templates: dict[str, MutableMapping[Signature, Template]] = {}  # engine → solved templates
+
+    def _templates(self, engine: str) -> MutableMapping[Signature, Template]:
+        """Return the solved templates of ``engine``: the persistent store, opened once."""
+        if engine not in self.templates:
+            self.templates[engine] = TemplateStore(store_path(self.model.text, engine))
+        return self.templates[engine]
 
     def replay(
         self,
@@ -88,7 +95,7 @@ class DecisionReplayer:
         executor = ReplayExecutor(record, self.model.action_names)
         loop = replan_loop(
             executor, config, None, executor.stopped, grounder=chosen, model=self.model,
-            templates=self.templates.setdefault(config.engine, {}),
+            templates=self._templates(config.engine),
         )
         trace = loop.run()
         divergence = first_divergence(recorded, trace, (record.header.get("thresholds"), thresholds))

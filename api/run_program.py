@@ -11,7 +11,7 @@ in the form the service's run worker calls (a :class:`RunSpec` in, the trace out
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Set
+from collections.abc import Callable, Iterator, MutableMapping, Set
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 
@@ -24,6 +24,7 @@ from planner.pack_planner import Signature, Template
 from planner.problem_builder import DomainModel
 from planner.replan_loop import Grounder, LoopConfig, ReplanLoop, RunObserver
 from planner.run_record import RecordingExecutor, RunRecord
+from planner.template_store import TemplateStore, store_path
 from planner.trace import Trace
 from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY
 from predicates.grounding import grounder as predicate_grounder
@@ -84,19 +85,22 @@ def replan_loop(
     grounding: str = DEFAULT_MODE,
     grounder: Grounder | None = None,
     model: DomainModel | None = None,
-    templates: dict[Signature, Template] | None = None,
+    templates: MutableMapping[Signature, Template] | None = None,
 ) -> ReplanLoop:
     """Return the replan loop over ``executor``, grounded by the predicates of mode ``grounding``.
 
     ``grounding`` is ``geometric`` (the hand-set rules) or ``neural`` (the shipped torch models);
     ``grounder`` replaces it outright (the planner bench wraps :func:`~predicates.grounding.ground`
     to record every state); ``templates`` is a template cache to share with other loops of the
-    same domain and engine. Raises :class:`~domain.errors.RegistryMismatchError` when the
-    groundings or the executor's actions do not match the PDDL domain both ways.
+    same domain and engine (default: the persistent store in the user's cache folder). Raises
+    :class:`~domain.errors.RegistryMismatchError` when the groundings or the executor's actions
+    do not match the PDDL domain both ways.
     """
     model = model or DomainModel()
     check_registry("grounding", GROUNDINGS, model.predicate_names)
     chosen = grounder or predicate_grounder(grounding)
+    if templates is None:  # solved templates persist across processes (planner/template_store.py)
+        templates = TemplateStore(store_path(model.text, config.engine))
     return ReplanLoop(
         executor, chosen, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop,
         templates=templates,

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, MutableMapping
 from dataclasses import dataclass, field
 
 from unified_planning.engines import PlanGenerationResultStatus
@@ -80,7 +80,7 @@ class PackPlanner:
         engine: str = DEFAULT_ENGINE,
         time_limit: float | None = None,
         monolithic: bool = False,
-        templates: dict[Signature, Template] | None = None,
+        templates: MutableMapping[Signature, Template] | None = None,
     ) -> None:
         self.model = model
         self.sensed_by = dict(sensed_by)
@@ -89,7 +89,7 @@ class PackPlanner:
         self.monolithic = monolithic
         # solved templates; a caller may share one dict between planners of one domain, engine and
         # sensing map (a replay of many traces does)
-        self.templates: dict[Signature, Template] = {} if templates is None else templates
+        self.templates: MutableMapping[Signature, Template] = {} if templates is None else templates
 
     def plan(self, state: State, fasteners: Iterable[str] | None = None) -> PackPlan:
         """Return a plan that makes every fastener in ``fasteners`` (default all) done."""

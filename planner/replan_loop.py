@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, MutableMapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -77,7 +77,7 @@ class ReplanLoop:
         model: DomainModel | None = None,
         observer: RunObserver | None = None,
         should_stop: Callable[[], bool] | None = None,
-        templates: dict[Signature, Template] | None = None,
+        templates: MutableMapping[Signature, Template] | None = None,
     ) -> None:
         self.executor = executor
         self.ground = grounder

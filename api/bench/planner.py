@@ -112,7 +112,8 @@ def _engine_timing(
 ) -> _Timing:
     cell = ScriptedCell.random_pack(n, seed)
     config = LoopConfig(engine=engine, seed=seed)
-    loop = replan_loop(cell, config, grounder=_recording_grounder(states), model=model)
+    # cold templates, as a new process without a cache folder pays them
+    loop = replan_loop(cell, config, grounder=_recording_grounder(states), model=model, templates={})
     trace = loop.run()
     latencies = [s.plan_ms for s in trace.steps]
     first = PackPlanner(model, SENSED_BY, engine).plan(initial)
