@@ -290,7 +290,29 @@ class ReplanLoop:
         trace.removed = sum(r.outcome is FastenerOutcome.REMOVED for r in results)
         trace.handed_over = sum(r.outcome is FastenerOutcome.HANDED_OVER for r in results)
         trace.sim_seconds = sum(s.sim_seconds for s in trace.steps)
+        trace.misjudgments = len(misjudgments(trace.steps))
         trace.wall_seconds = wall
+
+
+def misjudgments(steps: Sequence[TraceStep]) -> list[tuple[int, str]]:
+    """Return (step, fact) for each grounded fact the next step's grounding contradicted.
+
+    A fact counts when a model or rule decided it as known at one step, the next step's grounding
+    knows the opposite, and the action dispatched between them does not have it among its effects
+    (so the world was not meant to change it): the earlier grounding misjudged it.
+    """
+    found = []
+    for before, after in zip(steps, steps[1:], strict=False):
+        effects = {c.fact for c in before.expected}
+        now = {b.fact: b for b in after.state}
+        for belief in before.state:
+            if not (belief.source and belief.known) or belief.fact in effects:
+                continue
+            later = now.get(belief.fact)
+            contradicted = later.known and later.value != belief.value if later else belief.value
+            if contradicted:
+                found.append((before.index, belief.fact))
+    return found
 
 
 def why_of_done() -> Why:

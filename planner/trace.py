@@ -156,6 +156,9 @@ class Trace(BaseModel):
     removed: int = 0
     handed_over: int = 0
     replans: int = 0
+    # facts a model or rule grounded as known that the next step's grounding contradicted although
+    # the action between did not set them (He et al. 2025's "perception misjudgments")
+    misjudgments: int = 0
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
     message: str = ""

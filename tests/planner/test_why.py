@@ -40,3 +40,27 @@ def test_the_fastener_order_is_explained():
     assert "mounted nut-runner" in first
     nut = next(s for s in TRACE.steps if s.fastener and s.fastener.startswith("n") and s.action)
     assert nut.why.order  # a nut comes after the screws: its tool is not mounted yet, or now it is
+
+
+def _step(index, beliefs, expected=()):
+    from planner.trace import EffectCheck, FactBelief, TraceStep
+
+    state = [FactBelief(fact=f, value=v, confidence=0.97, known=k, source=src) for f, v, k, src in beliefs]
+    checks = [EffectCheck(fact=f, expected=True, observed=True, confidence=1.0) for f in expected]
+    return TraceStep(index=index, sim_time=0.0, state=state, plan=[], plan_changed=False, action="(a s1)",
+                     expected=checks)
+
+
+def test_a_grounded_fact_the_next_step_contradicts_is_a_misjudgment():
+    from planner.replan_loop import misjudgments
+
+    clamped = ("(clamped s1)", True, True, "contact-net v1")
+    wrong = [_step(0, [clamped]), _step(1, [("(clamped s1)", False, True, "contact-net v1")])]
+    assert misjudgments(wrong) == [(0, "(clamped s1)")]
+    gone = [_step(0, [clamped]), _step(1, [])]  # no longer grounded: known false
+    assert misjudgments(gone) == [(0, "(clamped s1)")]
+    meant = [_step(0, [clamped], expected=["(clamped s1)"]), _step(1, [])]  # the action changed it
+    unsure = [_step(0, [clamped]), _step(1, [("(clamped s1)", False, False, "contact-net v1")])]
+    plain = [_step(0, [("(located s1)", True, True, "")]), _step(1, [])]  # a plain reading, no grounding
+    assert misjudgments(meant) == misjudgments(unsure) == misjudgments(plain) == []
+    assert TRACE.misjudgments == len(misjudgments(TRACE.steps))
