@@ -11,6 +11,7 @@ in the form the service's run worker calls (a :class:`RunSpec` in, the trace out
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterator, MutableMapping, Set
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
@@ -178,6 +179,10 @@ def run_scenario(
     loop_grounder = predicate_grounder(grounding)  # before the world: a bad mode costs no scene
     header = run_header(scenario, grounding, loop_grounder.thresholds, config)
     with factory(scenario, seed, grounding) as cell:
+        if cell.truth is not None:  # a simulator: the viewer draws each head's true place beside the estimate
+            start = cell.truth()
+            truth = {fid: list(t.pose.position) for fid, t in start.fasteners.items()}
+            config = dataclasses.replace(config, pack={**config.pack, "truth": truth})
         recording = RecordingExecutor(cell.executor, header, cell.state_hash)
         executor = recording if observer is None else AnnouncingExecutor(recording, observer)
         trace = replan_loop(executor, config, observer, should_stop, grounder=loop_grounder).run()

@@ -78,7 +78,9 @@ def test_pack_map_has_its_cover_and_scale_and_a_hand_over_card_links_its_evidenc
         page = browser.new_page(viewport={"width": 1280, "height": 900})
         page.goto(f"{page_path.as_uri()}#fastener=s1")
         page.wait_for_selector("#cards .card")
-        assert "10 cm" in page.locator("#map").inner_html() and page.locator("#planes .tab.on").count() == 1
+        drawn = page.locator("#map").inner_html()
+        assert "10 cm" in drawn and page.locator("#planes .tab.on").count() == 1
+        assert "true place (simulation)" in drawn  # the head's true place beside the estimate
         card = page.locator("#cards .card").first.inner_text()
         assert "s1" in card and "loosen it by hand" in card and "seized" in card
         page.locator("#cards a[data-step]").first.click()
