@@ -75,3 +75,14 @@ def served(tmp_path: Path) -> Iterator[str]:
     finally:
         process.terminate()
         process.wait(timeout=30)
+
+
+@pytest.fixture()
+def artifacts(request: pytest.FixtureRequest) -> Path:
+    """A folder that keeps this test's screenshots after the run (``$UNFASTEN_ARTIFACTS``, else
+    ``runs/test-artifacts``), one subfolder per test."""
+    default = Path(__file__).resolve().parents[2] / "runs" / "test-artifacts"
+    root = Path(os.environ.get("UNFASTEN_ARTIFACTS", default))
+    folder = root / request.node.name.replace("/", "_")
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder

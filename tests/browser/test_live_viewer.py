@@ -24,7 +24,7 @@ def steps_shown(page) -> int:  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.browser
-def test_a_running_run_appears_live_and_gains_steps(served: str, tmp_path: Path) -> None:
+def test_a_running_run_appears_live_and_gains_steps(served: str, artifacts: Path) -> None:
     run_id = httpx.post(f"{served}/v1/runs", json={"scenario_text": PACK}).json()["id"]
     foreign: list[str] = []
     errors: list[str] = []
@@ -47,7 +47,7 @@ def test_a_running_run_appears_live_and_gains_steps(served: str, tmp_path: Path)
         # the newest step is selected while the reader has not picked one
         title = page.locator("#step-title").inner_text()
         assert title.startswith(f"Step {later - 1}:") or title.startswith(f"Step {later}:"), title
-        page.screenshot(path=str(tmp_path / "live.png"))
+        page.screenshot(path=str(artifacts / "live.png"))
         # a click picks a step: new steps no longer move the selection
         page.locator("#timeline .step").first.click()
         page.wait_for_timeout(800)

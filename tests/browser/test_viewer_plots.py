@@ -30,7 +30,7 @@ def trace_page(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, int
 
 
 @pytest.mark.browser
-def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, tmp_path: Path) -> None:
+def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, artifacts: Path) -> None:
     page_path, insert, unfasten = trace_page
     assert (page_path.parent / "plotly.min.js").exists()
     foreign: list[str] = []
@@ -56,7 +56,7 @@ def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, tm
         page.goto(f"{page_path.as_uri()}#step={insert}")
         page.reload()
         page.wait_for_selector("#plots .js-plotly-plot")
-        page.screenshot(path=str(tmp_path / "insert.png"), full_page=True)
+        page.screenshot(path=str(artifacts / "insert.png"), full_page=True)
         page.goto(f"{page_path.as_uri()}#step={unfasten}")
         page.reload()
         page.wait_for_selector("#plots .js-plotly-plot")
@@ -69,7 +69,9 @@ def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, tm
 
 
 @pytest.mark.browser
-def test_pack_map_has_its_cover_and_scale_and_a_hand_over_card_links_its_evidence(tmp_path: Path) -> None:
+def test_pack_map_has_its_cover_and_scale_and_a_hand_over_card_links_its_evidence(
+    tmp_path: Path, artifacts: Path
+) -> None:
     path = tmp_path / "seized.json"
     trace = run_scenario(load_scenario("m10_seized"), grounding="geometric").trace
     page_path = write_trace(trace, path)
@@ -83,6 +85,7 @@ def test_pack_map_has_its_cover_and_scale_and_a_hand_over_card_links_its_evidenc
         assert "true place (simulation)" in drawn  # the head's true place beside the estimate
         card = page.locator("#cards .card").first.inner_text()
         assert "s1" in card and "loosen it by hand" in card and "seized" in card
+        page.screenshot(path=str(artifacts / "hand-over.png"), full_page=True)
         page.locator("#cards a[data-step]").first.click()
         assert "(unfasten s1)" in page.locator("#step-title").inner_text()
         shown = page.locator("#timeline .step").all_inner_texts()
@@ -91,7 +94,9 @@ def test_pack_map_has_its_cover_and_scale_and_a_hand_over_card_links_its_evidenc
 
 
 @pytest.mark.browser
-def test_a_replan_step_shows_its_cause_the_plan_diff_and_the_plan_stability(tmp_path: Path) -> None:
+def test_a_replan_step_shows_its_cause_the_plan_diff_and_the_plan_stability(
+    tmp_path: Path, artifacts: Path
+) -> None:
     rates = ScriptedRates(partial_clamp=1.0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0)
     cell = ScriptedCell.random_pack(2, seed=4, rates=rates)
     trace = replan_loop(cell, LoopConfig(scenario="replans")).run()
@@ -105,5 +110,5 @@ def test_a_replan_step_shows_its_cause_the_plan_diff_and_the_plan_stability(tmp_
         why = page.locator("#why").inner_text()
         assert "Replanned because" in why and replan.replan_cause[:30] in why and "plan stability" in why
         assert page.locator("#plan li.added").count() + page.locator("#plan li.removed").count() >= 1
-        page.screenshot(path=str(tmp_path / "replan.png"), full_page=True)
+        page.screenshot(path=str(artifacts / "replan.png"), full_page=True)
         browser.close()
