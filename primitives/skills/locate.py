@@ -24,6 +24,7 @@ from primitives.cell_config import LocateConfig
 from primitives.motion.approach import measured_camera_mount, viewing_pose
 from primitives.motion.transit import transit
 from primitives.perception.camera_model import calibrated
+from primitives.perception.detection_telemetry import record_detection
 from primitives.perception.head_measurement import HeadMeasurer, HeadView
 from primitives.perception.hex_pose import periodic_mean
 from primitives.perception.kalman_pose import PoseKalman, measurement_noise
@@ -91,6 +92,7 @@ class Locate(Primitive):
             frame = calibrated(ctx.backend.camera_frame(*cfg.frame_size), cfg.pixel_offset)
             ctx.recorder.image("locate", frame)
             view = measurer.measure(frame, kalman.position, rng)
+            record_detection(ctx.recorder, view)
             views.append(view)
             if not view.found or view.position is None or view.normal is None:
                 break

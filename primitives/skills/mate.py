@@ -16,6 +16,7 @@ from primitives.contact.sleeve_contact import aligned_pose, geometry
 from primitives.motion.approach import lateral_offset
 from primitives.motion.transit import transit
 from primitives.perception.camera_model import calibrated
+from primitives.perception.detection_telemetry import record_detection
 from primitives.perception.head_measurement import HeadMeasurer
 from primitives.primitive import Context, Primitive
 
@@ -56,6 +57,7 @@ class Mate(Primitive):
         ctx.recorder.image("mate", frame)
         measurer = HeadMeasurer(ctx.models.detector, hex_size(size), kind, use_ransac=False)
         view = measurer.measure(frame, centre, np.random.default_rng(ctx.config.seed))
+        record_detection(ctx.recorder, view)
         if not view.found or view.position is None:
             return None
         return lateral_offset(ctx.backend.tool_pose(), view.position)

@@ -30,6 +30,20 @@ def trace_page(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, int
 
 
 @pytest.mark.browser
+def test_a_locate_step_shows_its_frame_with_the_detection_boxed(trace_page) -> None:
+    page_path, _, _ = trace_page
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--headless", "--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        page.goto(f"{page_path.as_uri()}#step=0")
+        page.wait_for_selector("#plots svg.overlay rect")
+        assert "the detected head (score" in page.locator("#plots").inner_text()
+        width = float(page.locator("#plots svg.overlay rect").first.get_attribute("width") or 0)
+        assert 5 < width < 200  # a head-sized box on the 420 px frame
+        browser.close()
+
+
+@pytest.mark.browser
 def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, artifacts: Path) -> None:
     page_path, insert, unfasten = trace_page
     assert (page_path.parent / "plotly.min.js").exists()
