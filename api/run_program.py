@@ -121,6 +121,10 @@ def pack_drawing(scenario: Scenario) -> dict[str, object]:
 
 def skill_models(mode: str = DEFAULT_MODE) -> SkillModels:
     """Return what the skills judge their sensor data with on the groundings of ``mode``."""
+    if mode == "neural":
+        from predicates.thread.thread_net import load_thread_net  # torch only when asked
+
+        return SkillModels(thread=load_thread_net())
     return SkillModels()
 
 

@@ -72,3 +72,39 @@ class ClearanceEvidence:
     stud_radius: float = 0.0
     depth_offset: float = 0.0
     half_width: float = CLEARANCE_HALF_WIDTH
+
+
+@dataclass(frozen=True)
+class ThreadEvidence:
+    """What the spindle and the sleeve measured so far in one cooperated turn-off (vision paper §2.3).
+
+    One sample per control cycle, oldest first: ``time`` (s since the spindle started), the
+    spindle ``angle`` turned in the loosening sense (rad), its ``torque`` and ``speed`` (N·m,
+    rad/s, magnitudes), the sleeve rim's axial ``travel`` out of the hole (m: tool retraction
+    plus the sleeve's compression change), the ``sleeve_force`` (N) and the commanded
+    ``retraction`` (m). The fastener as the skill knows it: thread ``pitch`` and the
+    ``engaged_length`` θ_t was computed from (m), the spindle's ``torque_limit`` (N·m), the ISO
+    ``size`` (e.g. "M10") and the sleeve's compression when the turn started (m). The vision
+    paper's Fig. 23 plots the torque and angle series of one such turn.
+    """
+
+    time: tuple[float, ...]
+    angle: tuple[float, ...]
+    torque: tuple[float, ...]
+    speed: tuple[float, ...]
+    travel: tuple[float, ...]
+    sleeve_force: tuple[float, ...]
+    retraction: tuple[float, ...]
+    pitch: float
+    engaged_length: float
+    torque_limit: float
+    size: str
+    start_compression: float
+
+    def prefix(self, n: int) -> ThreadEvidence:
+        """Return the evidence as it was after the first ``n`` samples."""
+        return ThreadEvidence(
+            self.time[:n], self.angle[:n], self.torque[:n], self.speed[:n], self.travel[:n],
+            self.sleeve_force[:n], self.retraction[:n], self.pitch, self.engaged_length,
+            self.torque_limit, self.size, self.start_compression,
+        )

@@ -38,6 +38,7 @@ class Fault(StrEnum):
 
     SEIZED = "seized"
     STRIPPED = "stripped"
+    CROSS_THREADED = "cross-threaded"
     UNREACHABLE = "unreachable"
     BUDGET = "budget-exhausted"
     NO_PLAN = "no-plan"

@@ -12,7 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from domain.detection import ScrewDetector
+from domain.thread import ThreadJudge
 from primitives.perception.detector import ClassicalDetector
+from primitives.skills.thread_rule import ThreadRule
 
 
 @dataclass(frozen=True)
@@ -20,3 +22,4 @@ class SkillModels:
     """What the skills of one cell judge their sensor data with."""
 
     detector: ScrewDetector = field(default_factory=ClassicalDetector)
+    thread: ThreadJudge = field(default_factory=ThreadRule)  # consulted by unfasten every control cycle

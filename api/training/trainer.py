@@ -52,6 +52,15 @@ TRAINERS: dict[str, Trainer] = {
         default_seed=0,
         entry="api.training.target_clear:train_target_clear",
     ),
+    "thread-state": Trainer(
+        name="thread-state",
+        predicates=(),  # judged inside unfasten; its fault reading grounds ``needs-person``
+        description="thread state during unfasten (turning / seized / stripped / cross-threaded / free) "
+        "from the spindle torque, angle and axial travel series",
+        default_samples=1200,  # turn-off runs (each gives ~25 labelled prefixes)
+        default_seed=0,
+        entry="api.training.thread_state:train_thread_state",
+    ),
 }
 
 

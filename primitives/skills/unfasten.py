@@ -7,8 +7,12 @@ thread, so a screw that travels keeps the sleeve pressed and a stripped one lets
 it go. Axial travel is the rim's displacement (tool retraction plus sleeve
 compression change). Outcomes: the head comes free (torque and sleeve force
 fall together) → unfastened; torque at the limit without rotation → seized;
-turning without travel → stripped. Nuts use the gripper's rotate–release
-cycles (tactile paper, Algorithm 2) in :mod:`primitives.skills.nut_turning`.
+turning without travel → stripped; travelling at a running torque far above nominal →
+cross-threaded. Which of these holds is the cell's thread judge's call
+(``ctx.models.thread``, :class:`~domain.thread.ThreadJudge`: the rule of
+:mod:`primitives.skills.thread_rule` or a trained model), consulted every control cycle; a verdict
+below :data:`DECLARE_CONFIDENCE` keeps the spindle turning within the hard limits. Nuts use the
+gripper's rotate–release cycles (tactile paper, Algorithm 2) in :mod:`primitives.skills.nut_turning`.
 """
 
 from __future__ import annotations
@@ -20,21 +24,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from domain.errors import SafetyLimitError
+from domain.evidence import ThreadEvidence
 from domain.iso_hex import hex_size
 from domain.observation import FastenerKind, FastenerReading, Fault
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
+from domain.thread import ThreadState
 from primitives.contact.sleeve_contact import slide
 from primitives.motion.approach import axis_of
 from primitives.motion.transit import back_off
 from primitives.primitive import Context, Primitive
 from primitives.skills.nut_turning import turn_nut
+from primitives.skills.thread_rule import CONTACT_LOST_N, SEIZE_ANGLE, STALL_TORQUE, TICK, stall_cycles
 
-TICK = 0.01  # s per control cycle
 FOLLOW = 0.9  # retract at this fraction of the thread's speed
-SEIZE_SECONDS = 0.6  # torque at the limit this long without turning means seized
-SEIZE_ANGLE = math.radians(10)
-CONTACT_LOST_N = 1.5
+DECLARE_CONFIDENCE = 0.9  # a verdict below this is "unsure": keep turning (within the hard limits)
+HARD_STALL_SECONDS = 2.0  # at the limit without rotation this long is seized, whatever the judge says
 MAX_LENGTH_DIAMETERS = 2.5  # longest engaged thread assumed when the drawing gives none
 
 FloatArray = NDArray[np.float64]
@@ -88,9 +93,10 @@ def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
         left = turn_off(ctx, reading, -1.0)
         if left.status is not OutcomeStatus.FAULT or left.readings[0].fault is not Fault.SEIZED:
             return left
+        verdict = left.reason[left.reason.rfind("(") + 1 : -1] if left.reason.endswith(")") else ""
         why = (
             f"seized: no rotation at the {ctx.config.limits.tool_torque:.0f} N·m tool limit either way"
-            " (seized, or tighter than the tool may turn)"
+            f" (seized, or tighter than the tool may turn; {verdict})"
         )
         return Outcome(
             OutcomeStatus.FAULT, reason=why, readings=(left.readings[0].updated(fault_reason=why),)
@@ -111,6 +117,19 @@ def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
 
 
 @dataclass
+class _Series:
+    """The turn-off's samples so far, one per control cycle (the judge's evidence)."""
+
+    time: list[float] = field(default_factory=list)
+    angle: list[float] = field(default_factory=list)
+    torque: list[float] = field(default_factory=list)
+    speed: list[float] = field(default_factory=list)
+    travel: list[float] = field(default_factory=list)
+    sleeve_force: list[float] = field(default_factory=list)
+    retraction: list[float] = field(default_factory=list)
+
+
+@dataclass
 class _Turning:
     """One cooperated turn-off: where it started, its limits, and what it measured so far."""
 
@@ -120,12 +139,14 @@ class _Turning:
     limit: float  # N·m the spindle may apply
     theta_t: float  # rad, θ_t of the vision paper
     pitch: float  # m
+    length: float  # m, the engaged length θ_t was computed from
     origin: FloatArray
     axis: FloatArray
     angle0: float
     x0: float  # m of sleeve compression at the start
+    t0: float  # s, backend time at the start
     log: TurnLog = field(default_factory=TurnLog)
-    stalled: float = 0.0  # s at the torque limit without turning
+    series: _Series = field(default_factory=_Series)
 
     @classmethod
     def start(cls, ctx: Context, reading: FastenerReading, hand: float) -> _Turning:
@@ -142,7 +163,9 @@ class _Turning:
         origin = np.asarray(start_pose.position, dtype=np.float64)
         angle0 = ctx.backend.spindle().angle
         x0 = ctx.backend.sleeve_force() / cfg.sleeve_stiffness
-        return cls(ctx, reading, hand, limit, theta_t, dims.pitch, origin, axis_of(start_pose), angle0, x0)
+        axis = axis_of(start_pose)
+        return cls(ctx, reading, hand, limit, theta_t, dims.pitch, length, origin, axis, angle0, x0,
+                   ctx.backend.time())
 
     def tick(self) -> Outcome | None:
         """Run one control cycle: turn, follow the thread, measure; return the outcome once it ends."""
@@ -164,30 +187,67 @@ class _Turning:
         rim = moved + force / stiffness - self.x0
         torque = abs(spindle.torque)
         log.peak_torque = max(log.peak_torque, torque)
-        now = ctx.backend.time()
-        ctx.recorder.sample(t=now, spindle_angle=log.angle, spindle_torque=torque, sleeve=force)
-        return self._judge(abs(spindle.velocity), torque, force, rim, retract)
-
-    def _judge(self, speed: float, torque: float, force: float, rim: float, retract: float) -> Outcome | None:
-        """Return seized, stripped or free from this cycle's readings, or None to keep turning."""
-        log, limit = self.log, self.limit
-        self.stalled = self.stalled + TICK if torque >= 0.9 * limit and speed < 0.5 else 0.0
-        if self.stalled >= SEIZE_SECONDS and log.angle < SEIZE_ANGLE:
-            why = f"seized: torque at the {limit:.0f} N·m limit, no rotation"
-            return _fault(self.ctx, self.reading, log, Fault.SEIZED, why)
         if force >= CONTACT_LOST_N:
             log.travel = max(log.travel, rim)
-            if torque < 0.9 * limit:
+            if torque < STALL_TORQUE * self.limit:
                 log.running_torque = 0.9 * log.running_torque + 0.1 * torque
+        now = ctx.backend.time()
+        ctx.recorder.sample(t=now, spindle_angle=log.angle, spindle_torque=torque, sleeve=force)
+        self._append(now - self.t0, torque, abs(spindle.velocity), rim, force, retract)
+        return self._judge()
+
+    def _append(self, t: float, torque: float, speed: float, rim: float, force: float,
+                retract: float) -> None:
+        s = self.series
+        s.time.append(t)
+        s.angle.append(self.log.angle)
+        s.torque.append(torque)
+        s.speed.append(speed)
+        s.travel.append(rim)
+        s.sleeve_force.append(force)
+        s.retraction.append(retract)
+
+    def evidence(self) -> ThreadEvidence:
+        """Return the series so far as the judge's evidence."""
+        s = self.series
+        return ThreadEvidence(
+            tuple(s.time), tuple(s.angle), tuple(s.torque), tuple(s.speed), tuple(s.travel),
+            tuple(s.sleeve_force), tuple(s.retraction), self.pitch, self.length, self.limit,
+            self.reading.size, self.x0,
+        )
+
+    def _judge(self) -> Outcome | None:
+        """Ask the cell's thread judge; stop on a confident verdict, keep turning when it is unsure.
+
+        The hard limits hold whatever the judge says: the spindle never exceeds the torque limit,
+        the turn ends at θ_t, and a stall at the limit longer than :data:`HARD_STALL_SECONDS`
+        without rotation counts as seized.
+        """
+        evidence = self.evidence()
+        judge = self.ctx.models.thread
+        probs = judge.probabilities(evidence)
+        state = max(probs, key=lambda s: probs[s])
+        p = probs[state]
+        if state is ThreadState.TURNING or p < DECLARE_CONFIDENCE:
+            if stall_cycles(evidence) * TICK >= HARD_STALL_SECONDS and self.log.angle < SEIZE_ANGLE:
+                held = f"hard limit: {HARD_STALL_SECONDS:.0f} s stalled"
+                why = f"seized: torque at the {self.limit:.0f} N·m limit, no rotation ({held})"
+                return _fault(self.ctx, self.reading, self.log, Fault.SEIZED, why)
             return None
-        if retract < self.x0 + 0.002:
-            return None
-        # the sleeve let go: either the head came free (torque fell too) or it turns in place
-        if log.travel >= 0.5 * self.pitch and torque < max(0.3 * log.running_torque, 0.15):
-            return _free(self.ctx, self.reading, log)
+        verdict = f"{judge.name} p={p:.2f} at {evidence.time[-1]:.2f} s"
+        log = self.log
+        if state is ThreadState.FREE:
+            return _free(self.ctx, self.reading, log, note=f" ({verdict})")
+        if state is ThreadState.SEIZED:
+            why = f"seized: torque at the {self.limit:.0f} N·m limit, no rotation ({verdict})"
+            return _fault(self.ctx, self.reading, log, Fault.SEIZED, why)
         turns = log.angle / (2 * math.pi)
-        why = f"stripped: turned {turns:.1f} rev with {log.travel * 1000:.1f} mm travel"
-        return _fault(self.ctx, self.reading, log, Fault.STRIPPED, why)
+        if state is ThreadState.STRIPPED:
+            why = f"stripped: turned {turns:.1f} rev with {log.travel * 1000:.1f} mm travel ({verdict})"
+            return _fault(self.ctx, self.reading, log, Fault.STRIPPED, why)
+        why = (f"cross-threaded: {turns:.1f} rev at {evidence.torque[-1]:.1f} N·m running torque "
+               f"({verdict})")
+        return _fault(self.ctx, self.reading, log, Fault.CROSS_THREADED, why)
 
 
 def _free(ctx: Context, reading: FastenerReading, log: TurnLog, note: str = "") -> Outcome:

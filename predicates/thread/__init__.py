@@ -1,0 +1,1 @@
+"""The thread-state grounding of the unfasten skill: the neural thread judge."""

@@ -1,0 +1,51 @@
+"""The unfasten skill on the PyBullet backend with the rule twin: today's decisions, to the cycle (slow)."""
+
+from __future__ import annotations
+
+import pytest
+
+from domain.observation import Fault
+from domain.outcome import Outcome, OutcomeStatus
+from primitives.robot_executor import RobotExecutor
+from primitives.skill_models import SkillModels
+from sim.scenario import load_scenario
+from sim.world import build_backend
+
+pytestmark = pytest.mark.slow
+
+
+def unfasten_in(scenario: str, models: SkillModels | None = None) -> Outcome:
+    """Seat the socket with the real skills on the scenario's one screw, then run unfasten."""
+    backend = build_backend(load_scenario(scenario))
+    try:
+        executor = RobotExecutor(backend, models=models)
+        obs = executor.initial_observation()
+        fid = next(iter(obs.fasteners))
+        for action in ("locate", "mate", "insert"):
+            out = executor.execute(action, (fid,), obs)
+            assert out.ok, out.reason
+            obs = obs.with_readings(*out.readings)
+        return executor.execute("unfasten", (fid,), obs)
+    finally:
+        backend.close()
+
+
+# what the skill decided before its rules became the ThreadRule judge (same scenarios and seeds)
+BEFORE = {
+    "m10_single": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev, 11.9 mm travel, peak 22.0 N·m", 4.439),
+    "m10_seized": (OutcomeStatus.FAULT, Fault.SEIZED,
+                   "seized: no rotation at the 60 N·m tool limit either way", 1.475),
+    "m10_stripped": (OutcomeStatus.FAULT, Fault.STRIPPED,
+                     "stripped: turned 5.6 rev with 0.5 mm travel", 2.806),
+    "m10_cross_threaded": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev", 4.438),
+}
+
+
+@pytest.mark.parametrize("scenario", sorted(BEFORE))
+def test_the_rule_twin_reproduces_the_skills_earlier_decisions(scenario: str) -> None:
+    status, fault, reason, seconds = BEFORE[scenario]
+    out = unfasten_in(scenario)
+    assert out.status is status
+    assert out.readings[0].fault is fault
+    assert out.reason.startswith(reason) and "thread-rule p=1.00" in out.reason
+    assert out.sim_seconds == pytest.approx(seconds, abs=0.002)
