@@ -101,7 +101,7 @@ def _pack_scenario(name: str, tallies: dict[str, _KindTally], grounding: str = D
 
 
 def wrong_reason(fault: FaultKind, reason: str) -> bool:
-    """Return whether a hand-over reason is false (stripped of a sound screw, seized of a turning one).
+    """Return whether a hand-over reason is false (a fault other than the one the truth has).
 
     "No rotation at the tool limit" of a sound screw tighter than the limit is true: it counts as
     handed over, not as wrongly reported.
@@ -110,4 +110,6 @@ def wrong_reason(fault: FaultKind, reason: str) -> bool:
         return fault is not FaultKind.STRIPPED
     if reason.startswith(FaultKind.SEIZED.value):
         return fault is FaultKind.STRIPPED
+    if reason.startswith(FaultKind.CROSS_THREADED.value):
+        return fault is not FaultKind.CROSS_THREADED
     return False
