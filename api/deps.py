@@ -1,4 +1,4 @@
-"""Dependency aliases for the routes: settings, store, planner service, worker, API key check.
+"""Dependency aliases for the routes: settings, store, planner service, solve pool, worker, API key check.
 
 They are coroutines on purpose: FastAPI runs plain functions in its thread pool, a hop each.
 """
@@ -14,6 +14,7 @@ from fastapi.security import APIKeyHeader
 from api.plan_service import PlanService
 from api.run_worker import RunWorker
 from api.settings import Settings
+from api.solve_pool import SolvePool
 from api.storage.run_store import RunStore
 from domain.errors import UnauthorizedError
 
@@ -40,6 +41,12 @@ async def get_planner(request: Request) -> PlanService:
     return planner
 
 
+async def get_solve_pool(request: Request) -> SolvePool:
+    """Return the app's pool of planner worker processes."""
+    pool: SolvePool = request.app.state.solve_pool
+    return pool
+
+
 async def get_worker(request: Request) -> RunWorker:
     """Return the app's run worker."""
     worker: RunWorker = request.app.state.worker
@@ -50,6 +57,7 @@ SettingsDep = Annotated[Settings, Depends(get_settings)]
 StoreDep = Annotated[RunStore, Depends(get_store)]
 PlannerDep = Annotated[PlanService, Depends(get_planner)]
 WorkerDep = Annotated[RunWorker, Depends(get_worker)]
+SolvePoolDep = Annotated[SolvePool, Depends(get_solve_pool)]
 
 
 async def require_api_key(

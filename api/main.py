@@ -1,7 +1,8 @@
 """The app factory: settings in, a FastAPI app out (store migrated, orphans recovered, workers up).
 
-This is the composition root of the service: it builds the store, the plan service and the
-run worker and hands each what it needs.
+This is the composition root of the service: it builds the store, the plan service, the
+solve pool (PDDL requests in worker processes, ``api/solve_pool.py``) and the run worker and
+hands each what it needs.
 """
 
 from __future__ import annotations
@@ -16,12 +17,15 @@ from fastapi.openapi.utils import get_openapi
 
 from api import offline_docs, problem_details
 from api.body_limit import BodyLimit
+from api.input_hygiene import RefuseNul
 from api.plan_service import PlanService
 from api.routes import plans, runs, traces, viewer
 from api.run_program import CELLS, ReplanProgram, RunProgram
 from api.run_worker import RunWorker, make_owner, recover_orphans
 from api.schemas.problems import problem_media_type
+from api.security_headers import SecurityHeaders
 from api.settings import Settings
+from api.solve_pool import SolvePool
 from api.storage.database import make_engine, upgrade
 from api.storage.run_store import RunStore
 from domain.errors import lookup
@@ -33,13 +37,15 @@ DESCRIPTION = (
 )
 
 
-def create_app(settings: Settings | None = None, program: RunProgram | None = None) -> FastAPI:
-    """Return the service app; ``program`` replaces what a run executes (tests)."""
+def create_app(
+    settings: Settings | None = None, program: RunProgram | None = None, solve_pool: SolvePool | None = None
+) -> FastAPI:
+    """Return the service app; ``program`` replaces what a run executes, ``solve_pool`` is shared (tests)."""
     settings = settings or Settings()
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        async with _service(app, settings, program):
+        async with _service(app, settings, program, solve_pool):
             yield
 
     app = FastAPI(
@@ -53,8 +59,8 @@ def create_app(settings: Settings | None = None, program: RunProgram | None = No
         app.include_router(router)
 
     @app.get("/healthz", tags=["health"])
-    def health() -> dict[str, str]:
-        """Return ok when the service is up."""
+    async def health() -> dict[str, str]:
+        """Return ok when the service is up (on the event loop: no thread to wait for)."""
         return {"status": "ok"}
 
     def openapi() -> dict[str, Any]:
@@ -67,12 +73,16 @@ def create_app(settings: Settings | None = None, program: RunProgram | None = No
 
     app.openapi = openapi  # type: ignore[method-assign]
     app.add_middleware(BodyLimit, max_bytes=settings.max_request_bytes)
+    app.add_middleware(RefuseNul)
+    app.add_middleware(SecurityHeaders)
     return app
 
 
 @asynccontextmanager
-async def _service(app: FastAPI, settings: Settings, program: RunProgram | None) -> AsyncIterator[None]:
-    """Open the store, recover orphaned runs, start the run worker; shut both down on exit."""
+async def _service(
+    app: FastAPI, settings: Settings, program: RunProgram | None, shared_pool: SolvePool | None
+) -> AsyncIterator[None]:
+    """Open the store, recover orphaned runs, start the run worker and solve pool; shut down on exit."""
     engine = make_engine(settings.database_url)
     if settings.migrate_on_start:
         upgrade(engine)
@@ -94,8 +104,17 @@ async def _service(app: FastAPI, settings: Settings, program: RunProgram | None)
     app.state.store = store
     app.state.worker = worker
     app.state.planner = PlanService(settings.planner_time_limit)
+    pool = shared_pool or SolvePool(
+        settings.planner_workers,
+        settings.planner_queue,
+        settings.planner_memory_mb,
+        settings.planner_deadline_margin,
+    )
+    app.state.solve_pool = pool
     try:
         yield
     finally:
+        if shared_pool is None:
+            pool.close()
         worker.shutdown(wait=True)
         engine.dispose()

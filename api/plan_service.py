@@ -10,6 +10,7 @@ when one cannot take the problem or returns a plan the validator rejects.
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -28,10 +29,11 @@ from api.schemas.plans import (
 from domain.errors import InvalidStateError, TemplateMissError, UnsupportedPddlError, lookup
 from domain.ground_action import GroundAction
 from domain.state import Belief, Fact, State
-from planner.engines import DEFAULT_ENGINE, SOLVED, SolveResult, solve, to_up_plan
+from planner.engines import DEFAULT_ENGINE, SOLVED, Phase, SolveResult, solve, to_up_plan
 from planner.explanation import PlanExplanation, explain_plan, explain_strips
+from planner.ipc_plan import ipc_plan_text
 from planner.pack_planner import PackPlanner, Template
-from planner.pddl_text import read_pddl
+from planner.pddl_text import ParsedDomains, read_pddl
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
 from predicates.grounding import SENSED_BY, THRESHOLDS
 
@@ -65,21 +67,31 @@ class PlanService:
         self.model = model or DomainModel()
         self.templates: dict[str, dict[tuple[str, frozenset[Fact]], Template]] = {}
         self.predicates = {f.name: len(f.signature) for f in self.model.base.fluents}
+        self.domains = ParsedDomains()
+        # template misses run one at a time: one thread fills the template cache, and engine
+        # calls of a process are serialised anyway (planner/engines.py)
+        self._engine_calls = threading.Lock()
 
     def limit(self, requested: float | None) -> float:
         """Return the time limit of one call: the request's, capped by the service's."""
         return self.time_cap if requested is None else min(requested, self.time_cap)
 
-    def plan_pddl(self, request: PddlPlanCreate) -> PlanPublic:
-        """Read, solve with the chosen (or first able) engine, and explain a PDDL request."""
+    def plan_pddl(self, request: PddlPlanCreate, phase: Phase | None = None) -> PlanPublic:
+        """Read, solve with the chosen (or first able) engine, and explain a PDDL request.
+
+        ``phase`` is told each step as it starts (the solve pool names it when a deadline hits).
+        """
+        tell = phase or _quiet
         clock = _Timer(time.perf_counter())
-        problem = read_pddl(request.domain, request.problem)
+        tell("parsing")
+        problem = read_pddl(request.domain, request.problem, domains=self.domains)
         read = clock.lap()
         engines = AUTO_PDDL_ENGINES if request.options.engine == "auto" else (request.options.engine,)
-        result = self._solve_first(problem, engines, self.limit(request.options.time_limit))
+        result = self._solve_first(problem, engines, self.limit(request.options.time_limit), tell)
         planned = clock.lap()
         explanation = None
         if result.status in SOLVED:
+            tell("explaining the plan")
             explanation = explain_plan(problem, to_up_plan(problem, result.plan))
         return _public_of(result, UP_VALIDATOR).model_copy(
             update={
@@ -93,7 +105,14 @@ class PlanService:
 
         With ``cached_only`` no engine is called: TemplateMissError is raised instead, so that a
         caller on an event loop can plan inline when the cache is warm and off-loop when not.
+        Calls that may reach an engine run one at a time.
         """
+        if cached_only:
+            return self._plan_state(request, cached_only=True)
+        with self._engine_calls:
+            return self._plan_state(request, cached_only=False)
+
+    def _plan_state(self, request: StatePlanCreate, cached_only: bool) -> PlanPublic:
         clock = _Timer(time.perf_counter())
         state, goal = self._state_of(request)
         facts = initial_facts(state, SENSED_BY)
@@ -141,6 +160,7 @@ class PlanService:
             engine=engine,
             compilations=[],
             plan=[str(a) for a in packed.plan] if solved else [],
+            plan_text=ipc_plan_text(packed.plan) if solved else "",
             validated_by=TEMPLATE_VALIDATOR,
             reason="" if solved else "some fasteners have no plan",
             unsolvable=dict(packed.unsolvable),
@@ -150,13 +170,22 @@ class PlanService:
             timings=_timings(0.0, 0.0, 0.0),
         )
 
-    def _solve_first(self, problem: Problem, engines: Iterable[str], limit: float) -> SolveResult:
-        """Solve with the first engine that takes the problem and returns a valid plan."""
+    def _solve_first(
+        self, problem: Problem, engines: Iterable[str], limit: float, phase: Phase
+    ) -> SolveResult:
+        """Solve with the first engine that takes the problem and returns a valid plan.
+
+        The engines share the one time limit: each gets what the ones before it left.
+        """
         unsupported: UnsupportedPddlError | None = None
         result: SolveResult | None = None
+        end = time.perf_counter() + limit
         for engine in engines:
+            left = end - time.perf_counter()
+            if result is not None and left <= 0:
+                break
             try:
-                result = solve(problem, engine, limit)
+                result = solve(problem, engine, max(left, 0.001), phase)
             except UnsupportedPddlError as error:
                 unsupported = unsupported or error
                 continue
@@ -206,6 +235,10 @@ class PlanService:
         return lookup(self.predicates, name, "predicate")
 
 
+def _quiet(phase: str) -> None:
+    del phase
+
+
 def _kind_facts(fasteners: Mapping[str, str]) -> list[Fact]:
     """Return the static kind facts the pack drawing gives (``is-screw`` / ``is-nut``)."""
     return [Fact(f"is-{kind}", (fid,)) for fid, kind in fasteners.items()]
@@ -218,6 +251,7 @@ def _public_of(result: SolveResult, validator: str) -> PlanPublic:
         engine=result.engine,
         compilations=list(result.compilations),
         plan=[str(a) for a in result.plan],
+        plan_text=ipc_plan_text(result.plan) if result.status in SOLVED else "",
         validated_by=validator,
         reason=result.reason,
         explanation=None,

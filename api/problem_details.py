@@ -20,6 +20,8 @@ from domain.errors import (
     InvalidStateError,
     NotFoundError,
     PddlError,
+    PlannerBusyError,
+    PlanningLimitError,
     PlanValidationError,
     RegistryMismatchError,
     RunEndedError,
@@ -33,6 +35,9 @@ from domain.errors import (
 )
 
 MEDIA_TYPE = "application/problem+json"
+ECHO = 200  # characters of any client input echoed in an error: a body never grows with its input
+MAX_DETAIL = 1000
+MAX_ERRORS = 50
 TYPE_BASE = "https://unfasten.dev/problems/"
 log = logging.getLogger("unfasten.api")
 
@@ -44,11 +49,14 @@ STATUS_OF: tuple[tuple[type[UnfastenError], int, str, dict[str, str]], ...] = (
     (UnknownNameError, 422, "unknown-name", {}),
     (InvalidStateError, 422, "invalid-state", {}),
     (PlanValidationError, 422, "invalid-plan", {}),
+    # the request's own time limit or the memory cap was reached: a property of the request
+    (PlanningLimitError, 422, "planning-limit", {}),
     (SafetyLimitError, 422, "safety-limit", {}),
     (NotFoundError, 404, "not-found", {}),
     (UnauthorizedError, 401, "unauthorized", {"WWW-Authenticate": "APIKey"}),
     (RunEndedError, 409, "run-ended", {}),
     (CapacityError, 429, "too-many-runs", {"Retry-After": "5"}),
+    (PlannerBusyError, 503, "planner-busy", {"Retry-After": "2"}),
     (TooLargeError, 413, "too-large", {}),
     (RegistryMismatchError, 500, "registry-mismatch", {}),
     (BackendError, 503, "backend-failure", {}),
@@ -61,8 +69,8 @@ def problem_body(status: int, slug: str, detail: str, instance: str, **extra: An
         "type": TYPE_BASE + slug,
         "title": HTTPStatus(status).phrase,
         "status": status,
-        "detail": detail,
-        "instance": instance,
+        "detail": _clip(detail, MAX_DETAIL),
+        "instance": _clip(instance, ECHO),
     }
     body.update({k: v for k, v in extra.items() if v is not None})
     return body
@@ -90,6 +98,8 @@ def domain_extras(error: UnfastenError) -> dict[str, Any]:
         return {"requirement": error.requirement}
     if isinstance(error, ScenarioError):
         return {"source": error.source, "line": error.line, "field": error.field or None}
+    if isinstance(error, PlanningLimitError):
+        return {"limit": error.limit, "phase": error.phase}
     if isinstance(error, UnknownNameError):
         return {"kind": error.kind, "name": error.name, "choices": error.choices[:50]}
     return {}
@@ -109,11 +119,11 @@ async def on_validation_error(request: Request, error: Exception) -> JSONRespons
     assert isinstance(error, RequestValidationError)
     errors = [
         {
-            "loc": [str(p) for p in e.get("loc", ())],
-            "msg": str(e.get("msg", "")),
+            "loc": [_clip(str(p), ECHO) for p in e.get("loc", ())],
+            "msg": _clip(str(e.get("msg", "")), ECHO),
             "type": str(e.get("type", "")),
         }
-        for e in error.errors()
+        for e in error.errors()[:MAX_ERRORS]
     ]
     return problem(422, "invalid-request", "the request does not match the schema", request, errors=errors)
 
@@ -131,6 +141,11 @@ async def on_unexpected(request: Request, error: Exception) -> JSONResponse:
     """Log any other exception and answer 500 without its text or trace."""
     log.exception("unexpected fault on %s", request.url.path, exc_info=error)
     return problem(500, "internal", "the service failed; the fault is logged", request)
+
+
+def _clip(text: str, limit: int) -> str:
+    """Return ``text`` cut to ``limit`` characters, marked when cut."""
+    return text if len(text) <= limit else text[:limit] + f"… ({len(text)} characters)"
 
 
 def install(app: FastAPI) -> None:

@@ -25,6 +25,16 @@ class Settings(BaseSettings):
     api_key: SecretStr | None = Field(default=None, description="required on mutating endpoints when set")
     max_request_bytes: int = Field(default=1_048_576, gt=0, description="largest request body accepted")
     planner_time_limit: float = Field(default=30.0, gt=0, description="cap on any planner call, seconds")
+    planner_workers: int = Field(default=2, gt=0, description="worker processes solving PDDL requests")
+    planner_queue: int = Field(
+        default=8, ge=0, description="PDDL requests waiting for a planner worker before 503"
+    )
+    planner_memory_mb: int | None = Field(
+        default=2048, gt=0, description="address-space cap of a planner worker (RLIMIT_AS), MiB"
+    )
+    planner_deadline_margin: float = Field(
+        default=5.0, ge=0, description="seconds past a request's time limit before its worker is killed"
+    )
     max_concurrent_runs: int = Field(default=2, gt=0, description="runs executing at once in this process")
     max_queued_runs: int = Field(default=4, ge=0, description="accepted runs waiting for a worker")
     heartbeat_seconds: float = Field(

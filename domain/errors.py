@@ -13,11 +13,14 @@ Faults are exceptions; outcomes are data. The tree::
     ├── BackendError              the robot backend failed (lost connection, sim crash)
     ├── SafetyLimitError          a command would exceed a force or torque limit
     ├── TemplateMissError         a cache-only plan needed a template not cached yet (caught inside)
+    ├── PlanningLimitError        a solve killed at its hard deadline or memory cap (says in which phase)
+    ├── CampaignError             a campaign that cannot start: bad store URL, unreachable Ray cluster
     └── RequestRefusedError       the service refuses a request about its runs
         ├── NotFoundError         no such run, step or telemetry
         ├── UnauthorizedError     a mutating request without the configured API key
         ├── RunEndedError         the run already ended: it takes no more steps and cannot be cancelled
         ├── CapacityError         every run slot is taken; try again later
+        ├── PlannerBusyError      every planner worker is busy and the queue is full; try again later
         └── TooLargeError         a request body above the configured size
 
 The HTTP mapping of these lives only in ``api/problem_details.py``.
@@ -30,6 +33,7 @@ from collections.abc import Iterable, Mapping
 from typing import TypeVar
 
 T = TypeVar("T")
+NAME_ECHO = 200  # characters of an unknown name echoed back: an error never grows with its input
 
 
 class UnfastenError(Exception):
@@ -72,12 +76,12 @@ class UnknownNameError(UnfastenError, KeyError):
 
     def __init__(self, kind: str, name: str, choices: Iterable[str]) -> None:
         self.kind = kind
-        self.name = name
+        self.name = name[:NAME_ECHO] + ("…" if len(name) > NAME_ECHO else "")
         self.choices = sorted(choices)
-        close = difflib.get_close_matches(name, self.choices, n=3, cutoff=0.5)
+        close = difflib.get_close_matches(self.name, self.choices, n=3, cutoff=0.5)
         hint = f" did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
         known = ", ".join(self.choices) if len(self.choices) <= 12 else f"{len(self.choices)} names"
-        self.message = f"unknown {kind} {name!r};{hint} (known: {known})"
+        self.message = f"unknown {kind} {self.name!r};{hint} (known: {known})"
         super().__init__(self.message)
 
     def __str__(self) -> str:
@@ -157,6 +161,23 @@ class TemplateMissError(UnfastenError):
     """A plan request allowed only cached templates and needed one that is not cached yet."""
 
 
+class PlanningLimitError(UnfastenError):
+    """A solve that reached its hard deadline or memory cap; its worker was killed.
+
+    ``limit`` is ``"time"`` or ``"memory"``; ``phase`` is what the worker was doing (parsing,
+    grounding, solving with an engine, validating, explaining).
+    """
+
+    def __init__(self, limit: str, phase: str, message: str) -> None:
+        self.limit = limit
+        self.phase = phase
+        super().__init__(message)
+
+
+class CampaignError(UnfastenError):
+    """A campaign that cannot start or go on: a store it cannot open, a Ray cluster it cannot reach."""
+
+
 class RequestRefusedError(UnfastenError):
     """The service refuses a request about its runs (the request was well formed)."""
 
@@ -175,6 +196,10 @@ class RunEndedError(RequestRefusedError):
 
 class CapacityError(RequestRefusedError):
     """Every run slot is taken; the request may be sent again later."""
+
+
+class PlannerBusyError(RequestRefusedError):
+    """Every planner worker is busy and the wait queue is full; the request may be sent again later."""
 
 
 class TooLargeError(RequestRefusedError):

@@ -3,11 +3,21 @@
 Names are unified-planning engine names; ``ENGINES`` is the one registry. A
 plan is returned only after unified-planning's sequential plan validator
 accepted it on the original (uncompiled) problem.
+
+Calls within one process run one at a time (``_UP_CALLS``): unified-planning's environment
+(expression walkers and their caches) is shared by the threads of a process and is not
+thread-safe. Concurrency comes from processes instead, and every engine call writes only into
+a temporary folder of its own (fast-downward's driver writes its translation, ``output.sas``,
+into the working directory unless told otherwise, so it is told ``--sas-file`` beside the
+call's plan file). Isolation of whole requests (their own process, deadline and memory cap)
+is the caller's: the service and the ``plan`` command run solves in worker processes
+(``api/solve_pool.py``).
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
 import threading
 import time
 import warnings
@@ -30,6 +40,11 @@ ups.get_environment().credits_stream = None
 Status = PlanGenerationResultStatus
 SOLVED = frozenset({Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY})
 
+Phase = Callable[[str], None]  # told what a solve is doing, for a deadline's message
+
+
+def _quiet(phase: str) -> None:
+    del phase
 
 
 # Feature test on a problem kind -> the compilation that removes it, in the order they must run.
@@ -76,20 +91,23 @@ class SolveResult:
         return self.status in SOLVED
 
 
-_ENGINE_LOCKS: dict[str, threading.Lock] = {name: threading.Lock() for name in ENGINES}
+_UP_CALLS = threading.RLock()  # a worker process has one thread: never contended there
 
 
-def compile_for(problem: Problem, engine: str) -> tuple[Problem, list[CompilerResult]]:
+def compile_for(
+    problem: Problem, engine: str, phase: Phase = _quiet
+) -> tuple[Problem, list[CompilerResult]]:
     """Apply the compilations ``engine`` needs for ``problem``; raise UnsupportedPddlError if none suffice."""
     lookup(ENGINES, engine, "engine")
     results: list[CompilerResult] = []
     current = problem
     with ups.OneshotPlanner(name=engine) as planner:
-        for _label, present, kind in COMPILATIONS:
+        for label, present, kind in COMPILATIONS:
             if planner.supports(current.kind):
                 break
             if not present(current.kind):
                 continue
+            phase("grounding" if kind is CompilationKind.GROUNDING else f"compiling away {label}")
             with ups.Compiler(problem_kind=current.kind, compilation_kind=kind) as compiler:
                 result = compiler.compile(current, kind)
             results.append(result)
@@ -100,12 +118,26 @@ def compile_for(problem: Problem, engine: str) -> tuple[Problem, list[CompilerRe
     return current, results
 
 
-def solve(problem: Problem, engine: str = DEFAULT_ENGINE, time_limit: float | None = None) -> SolveResult:
-    """Plan for ``problem`` with ``engine`` within ``time_limit`` seconds, validated before it is returned."""
+def solve(
+    problem: Problem,
+    engine: str = DEFAULT_ENGINE,
+    time_limit: float | None = None,
+    phase: Phase = _quiet,
+) -> SolveResult:
+    """Plan for ``problem`` with ``engine`` within ``time_limit`` seconds, validated before it is returned.
+
+    ``phase`` is told each step (compiling, solving, validating) as it starts.
+    """
+    with _UP_CALLS:
+        return _solve(problem, engine, time_limit, phase)
+
+
+def _solve(problem: Problem, engine: str, time_limit: float | None, phase: Phase) -> SolveResult:
     spec = lookup(ENGINES, engine, "engine")
     start = time.perf_counter()
-    compiled, chain = compile_for(problem, engine)
+    compiled, chain = compile_for(problem, engine, phase)
     labels = tuple(str(r.engine_name) for r in chain)
+    phase(f"solving with {engine}")
     if time_limit is not None and not spec.native_timeout:
         status, raw = _solve_in_child(compiled, chain, engine, time_limit)
     else:
@@ -114,6 +146,7 @@ def solve(problem: Problem, engine: str = DEFAULT_ENGINE, time_limit: float | No
     if status not in SOLVED:
         return SolveResult(status, (), engine, seconds, labels, _status_reason(status, time_limit))
     plan = tuple(GroundAction(name, tuple(args)) for name, args in raw)
+    phase("validating the plan")
     verdict = validate(problem, plan)
     if verdict:
         reason = f"engine returned an invalid plan: {verdict}"
@@ -127,7 +160,7 @@ def validate(problem: Problem, plan: Sequence[GroundAction]) -> str:
         up_plan = to_up_plan(problem, plan)
     except (UnfastenError, KeyError, ValueError) as exc:
         return f"plan does not fit the problem: {exc}"
-    with ups.PlanValidator(name="sequential_plan_validator") as validator:
+    with _UP_CALLS, ups.PlanValidator(name="sequential_plan_validator") as validator:
         result = validator.validate(problem, up_plan)
     if result.status is ValidationResultStatus.VALID:
         return ""
@@ -152,9 +185,10 @@ RawPlan = list[tuple[str, list[str]]]
 def _solve_here(
     compiled: Problem, chain: list[CompilerResult], engine: str, time_limit: float | None
 ) -> tuple[PlanGenerationResultStatus, RawPlan]:
-    with _ENGINE_LOCKS[engine], warnings.catch_warnings():
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # engines warn that they ignore output streams
         with ups.OneshotPlanner(name=engine) as planner:
+            _own_sas_file(planner)
             result = planner.solve(compiled, timeout=time_limit) if time_limit else planner.solve(compiled)
     if result.status not in SOLVED or result.plan is None:
         return result.status, []
@@ -165,6 +199,25 @@ def _solve_here(
         (ai.action.name, [str(p.object().name) for p in ai.actual_parameters])
         for ai in plan.actions  # type: ignore[attr-defined]
     ]
+
+
+def _own_sas_file(planner: object) -> None:
+    """Make fast-downward write its translation beside the call's plan file, not into the CWD.
+
+    unified-planning's PDDL planners run each call in a temporary folder (domain, problem and
+    plan file), but Fast Downward's driver writes the translated task to ``output.sas`` in the
+    working directory by default (``--sas-file``, www.fast-downward.org/PlannerUsage), so two
+    calls in one folder read each other's translation. The override is on this instance only.
+    """
+    base_cmd = getattr(planner, "_base_cmd", None)
+    if base_cmd is None:
+        return
+
+    def with_sas_file(plan_filename: str) -> list[str]:
+        command: list[str] = base_cmd(plan_filename)
+        return [*command, "--sas-file", os.path.join(os.path.dirname(plan_filename), "output.sas")]
+
+    planner._base_cmd = with_sas_file  # type: ignore[attr-defined]
 
 
 def _child(conn: Connection, compiled: Problem, chain: list[CompilerResult], engine: str) -> None:

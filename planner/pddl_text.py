@@ -9,15 +9,19 @@ wrong place (``:derived``, ``either`` types) or reads it into a problem no engin
 
 from __future__ import annotations
 
+import hashlib
 import re
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pyparsing
 import unified_planning.model as up_model
 from unified_planning.exceptions import UPException, UPUnsupportedProblemTypeError
 from unified_planning.io import PDDLReader
+from unified_planning.io.utils import parse_string
 
 from domain.errors import PddlError, UnsupportedPddlError
 
@@ -82,16 +86,57 @@ _EXPECTATIONS: tuple[tuple[str, str], ...] = (
 )
 
 
+class ParsedDomains:
+    """Parsed domain texts by content hash (least recently used out), for one process.
+
+    unified-planning's reader spends most of a small request in pyparsing's pass over the
+    domain; a service sees the same domain again and again. The cache keeps that pass's
+    result (pyparsing ``ParseResults``, plain data) and builds each problem from it afresh,
+    with a reader of its own, as ``PDDLReader.parse_problem_string`` does.
+    """
+
+    def __init__(self, size: int = 16) -> None:
+        self.size = size
+        self._parsed: OrderedDict[str, Any] = OrderedDict()
+        self.hits = 0
+
+    def parse(self, domain_text: str, problem_text: str) -> up_model.Problem:
+        """Return the problem of ``domain_text`` and ``problem_text``; the reader's errors pass."""
+        reader = PDDLReader()
+        domain = domain_text.replace("\t", " ").lower()
+        key = hashlib.sha256(domain.encode()).hexdigest()
+        parsed = self._parsed.get(key)
+        if parsed is None:
+            parsed = parse_string(reader._pp_domain, domain, parse_all=True)
+            self._parsed[key] = parsed
+            if len(self._parsed) > self.size:
+                self._parsed.popitem(last=False)
+        else:
+            self.hits += 1
+            self._parsed.move_to_end(key)
+        problem = problem_text.replace("\t", " ").lower()
+        problem_parsed = parse_string(reader._pp_problem, problem, parse_all=True)
+        return reader._parse_problem(parsed, domain, problem_parsed, problem)
+
+
 def read_pddl(
     domain_text: str,
     problem_text: str,
     domain_source: str = "domain.pddl",
     problem_source: str = "problem.pddl",
+    domains: ParsedDomains | None = None,
 ) -> up_model.Problem:
-    """Read a PDDL domain and problem; raise PddlError or UnsupportedPddlError naming the fault."""
+    """Read a PDDL domain and problem; raise PddlError or UnsupportedPddlError naming the fault.
+
+    With ``domains`` a domain read before is not parsed again.
+    """
     check_readable(domain_text, domain_source)
     check_readable(problem_text, problem_source)
     try:
+        if domains is not None:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", DeprecationWarning)
+                return domains.parse(domain_text, problem_text)
         return _parse(domain_text, problem_text)
     except Exception as error:  # the reader raises many types; each becomes a PddlError below
         raise _translate(error, domain_text, domain_source, problem_source) from None

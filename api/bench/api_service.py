@@ -1,7 +1,8 @@
 """The service bench: plan requests per second and latency on loopback vs in-process planning.
 
 A real server process (uvicorn, SQLite store in a temporary folder) answers plan requests for a
-4- and a 16-fastener state from 1, 8 and 32 concurrent clients; the same requests are planned
+4- and a 16-fastener state from 1, 8 and 32 concurrent clients (and the PDDL rows of
+:mod:`api.bench.api_pddl`); the same state requests are planned
 in-process by :class:`~api.plan_service.PlanService`, and the overhead ratio is the service's
 median latency over the in-process median.
 """
@@ -15,6 +16,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from api.bench.api_pddl import pddl_rows
 from api.bench.bench_row import BenchRow
 from api.bench.loopback_client import LoopbackClient
 from api.bench.percentile import percentile
@@ -94,8 +96,9 @@ def run_api_bench(
     seconds: float = 3.0,
     workers: int = 1,
     progress: Progress | None = None,
+    pddl: bool = True,
 ) -> BenchReport:
-    """Measure every size × concurrency against one server process."""
+    """Measure every size × concurrency against one server process, then the PDDL rows."""
     rows: list[BenchRow] = []
     with server_process(workers) as base:
         for size in sizes:
@@ -109,6 +112,10 @@ def run_api_bench(
                 latencies, errors = asyncio.run(_load(base, body, count, seconds))
                 elapsed = time.perf_counter() - start
                 rows += _rows(size, count, latencies, errors, elapsed, baseline)
+        if pddl:
+            if progress is not None:
+                progress("small PDDL problems and a bomb")
+            rows += pddl_rows(base, seconds)
     title = f"unfasten bench api (loopback, {workers} server process, {seconds:g} s per row)"
     return BenchReport("api", title, tuple(rows), TARGETS)
 

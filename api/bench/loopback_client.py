@@ -36,6 +36,11 @@ class LoopbackClient:
         )
         self.writer.write(head.encode() + body)
         await self.writer.drain()
+        return await self._answer()
+
+    async def _answer(self) -> tuple[int, bytes]:
+        """Read one response: the status line, the headers, a Content-Length body."""
+        assert self.reader is not None
         status_line = await self.reader.readline()
         length = 0
         while (line := await self.reader.readline()) not in (b"\r\n", b""):
@@ -43,3 +48,10 @@ class LoopbackClient:
             if name.strip().lower() == b"content-length":
                 length = int(value)
         return int(status_line.split()[1]), await self.reader.readexactly(length)
+
+    async def get(self, path: str) -> tuple[int, bytes]:
+        """Send one GET and return the status and body."""
+        assert self.reader is not None and self.writer is not None
+        self.writer.write(f"GET {path} HTTP/1.1\r\nHost: {self.host}\r\n\r\n".encode())
+        await self.writer.drain()
+        return await self._answer()

@@ -1,4 +1,9 @@
-"""``unfasten plan``: a validated plan of a PDDL problem."""
+"""``unfasten plan``: a validated plan of a PDDL problem, solved in a worker process.
+
+The solve runs in a fresh worker (``api/solve_pool.py``): its own working directory for the
+engine's files, a fixed hash seed (the same plan on every run), a hard deadline of the time
+limit plus a margin and a memory cap. ``-o`` writes the plan in the IPC plan-file format.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +17,7 @@ from rich.console import Console
 from domain.errors import PddlError, UnfastenError, UnknownNameError, UnsupportedPddlError
 from planner.engine_registry import DEFAULT_ENGINE, ENGINES
 
+DEADLINE_MARGIN = 5.0  # seconds past the time limit before the worker is killed
 console = Console(width=150)
 err_console = Console(stderr=True)
 
@@ -22,16 +28,22 @@ def plan(
     engine: Annotated[str, typer.Option(help=f"one of {', '.join(ENGINES)}")] = DEFAULT_ENGINE,
     time_limit: Annotated[float, typer.Option(help="seconds for the engine")] = 60.0,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
+    output: Annotated[
+        Path | None,
+        typer.Option("--output", "-o", help="write the plan here (IPC plan format)", dir_okay=False),
+    ] = None,
+    memory_mb: Annotated[int, typer.Option(help="memory cap of the solve, MiB", min=64)] = 2048,
 ) -> None:
     """Print a validated plan for a PDDL domain and problem."""
-    from planner.engines import solve  # unified-planning loads here, not at CLI start-up
-    from planner.pddl_text import read_pddl_files
+    from api.plan_jobs import plan_files_job  # unified-planning loads here, not at CLI start-up
+    from api.solve_pool import run_isolated
+    from planner.ipc_plan import ipc_plan_text
 
     try:
         if engine not in ENGINES:
             raise UnknownNameError("engine", engine, ENGINES)
-        parsed = read_pddl_files(domain, problem)
-        result = solve(parsed, engine, time_limit)
+        job = (plan_files_job, domain.resolve(), problem.resolve(), engine, time_limit)
+        result = run_isolated(time_limit + DEADLINE_MARGIN, memory_mb, *job)
     except (PddlError, UnsupportedPddlError, UnknownNameError) as exc:
         err_console.print(f"[red]error:[/red] {exc}", highlight=False)
         raise typer.Exit(2) from None
@@ -39,6 +51,8 @@ def plan(
         err_console.print(f"[red]error:[/red] {exc}", highlight=False)
         raise typer.Exit(1) from None
     steps = [str(a) for a in result.plan]
+    if output is not None and result.solved:
+        output.write_text(ipc_plan_text(result.plan), encoding="utf-8")
     if as_json:
         payload = {
             "status": result.status.name.lower(),
@@ -55,8 +69,8 @@ def plan(
             + (f": {result.reason}" if result.reason else ""),
             highlight=False,
         )
-        for i, step in enumerate(steps):
-            console.print(f"{i:3d}  {step}", highlight=False)
+        if result.solved:
+            typer.echo(ipc_plan_text(result.plan), nl=False)
     if not result.solved:
         raise typer.Exit(1)
 

@@ -11,6 +11,7 @@ from typing import Annotated
 
 import yaml
 from fastapi import APIRouter, Header, Query, Request, Response
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
@@ -26,6 +27,8 @@ from sim.scenario import Scenario, library, parse_scenario
 router = APIRouter(prefix="/v1/runs", tags=["runs"])
 POLL_SECONDS = 0.2
 KEEPALIVE_SECONDS = 15.0
+MAX_SCENARIO_NAME = 200
+MAX_EVENT_ID = 2**31 - 1  # event sequence numbers are 32-bit integers in the store
 
 
 def load_run(store: RunStore, run_id: str) -> RunRecord:
@@ -60,6 +63,12 @@ def create_run(body: RunCreate, store: StoreDep, worker: WorkerDep, response: Re
     """Accept a run of a scenario and seed; it executes in a worker. 429 when the workers are full."""
     source, text = _scenario_text(body)
     scenario = _parse(text, source if source != "inline" else "<inline scenario>")
+    if len(scenario.name) > MAX_SCENARIO_NAME:  # the store keeps a name of at most this many
+        raise ScenarioError(
+            f"the name has {len(scenario.name)} characters; at most {MAX_SCENARIO_NAME}",
+            source="<inline scenario>",
+            field="name",
+        )
     seed = scenario.seed if body.seed is None else body.seed
     run_id = uuid.uuid4().hex
     worker.reserve(run_id)  # CapacityError (429) when every slot is taken
@@ -123,11 +132,18 @@ async def run_events(
     run_id: str,
     store: StoreDep,
     request: Request,
-    last_event_id: Annotated[str | None, Header(max_length=20)] = None,
+    last_event_id: Annotated[
+        str | None,
+        Header(pattern=r"^[0-9]{1,10}$", description="the id of the last event seen (an integer)"),
+    ] = None,
 ) -> StreamingResponse:
     """Stream the run's events (step started / finished, replan, fastener outcome, run finished)."""
+    after = -1 if last_event_id is None else int(last_event_id)
+    if after > MAX_EVENT_ID:
+        limit = f"at most {MAX_EVENT_ID}"
+        where = ("header", "last-event-id")
+        raise RequestValidationError([{"loc": where, "msg": limit, "type": "less_than_equal"}])
     await run_in_threadpool(load_run, store, run_id)
-    after = int(last_event_id) if last_event_id and last_event_id.isdigit() else -1
     return StreamingResponse(
         _event_stream(store, run_id, after, request),
         media_type="text/event-stream",

@@ -4,9 +4,18 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 MAX_PDDL_CHARS = 500_000
+
+
+def _no_nul(text: str) -> str:
+    if "\x00" in text:
+        raise ValueError("NUL characters are not accepted")
+    return text
+
+
+PddlText = Annotated[str, Field(min_length=1, max_length=MAX_PDDL_CHARS), AfterValidator(_no_nul)]
 Name = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_-]{0,63}$", description="a PDDL object name, lower case")]
 FactText = Annotated[
     str,
@@ -35,8 +44,8 @@ class PddlPlanCreate(_Body):
     """A plan request in PDDL: a domain and a problem, as text."""
 
     kind: Literal["pddl"]
-    domain: str = Field(min_length=1, max_length=MAX_PDDL_CHARS)
-    problem: str = Field(min_length=1, max_length=MAX_PDDL_CHARS)
+    domain: PddlText
+    problem: PddlText
     options: PlanOptions = Field(default_factory=PlanOptions)
 
 
@@ -115,6 +124,10 @@ class PlanPublic(BaseModel):
     engine: str
     compilations: list[str]
     plan: list[str]
+    plan_text: str = Field(
+        default="",
+        description="the plan as an IPC plan file: (action args) lines, then '; cost = N (unit cost)'",
+    )
     validated_by: str
     reason: str = ""
     unsolvable: dict[str, str] = Field(default_factory=dict, description="fasteners without a plan, and why")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from api.storage.records import RunRecord, RunStatus
 
@@ -23,6 +23,13 @@ class RunCreate(BaseModel):
     scenario_text: str | None = Field(default=None, min_length=1, max_length=MAX_SCENARIO_CHARS)
     seed: int | None = Field(default=None, ge=0, le=2**63 - 1, description="default: the scenario's own")
     max_steps: int = Field(default=4000, ge=1, le=100_000)
+
+    @field_validator("scenario_text")
+    @classmethod
+    def _no_nul(cls, text: str | None) -> str | None:
+        if text is not None and "\x00" in text:
+            raise ValueError("NUL characters are not accepted in a scenario")
+        return text
 
     @model_validator(mode="after")
     def _exactly_one_scenario(self) -> RunCreate:

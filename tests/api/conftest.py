@@ -20,10 +20,14 @@ from sqlalchemy.exc import OperationalError
 from api.main import create_app
 from api.run_program import RunProgram
 from api.settings import Settings
+from api.solve_pool import SolvePool
 from api.storage.database import make_engine, upgrade
 from api.storage.run_store import RunStore
 
 POSTGRES_ADMIN_URL = "postgresql+psycopg://postgres@127.0.0.1:5432/test"
+POOL_SETTINGS = frozenset(
+    {"planner_workers", "planner_queue", "planner_memory_mb", "planner_deadline_margin"}
+)
 
 
 def sqlite_url(directory: Path) -> str:
@@ -116,16 +120,29 @@ def client_for(app: FastAPI) -> Iterator[httpx.Client]:
         yield client
 
 
+@pytest.fixture(scope="session")
+def solve_pool() -> Iterator[SolvePool]:
+    """One pool of planner workers for every app of the session (a cold worker takes seconds)."""
+    pool = SolvePool(workers=2, queue=16, memory_mb=2048, margin=5.0)
+    yield pool
+    pool.close()
+
+
 @pytest.fixture
-def make_client(tmp_path: Path) -> Iterator[Callable[..., httpx.Client]]:
-    """Return a factory: settings overrides (and a run program) in, a client of a live app out."""
+def make_client(tmp_path: Path, solve_pool: SolvePool) -> Iterator[Callable[..., httpx.Client]]:
+    """Return a factory: settings overrides (and a run program) in, a client of a live app out.
+
+    The apps share the session's solve pool unless the overrides configure a pool of their own.
+    """
     stack = ExitStack()
     made = iter(range(1000))
 
     def make(program: RunProgram | None = None, **overrides: object) -> httpx.Client:
         folder = tmp_path / f"app{next(made)}"
         folder.mkdir()
-        return stack.enter_context(client_for(create_app(settings_for(folder, **overrides), program)))
+        shared = None if POOL_SETTINGS & set(overrides) else solve_pool
+        app = create_app(settings_for(folder, **overrides), program, shared)
+        return stack.enter_context(client_for(app))
 
     with stack:
         yield make
@@ -138,17 +155,18 @@ def client(make_client: Callable[..., httpx.Client]) -> httpx.Client:
 
 
 @pytest.fixture(scope="module")
-def fuzz_base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+def fuzz_base_url(tmp_path_factory: pytest.TempPathFactory, solve_pool: SolvePool) -> Iterator[str]:
     """Serve one app for a whole fuzzing module, with a short planner cap."""
     folder = tmp_path_factory.mktemp("fuzz")
-    app = create_app(settings_for(folder, planner_time_limit=2.0, max_queued_runs=8))
+    app = create_app(settings_for(folder, planner_time_limit=2.0, max_queued_runs=8), solve_pool=solve_pool)
     with serve_in_thread(app) as base:
         yield base
 
 
 @pytest.fixture(scope="module")
-def module_client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[httpx.Client]:
+def module_client(tmp_path_factory: pytest.TempPathFactory, solve_pool: SolvePool) -> Iterator[httpx.Client]:
     """Return a client of one live app shared by a test module (generous planner cap)."""
     folder = tmp_path_factory.mktemp("module")
-    with client_for(create_app(settings_for(folder, planner_time_limit=60.0))) as client:
+    app = create_app(settings_for(folder, planner_time_limit=60.0), solve_pool=solve_pool)
+    with client_for(app) as client:
         yield client

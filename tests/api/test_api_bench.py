@@ -7,6 +7,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
+from api.bench.api_pddl import BOMB_CASE, HEALTH_CASE, SMALL_CASE
 from api.bench.api_service import (
     ERRORS,
     IN_PROCESS,
@@ -23,7 +24,7 @@ from api.cli import app
 
 @pytest.mark.bench
 def test_bench_rows_cover_every_size_and_concurrency() -> None:
-    report = run_api_bench(clients=(1, 3), sizes=(4,), seconds=0.3)
+    report = run_api_bench(clients=(1, 3), sizes=(4,), seconds=0.3, pddl=False)
     cases = list(dict.fromkeys(r.case for r in report.rows))
     assert cases == [case(4, 1), case(4, 3)]
     row = {(r.case, r.metric): r.value for r in report.rows}
@@ -41,7 +42,8 @@ def test_bench_command_prints_json() -> None:
     report = json.loads(result.output)
     assert report["bench"] == "api" and report["status"] in ("ok", "miss")
     rows = {(r["case"], r["metric"]): r for r in report["rows"]}
-    assert {c for c, _ in rows} == {case(4, 1)}
+    assert {c for c, _ in rows} == {case(4, 1), SMALL_CASE, BOMB_CASE, HEALTH_CASE}
+    assert rows[SMALL_CASE, ERRORS]["value"] == 0 and rows[BOMB_CASE, ERRORS]["value"] == 0
     assert rows[case(4, 1), ERRORS]["value"] == 0 and rows[case(4, 1), ERRORS]["status"] == "ok"
 
 

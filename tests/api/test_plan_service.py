@@ -25,11 +25,11 @@ def pddl_request(engine: str = "auto") -> PddlPlanCreate:
 
 
 def test_an_engine_with_an_invalid_plan_is_passed_over(monkeypatch: pytest.MonkeyPatch) -> None:
-    def fake_solve(problem, engine, limit):  # type: ignore[no-untyped-def]
+    def fake_solve(problem, engine, limit, phase):  # type: ignore[no-untyped-def]
         if engine == "fast-downward":
             reason = "engine returned an invalid plan: x"
             return SolveResult(Status.INTERNAL_ERROR, (), engine, 0.0, (), reason, rejected_plan=True)
-        return solve(problem, engine, limit)
+        return solve(problem, engine, limit, phase)
 
     monkeypatch.setattr(plan_service, "solve", fake_solve)
     answer = PlanService(30.0).plan_pddl(pddl_request())
@@ -39,13 +39,13 @@ def test_an_engine_with_an_invalid_plan_is_passed_over(monkeypatch: pytest.Monke
 def test_an_invalid_plan_from_the_asked_engine_is_never_returned(monkeypatch: pytest.MonkeyPatch) -> None:
     reason = "engine returned an invalid plan: x"
     invalid = SolveResult(Status.INTERNAL_ERROR, (), "pyperplan", 0.0, (), reason, rejected_plan=True)
-    monkeypatch.setattr(plan_service, "solve", lambda problem, engine, limit: invalid)
+    monkeypatch.setattr(plan_service, "solve", lambda problem, engine, limit, phase: invalid)
     answer = PlanService(30.0).plan_pddl(pddl_request("pyperplan"))
     assert not answer.solved and answer.plan == [] and "invalid plan" in answer.reason
 
 
 def test_unsupported_everywhere_raises_the_first_engines_reason(monkeypatch: pytest.MonkeyPatch) -> None:
-    def refuse(problem, engine, limit):  # type: ignore[no-untyped-def]
+    def refuse(problem, engine, limit, phase):  # type: ignore[no-untyped-def]
         raise UnsupportedPddlError(f"feature-{engine}", "no")
 
     monkeypatch.setattr(plan_service, "solve", refuse)

@@ -244,8 +244,9 @@ def test_unexpected_faults_answer_500_without_internals(
     def explode(*args: object) -> None:
         raise RuntimeError("secret internals at /srv/unfasten")
 
-    monkeypatch.setattr(api.plan_service, "explain_plan", explode)
-    response = client.post("/v1/plans", json={"kind": "pddl", "domain": DOMAIN_TEXT, "problem": ONE_SCREW})
+    # the state path plans in the service's own process, where the patch reaches
+    monkeypatch.setattr(api.plan_service, "explain_strips", explode)
+    response = client.post("/v1/plans", json=state_body(fasteners={"s1": "screw"}))
     body = assert_problem(response, 500, "internal")
     assert "secret" not in response.text and "/srv" not in response.text
     assert body["detail"] == "the service failed; the fault is logged"

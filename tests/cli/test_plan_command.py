@@ -1,4 +1,8 @@
 import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -69,3 +73,52 @@ def test_rehearse_json_summary(tmp_path):
     summary = json.loads(result.output)
     assert summary["removed"] + summary["handed_over"] == 3
     assert json.loads(trace.read_text())["steps"]
+
+
+IPC = Path(__file__).parents[1] / "api" / "data" / "ipc"
+
+
+def _plan_processes(
+    args: list[list[str]], cwd: Path, seeds: list[str]
+) -> list[subprocess.CompletedProcess[str]]:
+    """Run ``unfasten plan`` once per argument list, all at once, in ``cwd``."""
+    unfasten = Path(sys.executable).with_name("unfasten")
+    running = [
+        subprocess.Popen(
+            [str(unfasten), "plan", *a],
+            cwd=cwd,
+            env={**os.environ, "PYTHONHASHSEED": seed},
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for a, seed in zip(args, seeds, strict=True)
+    ]
+    done = []
+    for process in running:
+        out, err = process.communicate(timeout=300)
+        done.append(subprocess.CompletedProcess(process.args, process.returncode, out, err))
+    return done
+
+
+def test_four_fast_downward_plans_at_once_in_one_folder(files, tmp_path):
+    folder = tmp_path / "cwd"
+    folder.mkdir()
+    args = [
+        [str(files[0]), str(files[1]), "--engine", "fast-downward", "-o", f"plan{i}.txt"] for i in range(4)
+    ]
+    results = _plan_processes(args, folder, ["0"] * 4)
+    assert [r.returncode for r in results] == [0] * 4, [r.stderr[-500:] for r in results]
+    expected = "(locate s1)\n(mate s1)\n(insert s1)\n(unfasten s1)\n(deposit s1)\n; cost = 5 (unit cost)\n"
+    assert [(folder / f"plan{i}.txt").read_text() for i in range(4)] == [expected] * 4
+    assert sorted(p.name for p in folder.iterdir()) == [f"plan{i}.txt" for i in range(4)]
+
+
+@pytest.mark.parametrize("engine", ["pyperplan", pytest.param("fast-downward", marks=pytest.mark.slow)])
+def test_the_same_problem_gives_the_same_plan_whatever_the_hash_seed(tmp_path, engine):
+    folder = IPC / "gripper"
+    args = [[str(folder / "domain.pddl"), str(folder / "prob01.pddl"), "--engine", engine, "--json"]] * 3
+    results = _plan_processes(args, tmp_path, ["1", "2", "3"])
+    assert [r.returncode for r in results] == [0] * 3, [r.stderr[-500:] for r in results]
+    plans = [json.loads(r.stdout)["plan"] for r in results]
+    assert plans[0] and plans == [plans[0]] * 3

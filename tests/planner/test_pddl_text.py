@@ -8,7 +8,14 @@ from pathlib import Path
 import pytest
 
 from domain.errors import PddlError, UnsupportedPddlError
-from planner.pddl_text import check_readable, mask_comments, position, read_pddl, read_pddl_files
+from planner.pddl_text import (
+    ParsedDomains,
+    check_readable,
+    mask_comments,
+    position,
+    read_pddl,
+    read_pddl_files,
+)
 
 DOMAIN = """(define (domain d) (:requirements :strips)
  (:predicates (p) (q))
@@ -140,3 +147,15 @@ def test_position_is_one_based() -> None:
 
 def test_check_readable_accepts_durative_actions() -> None:
     check_readable("(define (domain d) (:requirements :durative-actions))", "d.pddl")
+
+
+def test_a_cached_domain_reads_every_problem_as_a_fresh_parse_does() -> None:
+    ipc = Path(__file__).parents[1] / "api" / "data" / "ipc"
+    domains = ParsedDomains()
+    for folder in sorted(p for p in ipc.iterdir() if p.is_dir())[:6]:
+        domain = (folder / "domain.pddl").read_text()
+        for problem_file in sorted(folder.glob("prob*.pddl"))[:2]:
+            problem = problem_file.read_text()
+            for _ in range(2):  # the second read comes from the cache
+                assert read_pddl(domain, problem, domains=domains) == read_pddl(domain, problem)
+    assert domains.hits >= 6
