@@ -10,12 +10,11 @@ from __future__ import annotations
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-# The docs pages load Swagger UI / ReDoc from jsDelivr; the viewer is self-contained.
+# Every page is served with what it needs: the viewer's Plotly bundle and the docs' Swagger UI
+# assets come from this origin (docs/viewer.md), so no other origin is allowed.
 HTML_POLICY = (
-    "default-src 'self'; script-src 'self' 'unsafe-inline' https://cdn.jsdelivr.net; "
-    "style-src 'self' 'unsafe-inline' https://cdn.jsdelivr.net https://fonts.googleapis.com; "
-    "img-src 'self' data: https://fastapi.tiangolo.com https://cdn.redoc.ly; "
-    "font-src 'self' https://fonts.gstatic.com; connect-src 'self'; frame-ancestors 'none'; "
+    "default-src 'self'; script-src 'self' 'unsafe-inline'; style-src 'self' 'unsafe-inline'; "
+    "img-src 'self' data: blob:; font-src 'self' data:; connect-src 'self'; frame-ancestors 'none'; "
     "base-uri 'self'; form-action 'self'"
 )
 ALWAYS = ((b"x-content-type-options", b"nosniff"),)
