@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 import typer
 
 from api.commands import bench as bench_commands
+from api.commands import campaign as campaign_commands
 from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
 from api.commands import replay as replay_commands
@@ -38,6 +39,7 @@ REGISTRARS: tuple[Registrar, ...] = (
     replay_commands.register,
     serve_commands.register,
     run_commands.register,
+    campaign_commands.register,
     bench_commands.register,
     train_commands.register,
 )

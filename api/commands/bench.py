@@ -124,6 +124,30 @@ def bench_predicates(
     print_report(run_predicates_bench(n, seed, progress_printer(not as_json), model), as_json)
 
 
+def bench_campaign(
+    packs: Annotated[int, typer.Option(help="generated packs in the task set", min=1)] = 6,
+    fasteners: Annotated[str, typer.Option(help="fasteners per pack, MIN-MAX")] = "3-3",
+    seeds: Annotated[int, typer.Option(help="seeds per pack", min=1)] = 1,
+    grounding: Annotated[str, typer.Option(help="predicate groundings: neural or geometric")] = "neural",
+    as_json: JsonOption = False,
+) -> None:
+    """Campaign throughput on 1 and then 2 pool workers, and the speed-up (target ≥ 1.8×)."""
+    from api.bench.report import print_report, progress_printer
+    from api.campaign.scaling import run_scaling_bench
+    from api.commands.campaign import fastener_range
+    from domain.errors import UnknownNameError, lookup
+    from predicates.grounding import GROUNDING_MODES
+
+    try:
+        lookup({m: m for m in GROUNDING_MODES}, grounding, "grounding mode")
+        span = fastener_range(fasteners)
+    except (UnknownNameError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    report = run_scaling_bench(packs, span, seeds, grounding, progress=progress_printer(not as_json))
+    print_report(report, as_json)
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     """Add every benchmark to the bench group; the skill benches also as ``bench skills …``."""
     del app
@@ -131,6 +155,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
     bench.command("sim")(bench_sim)
     bench.command("api")(bench_api)
     bench.command("predicates")(bench_predicates)
+    bench.command("campaign")(bench_campaign)
     skills = typer.Typer(help="The papers' skill experiments in simulation (locate, insert, pack).",
                          no_args_is_help=True)
     bench.add_typer(skills, name="skills")

@@ -1,1 +1,1 @@
-"""Durable storage of runs, their steps, events and telemetry (SQLAlchemy 2, alembic migrations)."""
+"""Durable storage of runs (steps, events, telemetry) and of campaign results (SQLAlchemy 2, alembic)."""

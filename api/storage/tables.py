@@ -1,4 +1,8 @@
-"""The store's tables; alembic migrations in ``api/migrations`` create exactly these."""
+"""The store's tables; alembic migrations in ``api/migrations`` create exactly these.
+
+The service keeps runs, steps, events and telemetry; a campaign (docs/campaigns.md) keeps one row
+per task and one per fastener of a task, its world truth beside the reported outcome.
+"""
 
 from __future__ import annotations
 
@@ -10,12 +14,14 @@ from sqlalchemy import (
     BigInteger,
     Boolean,
     DateTime,
+    Float,
     ForeignKey,
     Index,
     Integer,
     LargeBinary,
     String,
     Text,
+    UniqueConstraint,
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 
@@ -83,6 +89,59 @@ class TelemetryRow(Base):
     name: Mapped[str] = mapped_column(String(100), primary_key=True)
     media_type: Mapped[str] = mapped_column(String(50))
     content: Mapped[bytes] = mapped_column(LargeBinary)
+
+
+class CampaignTaskRow(Base):
+    """One (scenario, seed, grounding) task of a campaign: how it ended, where and how long it took."""
+
+    __tablename__ = "campaign_tasks"
+    __table_args__ = (UniqueConstraint("scenario_hash", "seed", "grounding", name="uq_campaign_task"),)
+
+    key: Mapped[str] = mapped_column(String(40), primary_key=True)
+    campaign: Mapped[str] = mapped_column(String(100), index=True)
+    scenario: Mapped[str] = mapped_column(String(200), index=True)
+    scenario_hash: Mapped[str] = mapped_column(String(64))
+    seed: Mapped[int] = mapped_column(BigInteger)
+    grounding: Mapped[str] = mapped_column(String(16))
+    status: Mapped[str] = mapped_column(String(16), index=True)  # done | failed
+    run_status: Mapped[str] = mapped_column(String(16))  # the trace's: completed, step-limit, …
+    message: Mapped[str] = mapped_column(Text, default="")
+    worker: Mapped[str] = mapped_column(String(200))
+    steps: Mapped[int] = mapped_column(Integer, default=0)
+    replans: Mapped[int] = mapped_column(Integer, default=0)
+    fasteners: Mapped[int] = mapped_column(Integer, default=0)
+    sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    wall_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
+    finished_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
+
+
+class CampaignFastenerRow(Base):
+    """One fastener of a campaign task: the simulator's truth (``true_*``) beside the reported end."""
+
+    __tablename__ = "campaign_fasteners"
+
+    task_key: Mapped[str] = mapped_column(
+        ForeignKey("campaign_tasks.key", ondelete="CASCADE"), primary_key=True
+    )
+    fastener_id: Mapped[str] = mapped_column(String(64), primary_key=True)
+    kind: Mapped[str] = mapped_column(String(16))
+    size: Mapped[str] = mapped_column(String(8))
+    plane: Mapped[str] = mapped_column(String(4))
+    obstacle: Mapped[bool] = mapped_column(Boolean)
+    true_fault: Mapped[str] = mapped_column(String(32))
+    true_state: Mapped[str] = mapped_column(String(16))
+    truly_removed: Mapped[bool] = mapped_column(Boolean)
+    in_bin: Mapped[bool] = mapped_column(Boolean)
+    sound_reachable: Mapped[bool] = mapped_column(Boolean)
+    outcome: Mapped[str] = mapped_column(String(16))
+    reason: Mapped[str] = mapped_column(Text)
+    false_removal: Mapped[bool] = mapped_column(Boolean)
+    steps: Mapped[int] = mapped_column(Integer)
+    replans: Mapped[int] = mapped_column(Integer)
+    reinserts: Mapped[int] = mapped_column(Integer)
+    sim_seconds: Mapped[float] = mapped_column(Float)
+    cycle_seconds: Mapped[float] = mapped_column(Float)
 
 
 Index("ix_runs_status_created", RunRow.status, RunRow.created_at)

@@ -1,0 +1,70 @@
+"""A campaign's tasks: (scenario, seed, grounding) triples, keyed by the scenario's content hash.
+
+A task carries its scenario as JSON, so a worker on another machine needs no scenario file; the key
+is the same wherever the task is built, which is what lets a rerun skip what is already stored.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from sim.pack_generator import PackRecipe, generate_pack
+from sim.scenario import Scenario, load_scenario
+
+
+@dataclass(frozen=True)
+class CampaignTask:
+    """One run of a campaign: a scenario (as JSON), its content hash, a seed and the groundings."""
+
+    scenario_name: str
+    scenario_json: str
+    scenario_hash: str
+    seed: int
+    grounding: str
+    fasteners: int = 0  # how many the scenario has: the runner starts the largest tasks first
+
+    @property
+    def key(self) -> str:
+        """Return the task's identity in the store: sha256 of content hash, seed and grounding."""
+        return task_key(self.scenario_hash, self.seed, self.grounding)
+
+    def scenario(self) -> Scenario:
+        """Rebuild the validated scenario."""
+        return Scenario.model_validate_json(self.scenario_json)
+
+
+def task_key(scenario_hash: str, seed: int, grounding: str) -> str:
+    """Return the store key of a (scenario content, seed, grounding) triple."""
+    return hashlib.sha256(f"{scenario_hash}:{seed}:{grounding}".encode()).hexdigest()[:40]
+
+
+def scenario_hash(scenario: Scenario) -> str:
+    """Return the sha256 of the scenario's validated content (not of its file's formatting)."""
+    return hashlib.sha256(scenario.model_dump_json().encode()).hexdigest()
+
+
+def tasks_for(scenarios: Iterable[Scenario], seeds: Sequence[int], grounding: str) -> list[CampaignTask]:
+    """Return one task per scenario and seed, scenario-major."""
+    tasks = []
+    for scenario in scenarios:
+        text, digest = scenario.model_dump_json(), scenario_hash(scenario)
+        count = len(scenario.fasteners)
+        tasks += [CampaignTask(scenario.name, text, digest, seed, grounding, count) for seed in seeds]
+    return tasks
+
+
+def named_scenarios(names_or_paths: Sequence[str]) -> list[Scenario]:
+    """Load library scenarios by name or scenario files by path (``ScenarioError`` / ``UnknownNameError``)."""
+    return [load_scenario(name) for name in names_or_paths]
+
+
+def generated_scenarios(count: int, family_seed: int, recipe: PackRecipe | None = None) -> list[Scenario]:
+    """Return packs 0…count−1 of the generated family ``family_seed``."""
+    return [generate_pack(family_seed, index, recipe) for index in range(count)]
+
+
+def seed_range(count: int, first: int = 0) -> list[int]:
+    """Return ``count`` consecutive seeds from ``first``."""
+    return list(range(first, first + count))
