@@ -24,7 +24,9 @@ CLI = ["-c", "from api.cli import main; main()", "serve", "--log-level", "warnin
 
 def scenario_text(fasteners: int) -> str:
     rows = "".join(
-        f"  - {{id: s{i + 1}, size: M8, cover: top, at: [{0.01 * i:.2f}, 0.0], engaged_length_mm: 8.0}}\n"
+        # 19 mm apart: a socket over one M8 head clears the next
+        f"  - {{id: s{i + 1}, size: M8, cover: top, at: [{-0.28 + 0.019 * i:.3f}, 0.0], "
+        "engaged_length_mm: 8.0}\n"
         for i in range(fasteners)
     )
     cover = "  - {id: top, center: [0, 0, 0.1], size: [0.6, 0.2]}"
