@@ -192,7 +192,9 @@ class _Turning:
             if torque < STALL_TORQUE * self.limit:
                 log.running_torque = 0.9 * log.running_torque + 0.1 * torque
         now = ctx.backend.time()
-        ctx.recorder.sample(t=now, spindle_angle=log.angle, spindle_torque=torque, sleeve=force)
+        ctx.recorder.sample(
+            t=now, spindle_angle=log.angle, spindle_torque=torque, sleeve=force, travel_mm=rim * 1000
+        )
         self._append(now - self.t0, torque, abs(spindle.velocity), rim, force, retract)
         return self._judge()
 

@@ -76,6 +76,7 @@ def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, ar
         page.wait_for_selector("#plots .js-plotly-plot")
         text = page.locator("#plots").inner_text()
         assert "spindle angle (turns)" in text and "tool limit 60 N·m" in text
+        assert "travel (mm)" in text
         assert page.locator("#beliefs .js-plotly-plot").count() == 1
         assert page.locator("#latency .js-plotly-plot").count() == 1
         browser.close()
