@@ -92,7 +92,7 @@ class Locate(Primitive):
             frame = calibrated(ctx.backend.camera_frame(*cfg.frame_size), cfg.pixel_offset)
             ctx.recorder.image("locate", frame)
             view = measurer.measure(frame, kalman.position, rng)
-            record_detection(ctx.recorder, view)
+            record_detection(ctx.recorder, view, frame, measurer.dims)
             views.append(view)
             if not view.found or view.position is None or view.normal is None:
                 break

@@ -57,7 +57,7 @@ class Mate(Primitive):
         ctx.recorder.image("mate", frame)
         measurer = HeadMeasurer(ctx.models.detector, hex_size(size), kind, use_ransac=False)
         view = measurer.measure(frame, centre, np.random.default_rng(ctx.config.seed))
-        record_detection(ctx.recorder, view)
+        record_detection(ctx.recorder, view, frame, measurer.dims)
         if not view.found or view.position is None:
             return None
         return lateral_offset(ctx.backend.tool_pose(), view.position)

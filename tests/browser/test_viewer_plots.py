@@ -40,6 +40,7 @@ def test_a_locate_step_shows_its_frame_with_the_detection_boxed(trace_page) -> N
         assert "the detected head (score" in page.locator("#plots").inner_text()
         width = float(page.locator("#plots svg.overlay rect").first.get_attribute("width") or 0)
         assert 5 < width < 200  # a head-sized box on the 420 px frame
+        assert page.locator("#plots svg.overlay polygon.hex").count() >= 1  # and the fitted hexagon
         browser.close()
 
 
