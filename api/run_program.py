@@ -122,9 +122,10 @@ def pack_drawing(scenario: Scenario) -> dict[str, object]:
 def skill_models(mode: str = DEFAULT_MODE) -> SkillModels:
     """Return what the skills judge their sensor data with on the groundings of ``mode``."""
     if mode == "neural":
-        from predicates.thread.thread_net import load_thread_net  # torch only when asked
+        from predicates.detector.neural_detector import load_fastener_detector  # torch only when asked
+        from predicates.thread.thread_net import load_thread_net
 
-        return SkillModels(thread=load_thread_net())
+        return SkillModels(detector=load_fastener_detector(), thread=load_thread_net())
     return SkillModels()
 
 

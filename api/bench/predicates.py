@@ -18,9 +18,10 @@ from api.bench.report import BenchReport, Progress
 TITLE = "bench predicates · held-out simulator data, neural vs geometric grounding"
 TARGETS = (
     "targets: contact state ≥ 99.5% accuracy, ECE ≤ 0.02 (paper's thresholds 77.8%); target-clear ≥ 99.5%, "
-    "falsely clear ≤ 0.1%; thread state ≥ 99% recall on seized / stripped / cross-threaded, seized and "
-    "stripped declared ≥ 30% sooner than the rule; inference ≤ 3 ms per call; neural beats geometric "
-    "(the rule) on the randomised condition"
+    "falsely clear ≤ 0.1%; fastener detector AP75 ≥ 99% (paper's YOLOv5 97.78%); thread state ≥ 99% recall "
+    "on seized / stripped / cross-threaded, seized and stripped declared ≥ 30% sooner than the rule; "
+    "inference ≤ 3 ms per call; "
+    "neural beats geometric (classical) on the randomised condition"
 )
 
 RowMaker = Callable[[int, int, Progress], list[BenchRow]]
@@ -28,6 +29,7 @@ RowMaker = Callable[[int, int, Progress], list[BenchRow]]
 PREDICATE_BENCHES: dict[str, str] = {
     "contact-state": "api.bench.contact_state_bench:contact_state_rows",
     "target-clear": "api.bench.target_clear_bench:target_clear_rows",
+    "fastener-detector": "api.bench.fastener_detector_bench:fastener_detector_rows",
     "thread-state": "api.bench.thread_state_bench:thread_state_rows",
 }
 

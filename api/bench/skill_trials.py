@@ -2,7 +2,7 @@
 
 Worlds are generated scenarios (random ISO sizes, positions, small tilts and loose
 travel, on a horizontal and a vertical cover). Each trial runs inside
-``backend.snapshot()`` so that configurations see the same world; truth comes from
+``backend.snapshot()`` so that configurations and detectors see the same world; truth comes from
 ``backend.truth()`` and ``backend.socket_coupled()``, never from what the skills sensed.
 """
 
@@ -11,11 +11,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
+from domain.detection import ScrewDetector
 from domain.evidence import ContactEvidence
 from domain.frames import rotation_matrix, yaw_in_frame
 from domain.geometry import Pose
@@ -25,8 +26,10 @@ from predicates.contact.contact_classifier import ContactClassifier
 from predicates.contact.contact_rule import decide
 from predicates.grounding import DEFAULT_MODE, contact_classifier
 from primitives.cell_config import CellConfig
+from primitives.perception.detector import ClassicalDetector
 from primitives.perception.hex_pose import wrap_periodic
 from primitives.robot_executor import RobotExecutor
+from primitives.skill_models import SkillModels
 from sim.backend import PyBulletBackend
 from sim.scenario import Cover, FastenerSpec, Scenario
 from sim.world import build_backend
@@ -54,6 +57,7 @@ class LocateTrial:
     views: int
     wall: float
     inserted: bool
+    detector: str = "geometric"  # whose detector locate and mate used (the grounding mode's)
 
 
 @dataclass(frozen=True)
@@ -142,23 +146,34 @@ def _frame_error(estimate: Pose, truth: Pose) -> tuple[tuple[float, float, float
     return (float(delta[0]), float(delta[1]), float(delta[2])), normal_error, yaw_error
 
 
-def locate_trials(n: int, seed: int) -> list[LocateTrial]:
-    """Locate ``n`` random screws with every configuration; insert after each (Table I)."""
+def locate_trials(
+    n: int, seed: int, detectors: Mapping[str, ScrewDetector] | None = None
+) -> list[LocateTrial]:
+    """Locate ``n`` random screws with every configuration and detector; insert after each (Table I).
+
+    ``detectors`` maps a name (the grounding mode whose detector it is) to the detector locate
+    and mate use; by default the classical one alone, as ``geometric``.
+    """
+    chosen = dict(detectors) if detectors else {"geometric": ClassicalDetector()}
     trials: list[LocateTrial] = []
     for backend, ids in worlds(n, seed):
         for fid in ids:
-            for name, (kalman, ransac) in LOCATE_CONFIGS.items():
-                with backend.snapshot():
-                    trials.append(_locate_once(backend, fid, name, kalman, ransac))
+            for detector_name, detector in chosen.items():
+                for name, (kalman, ransac) in LOCATE_CONFIGS.items():
+                    with backend.snapshot():
+                        trial = _locate_once(backend, fid, name, kalman, ransac, detector)
+                    trials.append(dataclasses.replace(trial, detector=detector_name))
     return trials
 
 
-def _locate_once(backend: PyBulletBackend, fid: str, name: str, kalman: bool, ransac: bool) -> LocateTrial:
+def _locate_once(
+    backend: PyBulletBackend, fid: str, name: str, kalman: bool, ransac: bool, detector: ScrewDetector
+) -> LocateTrial:
     base = CellConfig()
     config = dataclasses.replace(
         base, locate=dataclasses.replace(base.locate, use_kalman=kalman, use_ransac=ransac)
     )
-    executor = RobotExecutor(backend, config)
+    executor = RobotExecutor(backend, config, models=SkillModels(detector=detector))
     obs = executor.initial_observation()
     start = time.perf_counter()
     outcome = executor.execute("locate", (fid,), obs)

@@ -1,6 +1,8 @@
 """The skill benches, the papers' experiments reproduced in simulation, as rows.
 
-* locate — Table I of the neurosymbolic paper: random screws, four pipeline configurations.
+* locate — Table I of the neurosymbolic paper: random screws, four pipeline configurations, with the
+  detector of each grounding mode (``geometric``: the classical depth-step detector; ``neural``: the
+  learned fastener detector) side by side.
 * insert — §IV.C: insertions from an estimate 2.5–9.5 mm off; re-inserts and the probe's confusion matrix.
 """
 
@@ -25,15 +27,25 @@ def _mean(values: Sequence[float]) -> float:
     return float(np.mean(values)) if len(values) else 0.0
 
 
-def run_locate_bench(n: int = 120, seed: int = 0) -> BenchReport:
-    """Table I: mean absolute pose error per pipeline configuration, and the insertion that follows."""
-    trials = locate_trials(n, seed)
+def run_locate_bench(n: int = 120, seed: int = 0, groundings: Sequence[str] = ("geometric",)) -> BenchReport:
+    """Table I: mean absolute pose error per pipeline configuration, and the insertion that follows.
+
+    Each of ``groundings`` runs with its mode's detector on the same screws; with more than one,
+    every case names the mode (``detector only · neural``).
+    """
+    from api.run_program import skill_models
+
+    detectors = {mode: skill_models(mode).detector for mode in groundings}
+    trials = locate_trials(n, seed, detectors)
     rows: list[BenchRow] = []
-    for name in LOCATE_CONFIGS:
-        rows += _locate_rows(name, [t for t in trials if t.config == name])
+    for mode in groundings:
+        for name in LOCATE_CONFIGS:
+            case = name if len(groundings) == 1 else f"{name} · {mode}"
+            rows += _locate_rows(case, [t for t in trials if t.config == name and t.detector == mode])
     title = (
-        f"bench locate · {n} random screws · seed {seed} (paper Table I: full pipeline "
-        "0.38 / 0.37 / 0.55 mm, 0.017 rad, 100%)"
+        f"bench locate · {n} random screws · seed {seed} · detector of {', '.join(groundings)} "
+        "(paper Table I: full pipeline 0.38 / 0.37 / 0.55 mm, 0.017 rad, 100%; "
+        "detector only: YOLOv5 12.1%)"
     )
     return BenchReport("locate", title, tuple(rows), seed=seed, trials=n)
 

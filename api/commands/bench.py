@@ -56,13 +56,32 @@ def bench_api(
 def bench_locate(
     n: Annotated[int, typer.Option("--n", min=1, help="random screws")] = 120,
     seed: Annotated[int, typer.Option(help="seed of the random screws")] = 0,
+    grounding: Annotated[
+        str, typer.Option(help="comma-separated grounding modes whose detector locates, side by side")
+    ] = "geometric",
     as_json: JsonOption = False,
 ) -> None:
     """Table I: mean absolute pose error per pipeline configuration, and the insertion that follows."""
     from api.bench.report import print_report
     from api.bench.skills import run_locate_bench
 
-    print_report(run_locate_bench(n, seed), as_json)
+    modes = _modes(grounding)
+    print_report(run_locate_bench(n, seed, modes), as_json)
+
+
+def _modes(grounding: str) -> list[str]:
+    """Return the comma-separated grounding modes, or exit with a usage error on an unknown one."""
+    from domain.errors import UnknownNameError, lookup
+    from predicates.grounding import GROUNDING_MODES
+
+    modes = [g for g in grounding.split(",") if g]
+    try:
+        for mode in modes:
+            lookup({m: m for m in GROUNDING_MODES}, mode, "grounding mode")
+    except UnknownNameError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    return modes
 
 
 def bench_insert(

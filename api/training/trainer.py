@@ -52,6 +52,14 @@ TRAINERS: dict[str, Trainer] = {
         default_seed=0,
         entry="api.training.target_clear:train_target_clear",
     ),
+    "fastener-detector": Trainer(
+        name="fastener-detector",
+        predicates=(),  # judged inside locate and mate; their readings ground ``located``
+        description="screw heads and nuts (centre, box, kind) in the eye-in-hand RGB-D frame, for locate",
+        default_samples=4000,
+        default_seed=0,
+        entry="api.training.fastener_detector:train_fastener_detector",
+    ),
     "thread-state": Trainer(
         name="thread-state",
         predicates=(),  # judged inside unfasten; its fault reading grounds ``needs-person``

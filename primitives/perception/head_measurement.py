@@ -34,6 +34,7 @@ from primitives.perception.plane_fit import (
 
 FloatArray = NDArray[np.float64]
 OBSTACLE_MARGIN = 0.003  # m above the head top that counts as something lying over it
+NUT_RING_BAND = 0.0015  # m about the ring's median depth that belongs to a nut's top face
 
 
 @dataclass(frozen=True)
@@ -196,6 +197,10 @@ class HeadMeasurer:
         )
         points, valid = deproject(frame.depth, frame.intrinsics, box)
         inside = valid & inside_face[box[1] : box[3], box[0] : box[2]]
+        if self.kind == "nut" and inside.any():
+            # a ring a pixel off its centre takes in the stud (proud of it) or the cover (below it)
+            depth = points[..., 2]
+            inside &= np.abs(depth - float(np.median(depth[inside]))) < NUT_RING_BAND
         fallback = np.array([0.0, 0.0, -1.0])
         if self.use_ransac and inside.sum() >= 12:
             return least_squares_plane(points[inside], toward=-head_cam).normal, 0.035

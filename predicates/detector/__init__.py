@@ -1,0 +1,1 @@
+"""The learned fastener-head detector: a small centre-heatmap net behind ``ScrewDetector``."""
