@@ -51,7 +51,10 @@ def _address(base: str) -> tuple[str, int]:
     return host, int(port)
 
 
-async def _posts(base: str, body: dict[str, Any], clients: int, seconds: float) -> tuple[list[float], int]:
+async def post_load(
+    base: str, body: dict[str, Any], clients: int, seconds: float
+) -> tuple[list[float], int]:
+    """Post ``body`` to /v1/plans from ``clients`` loopback clients for ``seconds``: latencies, errors."""
     latencies: list[float] = []
     errors = 0
     payload = json.dumps(body).encode()
@@ -89,7 +92,7 @@ async def _beside_bomb(base: str, seconds: float) -> tuple[list[float], int, lis
         bomb = asyncio.create_task(bomber.post("/v1/plans", json.dumps(bomb_request()).encode()))
         await asyncio.sleep(0.5)  # let it reach the planner
         (small, errors), health = await asyncio.gather(
-            _posts(base, small_pddl_request(), 2, seconds), _health(base, seconds)
+            post_load(base, small_pddl_request(), 2, seconds), _health(base, seconds)
         )
         try:
             status, _ = await asyncio.wait_for(bomb, timeout=120)
@@ -100,9 +103,9 @@ async def _beside_bomb(base: str, seconds: float) -> tuple[list[float], int, lis
 
 def pddl_rows(base: str, seconds: float) -> list[BenchRow]:
     """Measure small PDDL requests at 8 clients, then small requests and /healthz beside a bomb."""
-    asyncio.run(_posts(base, small_pddl_request(), 2, 1.0))  # warm workers and connections
+    asyncio.run(post_load(base, small_pddl_request(), 2, 1.0))  # warm workers and connections
     start = time.perf_counter()
-    latencies, errors = asyncio.run(_posts(base, small_pddl_request(), 8, seconds))
+    latencies, errors = asyncio.run(post_load(base, small_pddl_request(), 8, seconds))
     elapsed = time.perf_counter() - start
     rows = [
         BenchRow("requests", SMALL_CASE, len(latencies), "requests", detail=f"in {elapsed:.2f} s"),

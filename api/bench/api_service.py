@@ -10,15 +10,13 @@ median latency over the in-process median.
 from __future__ import annotations
 
 import asyncio
-import json
 import statistics
 import time
 from collections.abc import Sequence
 from typing import Any
 
-from api.bench.api_pddl import pddl_rows
+from api.bench.api_pddl import pddl_rows, post_load
 from api.bench.bench_row import BenchRow
-from api.bench.loopback_client import LoopbackClient
 from api.bench.percentile import percentile
 from api.bench.report import BenchReport, Progress
 from api.bench.server_process import server_process
@@ -69,27 +67,6 @@ def in_process_p50(body: dict[str, Any], repeats: int = 200) -> float:
     return statistics.median(times)
 
 
-async def _load(base: str, body: dict[str, Any], clients: int, seconds: float) -> tuple[list[float], int]:
-    latencies: list[float] = []
-    errors = 0
-    host, port = base.removeprefix("http://").rsplit(":", 1)
-    payload = json.dumps(body).encode()
-    deadline = time.perf_counter() + seconds
-
-    async def one_client() -> None:
-        nonlocal errors
-        async with LoopbackClient(host, int(port)) as client:
-            while time.perf_counter() < deadline:
-                start = time.perf_counter()
-                status, answer = await client.post("/v1/plans", payload)
-                latencies.append(time.perf_counter() - start)
-                if status != 200 or b'"solved":true' not in answer:
-                    errors += 1
-
-    await asyncio.gather(*(one_client() for _ in range(clients)))
-    return latencies, errors
-
-
 def run_api_bench(
     clients: Sequence[int] = CLIENTS,
     sizes: Sequence[int] = SIZES,
@@ -104,12 +81,12 @@ def run_api_bench(
         for size in sizes:
             body = state_request(size)
             baseline = in_process_p50(body)
-            asyncio.run(_load(base, body, 2, 0.5))  # warm the server's template cache and connections
+            asyncio.run(post_load(base, body, 2, 0.5))  # warm the server's template cache and connections
             for count in clients:
                 if progress is not None:
                     progress(case(size, count))
                 start = time.perf_counter()
-                latencies, errors = asyncio.run(_load(base, body, count, seconds))
+                latencies, errors = asyncio.run(post_load(base, body, count, seconds))
                 elapsed = time.perf_counter() - start
                 rows += _rows(size, count, latencies, errors, elapsed, baseline)
         if pddl:
