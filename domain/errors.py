@@ -12,6 +12,7 @@ Faults are exceptions; outcomes are data. The tree::
     ├── PlanValidationError       a plan failed validation (never dispatched)
     ├── BackendError              the robot backend failed (lost connection, sim crash)
     ├── SafetyLimitError          a command would exceed a force or torque limit
+    │   └── ProtectiveStopError   the controller stopped a motion that breached a protective limit
     ├── TemplateMissError         a cache-only plan needed a template not cached yet (caught inside)
     ├── PlanningLimitError        a solve killed at its hard deadline or memory cap (says in which phase)
     ├── CampaignError             a campaign that cannot start: bad store URL, unreachable Ray cluster
@@ -30,7 +31,10 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterable, Mapping
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
+
+if TYPE_CHECKING:
+    from domain.protective_stop import ProtectiveStop
 
 T = TypeVar("T")
 NAME_ECHO = 200  # characters of an unknown name echoed back: an error never grows with its input
@@ -151,6 +155,17 @@ class BackendError(UnfastenError):
 
 class SafetyLimitError(UnfastenError):
     """A command would exceed a configured force or torque limit."""
+
+
+class ProtectiveStopError(SafetyLimitError):
+    """The controller stopped a motion that breached a protective limit; ``stop`` says how."""
+
+    def __init__(self, stop: ProtectiveStop) -> None:
+        super().__init__(stop.describe())
+        self.stop = stop
+
+    def __reduce__(self) -> tuple[type[ProtectiveStopError], tuple[ProtectiveStop]]:
+        return (type(self), (self.stop,))
 
 
 class RecordError(UnfastenError):

@@ -33,6 +33,7 @@ from enum import StrEnum
 from typing import Protocol, runtime_checkable
 
 from domain.geometry import CameraFrame, Pose, Wrench
+from domain.protective_stop import ProtectiveLimits
 
 
 class ToolName(StrEnum):
@@ -122,6 +123,20 @@ class RobotBackend(Protocol):
         """
         ...
 
+    def set_protective_limits(self, limits: ProtectiveLimits) -> None:
+        """Arm the limits the controller holds from now on, at every control step (docs/safety.md).
+
+        While any command runs (a move, a dwell, a turn of the spindle, the fingers closing) the
+        controller compares the wrist force magnitude, the sleeve force and the spindle torque with
+        ``limits``, and clamps the speed of moves near the work to ``limits.speed``. On a breach it
+        stops the motion and the spindle and backs the tool off along the measured force within one
+        control period; the blocking command then raises
+        :class:`~domain.errors.ProtectiveStopError` with the peak, the limit, the phase and the
+        force curve. The drives are force-limited to a share of ``limits.force`` (power and force
+        limiting), so a contact cannot build up faster than the controller can stop it.
+        """
+        ...
+
     def wait(self, seconds: float) -> None:
         """Let ``seconds`` pass with every command held (the arm, the spindle and the gripper keep theirs).
 
@@ -185,6 +200,15 @@ class RobotBackend(Protocol):
 
     def gripper(self) -> GripperState:
         """Return the gripper's measured finger opening (m) and grip force (N)."""
+        ...
+
+    def part_present(self) -> bool:
+        """Return whether the mounted tool carries a loose part, whichever fastener it came from.
+
+        A cell reads it from the socket's part-presence sensor (the magnetic socket's inductive
+        switch) or from the closed fingers' opening; the loop checks it after every action, so a
+        fastener that comes off its thread unannounced is deposited, never left in the tool.
+        """
         ...
 
     def deposit(self) -> bool:

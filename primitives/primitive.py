@@ -14,11 +14,12 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from domain.errors import SafetyLimitError
+from domain.errors import ProtectiveStopError, SafetyLimitError
 from domain.observation import FastenerKind, FastenerReading, Observation
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import RobotBackend, ToolName
 from primitives.cell_config import CellConfig
+from primitives.limit_table import protective_limits
 from primitives.motion.transit import back_off
 from primitives.recorder import Recorder
 from primitives.safety_guard import SafetyGuard
@@ -26,6 +27,7 @@ from primitives.skill_memory import SkillMemory
 from primitives.skill_models import SkillModels
 
 RECOVERY_BACK_OFF = 0.03  # m
+RECOVERY_TRIES = 3  # back-offs after a stop before the tool is left where the controller stopped it
 
 
 @dataclass
@@ -97,17 +99,20 @@ class Primitive(ABC):
             return Outcome(
                 OutcomeStatus.FAILED, reason=f"{self.name} needs the {self.tool}, {mounted} is mounted"
             )
-        guard = SafetyGuard(self.backend, self.config.limits)
+        active = protective_limits(self.name, self.config.limits)
+        guard = SafetyGuard(self.backend, self.config.limits, active)
         recorder = Recorder()
         # the limits this run was held to, so that a plot of its forces can draw them
-        limits = self.config.limits
-        recorder.sample(limit_force=limits.contact_force, limit_torque=limits.tool_torque)
+        recorder.sample(limit_force=active.force, limit_torque=active.torque)
         ctx = Context(self.backend, guard, recorder, observation, args, self.config, self.memory, self.models)
         try:
+            guard.arm()
             self._start_safe(guard)
             outcome = self._run(ctx)
         except SafetyLimitError as exc:
-            self._make_safe()
+            if isinstance(exc, ProtectiveStopError):
+                record_stop(recorder, exc)
+            self._make_safe(guard)
             outcome = Outcome(
                 OutcomeStatus.LIMIT_STOP, reason=f"{self.name} stopped: {exc}", readings=self._after_stop(ctx)
             )
@@ -115,11 +120,17 @@ class Primitive(ABC):
             outcome, telemetry=recorder.telemetry(), sim_seconds=self.backend.time() - start
         )
 
-    def _make_safe(self) -> None:
+    def _make_safe(self, guard: SafetyGuard) -> None:
         """After a limit stop: stop the spindle and back the tool off the contact along its axis."""
         if self.backend.mounted_tool() is ToolName.NUT_RUNNER:
             self.backend.set_spindle(0.0, self.config.limits.tool_torque)
-        back_off(SafetyGuard(self.backend, self.config.limits), RECOVERY_BACK_OFF)
+        guard.phase("recovery")
+        for _ in range(RECOVERY_TRIES):
+            try:
+                back_off(guard, RECOVERY_BACK_OFF)
+                return
+            except SafetyLimitError:
+                continue  # the controller stopped and backed off once more: go on from there
 
     def _after_stop(self, ctx: Context) -> tuple[FastenerReading, ...]:
         """Return the fastener's reading after a limit stop: the sleeve was backed off, no contact state."""
@@ -134,9 +145,19 @@ class Primitive(ABC):
         try:
             guard.check()
         except SafetyLimitError:
-            self._make_safe()
+            self._make_safe(guard)
             guard.check()
 
     @abstractmethod
     def _run(self, ctx: Context) -> Outcome:
         """Do the skill; return its outcome with readings (telemetry is added by :meth:`run`)."""
+
+
+def record_stop(recorder: Recorder, exc: ProtectiveStopError) -> None:
+    """Put a protective stop into the step's telemetry: the curve at control rate, peak, limit, timing."""
+    stop = exc.stop
+    recorder.sample(stop_peak=stop.peak, stop_limit=stop.limit, stop_ratio=stop.ratio,
+                    stop_ms=1000 * stop.seconds_to_stop, stop_breach_t=stop.breach_time,
+                    stop_backed_off_mm=stop.backed_off_mm)
+    for t, value in zip(stop.curve_t, stop.curve_value, strict=True):
+        recorder.sample(stop_t=t, stop_value=value)

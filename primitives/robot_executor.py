@@ -95,12 +95,14 @@ class RobotExecutor:
     def execute(self, action: str, args: tuple[str, ...], observation: Observation) -> Outcome:
         """Run the skill registered under ``action``; raise UnknownNameError for unknown names."""
         skill = lookup(self.skills, action, "action")
+        worked_on = self.committed
         outcome = skill.run(args, observation)
         self._track(action, args, outcome)
+        readings = self._reconcile_part(worked_on or (args[-1] if args else None), outcome, observation)
         return Outcome(
             status=outcome.status,
             reason=outcome.reason,
-            readings=outcome.readings,
+            readings=readings,
             tool=self._tool(),
             obstacles=self.obstacles,
             telemetry=outcome.telemetry,
@@ -126,6 +128,29 @@ class RobotExecutor:
         if action == "deposit" and outcome.status is OutcomeStatus.FAILED:
             self.holding = None  # the part fell elsewhere: the hand is empty, the fastener is not removed
             self.committed = None
+
+    def _reconcile_part(
+        self, worked_on: str | None, outcome: Outcome, observation: Observation
+    ) -> tuple[FastenerReading, ...]:
+        """Believe the part-presence sensor over the dispatch history; return the outcome's readings.
+
+        A fastener can come off its thread after its skill gave up (a cross-threaded screw freed
+        by the last turn of a failed unfasten): the tool then carries it into the next fastener's
+        work, and the next deposit would count the wrong part. A part in a tool that should be
+        empty is the fastener the tool last worked on (the tool is emptied at every deposit): it
+        is held and committed again, with its fault cleared, so the planner deposits it.
+        """
+        readings = outcome.readings
+        if self.holding is not None or worked_on is None or not self.backend.part_present():
+            return readings
+        self.holding = self.committed = worked_on
+        previous = {r.fastener_id: r for r in readings}.get(worked_on) or observation.fasteners.get(worked_on)
+        if previous is None:
+            return readings
+        came_out = previous.updated(
+            fault=None, fault_reason="", travel_mm=previous.engaged_length_mm or previous.travel_mm
+        )
+        return (*[r for r in readings if r.fastener_id != worked_on], came_out)
 
     def _tool(self) -> ToolReading:
         return ToolReading(self.backend.mounted_tool(), self.holding, 1.0, self.committed)

@@ -1,10 +1,14 @@
-"""Safety limits enforced around every backend command (docs/robot-backend.md, "Safety").
+"""Safety limits around every backend command (docs/safety.md, docs/robot-backend.md "Safety").
 
-The guard clamps what a primitive commands (force guards of moves, spindle
-torque) to the configured :class:`SafetyLimits` and checks the sensors before
-and during a primitive; a reading above a limit raises
-:class:`~domain.errors.SafetyLimitError`, which the primitive base turns into
-an ``OutcomeStatus.LIMIT_STOP`` outcome with the reason.
+Two layers. The controller's protective monitor holds the armed
+:class:`~domain.protective_stop.ProtectiveLimits` at every control step of every motion, dwell and
+turn (``RobotBackend.set_protective_limits``) and raises
+:class:`~domain.errors.ProtectiveStopError` after it has stopped and backed off. Around it, the
+guard arms the limits of the running skill (from ``primitives/limit_table.py``) labelled with the
+phase each command belongs to, clamps what a primitive commands (move force guards, spindle torque,
+grip force), and checks the filtered sensors after each move; a reading above a limit raises
+:class:`~domain.errors.SafetyLimitError`. The primitive base turns either into an
+``OutcomeStatus.LIMIT_STOP`` outcome with the reason.
 """
 
 from __future__ import annotations
@@ -14,41 +18,54 @@ import math
 from domain.errors import SafetyLimitError
 from domain.executor import SafetyLimits
 from domain.geometry import Pose, Wrench
+from domain.protective_stop import ProtectiveLimits
 from domain.robot_backend import MotionResult, RobotBackend
 
 TOUCH_SETTLE = 0.03  # s after a designed contact before the limits are checked again
 
 
 class SafetyGuard:
-    """Wraps the limited commands of a backend and checks its sensors against the limits."""
+    """Wraps the limited commands of a backend, arms the controller's limits, checks its sensors."""
 
-    def __init__(self, backend: RobotBackend, limits: SafetyLimits) -> None:
+    def __init__(
+        self, backend: RobotBackend, limits: SafetyLimits, active: ProtectiveLimits | None = None
+    ) -> None:
         self.backend = backend
         self.limits = limits
+        self.active = active or ProtectiveLimits(
+            force=limits.contact_force, sleeve=limits.contact_force, torque=limits.tool_torque
+        )
+        self._phase = ""
+
+    def arm(self) -> None:
+        """Arm the active limits on the controller (before the skill's first command)."""
+        self.backend.set_protective_limits(self.active.in_phase(self._phase))
+
+    def phase(self, name: str) -> None:
+        """Label what follows (approach, touch, turn, …): a protective stop records it."""
+        if name != self._phase:
+            self._phase = name
+            self.backend.set_protective_limits(self.active.in_phase(name))
 
     def check(self) -> None:
         """Raise if the wrist force, the sleeve force or the spindle torque is above its limit."""
+        limit = self.active.force
         force = math.sqrt(sum(f * f for f in self.backend.wrench().force))
-        if force > self.limits.contact_force:
-            raise SafetyLimitError(
-                f"contact force {force:.1f} N above limit {self.limits.contact_force:.0f} N"
-            )
+        if force > limit:
+            raise SafetyLimitError(f"contact force {force:.1f} N above limit {limit:.0f} N")
         sleeve = self.backend.sleeve_force()
-        if sleeve > self.limits.contact_force:
-            raise SafetyLimitError(
-                f"sleeve force {sleeve:.1f} N above limit {self.limits.contact_force:.0f} N"
-            )
+        if sleeve > self.active.sleeve:
+            raise SafetyLimitError(f"sleeve force {sleeve:.1f} N above limit {self.active.sleeve:.0f} N")
         torque = abs(self.backend.spindle().torque)
-        if torque > self.limits.tool_torque * 1.05:
+        if torque > self.active.torque * 1.05:
             raise SafetyLimitError(
-                f"spindle torque {torque:.1f} N·m above limit {self.limits.tool_torque:.0f} N·m"
+                f"spindle torque {torque:.1f} N·m above limit {self.active.torque:.0f} N·m"
             )
 
     def move(self, target: Pose, *, speed: float = 0.05, force_limit: float | None = None) -> MotionResult:
         """Move with the force guard clamped to the contact-force limit, then check the sensors."""
-        limit = (
-            self.limits.contact_force if force_limit is None else min(force_limit, self.limits.contact_force)
-        )
+        limit = self.active.force if force_limit is None else min(force_limit, self.active.force)
+        self.phase("approach" if limit < self.active.force else "move")
         result = self.backend.move_tool(target, speed=speed, force_limit=limit)
         self.check()
         return result
@@ -60,11 +77,13 @@ class SafetyGuard:
         so a designed contact (probe, bump) does not leave the tool pressing into the part.
         """
         start = self.backend.tool_pose()
+        self.phase("touch")
         result = self.backend.move_tool(
-            target, speed=speed, force_limit=min(force_limit, self.limits.contact_force)
+            target, speed=speed, force_limit=min(force_limit, self.active.force)
         )
         wrench = self.backend.wrench()
         if result.stopped_by_force:
+            self.phase("retreat")
             self.backend.move_tool(start, speed=speed, force_limit=1e4)
             self.backend.wait(TOUCH_SETTLE)  # the 100 Hz wrist filter lags the released contact
         self.check()
@@ -72,7 +91,9 @@ class SafetyGuard:
 
     def spindle(self, velocity: float, torque_limit: float) -> float:
         """Drive the spindle with its torque limit clamped to the tool-torque limit; return the limit used."""
-        limit = min(torque_limit, self.limits.tool_torque)
+        limit = min(torque_limit, self.active.torque, self.limits.tool_torque)
+        if velocity != 0.0:
+            self.phase("turn")
         self.backend.set_spindle(velocity, limit)
         return limit
 
@@ -80,4 +101,5 @@ class SafetyGuard:
         """Command the gripper with its force clamped to the grip-force limit."""
         if force > self.limits.grip_force:
             raise SafetyLimitError(f"grip force {force:.0f} N above limit {self.limits.grip_force:.0f} N")
+        self.phase("grip")
         self.backend.set_gripper(width, force)

@@ -132,6 +132,16 @@ class ArmCarrier:
                 self._p.resetJointState(self.body, j, q, 0.0)
         self.command(pose)
 
+    def limit_drives(self, force: float | None) -> None:
+        """Keep the joints at full torque: the arm's drives are not force-limited (docs/safety.md).
+
+        Limiting joint torques needs the arm's gravity torques at every step; the protective
+        monitor still stops and backs off on the first step above a limit.
+        """
+
+    def pre_step(self) -> None:
+        """Nothing to add before a step: the joint servos carry the arm's weight."""
+
     def park(self, pose: Transform) -> None:
         """Move the whole arm (its base) out of the way."""
         self._p.resetBasePositionAndOrientation(self.body, pose[0], frames.IDENTITY)

@@ -35,15 +35,17 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 from domain import frames
-from domain.errors import BackendError
+from domain.errors import BackendError, ProtectiveStopError
 from domain.frames import Transform
 from domain.geometry import CameraFrame, Pose, Wrench
+from domain.protective_stop import ProtectiveLimits, ProtectiveStop
 from domain.robot_backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
 from sim.activation import Activation
 from sim.camera import EyeInHandCamera
 from sim.force_sensor import ForceSensor, axial_torque, contact_wrench
 from sim.gripper import Gripper
 from sim.nut_runner import NutRunner
+from sim.protective_monitor import Breach, ProtectiveMonitor
 from sim.socket_coupling import SocketCoupling
 from sim.thread_model import ThreadedFastener, ThreadState
 from sim.truth import WorldTruth, state_hash, world_truth
@@ -64,12 +66,15 @@ FREE_SPEED = 0.25  # m/s of trips to the bin
 SAFE_HEIGHT = 0.35
 _THREADED = (ThreadState.FASTENED, ThreadState.TURNING)
 SLEEP_EVERY = 8  # physics steps between sleep/wake passes (8 ms: the tool moves < 0.5 mm)
+STOP_BACK_OFF = 0.002  # m the controller backs off along the measured force on a protective stop
+STOP_STEPS = 50  # control steps a stop may take to bring the reading back under the limit
+SETTLE_STEPS = 20  # control steps the tool gets to reach the back-off pose after a stop
 
 
 class PyBulletBackend:
     """A PyBullet battery-pack world: ``RobotBackend`` for the primitives, ``SimControl`` for tests."""
 
-    def __init__(self, world: World) -> None:
+    def __init__(self, world: World, *, guarded: bool = True) -> None:
         self.world = world
         self._p = world.client
         self.dt = world.scenario.physics.time_step
@@ -87,6 +92,13 @@ class PyBulletBackend:
         self._coupling = SocketCoupling(self._p)
         self._activation = Activation(self._p)
         self._tools: list[NutRunner | Gripper] = [*world.runners.values(), world.gripper]
+        # guarded: the protective monitor stops motions, the drives are force-limited, speeds near the
+        # work clamped; unguarded keeps only the skills' own checks (the baseline of bench safety)
+        self.guarded = guarded
+        self._monitor = ProtectiveMonitor()
+        self._stopping = False
+        self._world_force = (0.0, 0.0, 0.0)
+        self._apply_drives()
 
     # -- clock, tools --------------------------------------------------------------------------------
     def priors(self) -> tuple[FastenerPrior, ...]:
@@ -117,12 +129,14 @@ class PyBulletBackend:
             raise BackendError(f"cannot change tool while holding {self._holding!r}; deposit it first")
         self._park(self._body())
         self._tool = ToolName(tool)
+        self._apply_drives()
         self._body().carrier.teleport((self.world.scenario.tool.start_position, frames.IDENTITY))
         self._activation.forget(self._body().body)
         self._settle_tool()
         self._extra += self.world.scenario.tool.change_seconds
 
     def _park(self, body: NutRunner | Gripper) -> None:
+        body.carrier.limit_drives(None)
         body.carrier.park(park_pose(self._tools.index(body)))
         self._activation.forget(body.body)
 
@@ -146,10 +160,72 @@ class PyBulletBackend:
         angle = old.spindle_state()[0]
         self._park(old)
         runner.drive(old.velocity, old.torque_limit)
+        self._runner = runner
+        self._apply_drives()
         runner.carrier.teleport(pose)
         self._activation.forget(runner.body)
         runner.settle(angle)
-        self._runner = runner
+
+    # -- protective limits ---------------------------------------------------------------------------
+    def set_protective_limits(self, limits: ProtectiveLimits) -> None:
+        """Arm ``limits``: checked at every physics step from now on, drives limited to a share of them."""
+        self._monitor.arm(limits)
+        self._apply_drives()
+
+    def _apply_drives(self) -> None:
+        self._body().carrier.limit_drives(self._monitor.drive_force if self.guarded else None)
+
+    def take_peak_force(self) -> float:
+        """Return the largest raw contact force (N) on the tool since the last call (benchmarks only)."""
+        return self._monitor.take_peak()
+
+    def _protective_stop(self, breach: Breach, world_force: tuple[float, float, float]) -> None:
+        """Stop on the step of ``breach``: hold, spindle off, back off along the force; then raise."""
+        body = self._body()
+        carrier = body.carrier
+        breach_time = self.time()
+        here = carrier.pose()
+        norm = math.sqrt(sum(f * f for f in world_force))
+        axis = frames.rotate(here[1], (0.0, 0.0, 1.0))
+        away = tuple(f / norm for f in world_force) if norm > 1e-6 else axis
+        back = (tuple(c + STOP_BACK_OFF * a for c, a in zip(here[0], away, strict=True)), here[1])
+        carrier.command(back)  # type: ignore[arg-type]
+        if isinstance(body, NutRunner):
+            body.drive(0.0, body.torque_limit)
+        peak, stop_time = breach.value, breach_time
+        curve = list(self._monitor.history)
+        self._stopping = True
+        try:
+            for _ in range(STOP_STEPS):
+                self._tick()
+                value = self._monitored(breach.quantity)
+                curve.append((self.time(), value))
+                peak = max(peak, value)
+                stop_time = self.time()
+                if value <= breach.limit:
+                    break
+            for _ in range(SETTLE_STEPS):
+                if _dist(carrier.pose()[0], back[0]) < 1e-4:
+                    break
+                self._tick()
+                curve.append((self.time(), self._monitored(breach.quantity)))
+        finally:
+            self._stopping = False
+        limits = self._monitor.limits
+        raise ProtectiveStopError(ProtectiveStop(
+            quantity=breach.quantity, unit=breach.unit, limit=breach.limit, peak=peak, skill=limits.skill,
+            phase=limits.phase, breach_time=breach_time, stop_time=stop_time,
+            backed_off_mm=1000 * _dist(carrier.pose()[0], here[0]),
+            curve_t=tuple(t for t, _ in curve), curve_value=tuple(v for _, v in curve)))
+
+    def _monitored(self, quantity: str) -> float:
+        """Return this step's raw value of a monitored ``quantity``."""
+        if quantity == "sleeve force":
+            return self.sleeve_force()
+        if quantity == "spindle torque":
+            return abs(self._runner.spindle_state()[2])
+        fx, fy, fz = self._sensor.raw[:3]
+        return math.sqrt(fx * fx + fy * fy + fz * fz)
 
     # -- motion --------------------------------------------------------------------------------------
     def tool_pose(self) -> Pose:
@@ -165,25 +241,35 @@ class PyBulletBackend:
         carrier = self._body().carrier
         start = carrier.target
         dist, turn = _dist(start[0], goal[0]), frames.rotation_angle(start[1], goal[1])
-        n = max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt))
-        peak, i = 0.0, 0
+        n = self._steps_for(dist, turn, speed)  # at the commanded speed (free stretches)
+        near = self._steps_for(dist, turn, min(speed, self._near_speed())) if self.guarded else n
+        peak, done = 0.0, 0.0  # done: the fraction of the line covered
         per_step = (dist + turn * TOOL_REACH[self._tool]) / n  # how far any tool point moves per step
-        while i < n:
-            skip = self._free_steps(per_step, n - i)
+        while done < 1.0:
+            skip = self._free_steps(per_step, math.ceil((1.0 - done) * n - 1e-9))
             if skip:
-                self._teleport(_lerp(start, goal, (i + skip) / n), skip * self.dt)
-                i += skip
+                done = min(1.0, done + skip / n)
+                self._teleport(_lerp(start, goal, done), skip * self.dt)
                 continue
-            for j in range(i + 1, min(n, i + RECHECK_STEPS) + 1):
-                carrier.command(_lerp(start, goal, j / n))
+            for _ in range(RECHECK_STEPS):  # near the work: the speed is clamped to the armed limit
+                done = min(1.0, done + 1.0 / near)
+                carrier.command(_lerp(start, goal, done))
                 self._tick()
                 force = self._sensor.force_norm()
                 peak = max(peak, force)
                 if force > force_limit:
                     carrier.command(carrier.pose())
                     return MotionResult(self.tool_pose(), True, peak)
-                i = j
+                if done >= 1.0:
+                    break
         return MotionResult(self.tool_pose(), False, peak)
+
+    def _near_speed(self) -> float:
+        """Return the fastest a move may go near the work: the armed limit, and the impact-safe speed."""
+        return min(self._monitor.limits.speed, self._monitor.safe_speed)
+
+    def _steps_for(self, dist: float, turn: float, speed: float) -> int:
+        return max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt - 1e-9))
 
     def _free_steps(self, per_step: float, left: int) -> int:
         """How many steps of the move can be fast-forwarded: the tool stays clear of everything."""
@@ -246,6 +332,7 @@ class PyBulletBackend:
         self._coupling.pre_step(self.dt)
         if runner is not None:
             runner.pre_step()
+        body.carrier.pre_step()
         self._p.stepSimulation()
         self._steps += 1
         pose = body.carrier.pose()
@@ -263,6 +350,12 @@ class PyBulletBackend:
             self._drive_gripped(contacts, pose, near)
         if self._holding is not None:
             self.world.fasteners[self._holding].follow(pose)
+        fx, fy, fz = wrench[0], wrench[1], wrench[2]
+        torque = runner.spindle_state()[2] if runner is not None else 0.0
+        breach = self._monitor.observe(self.time(), math.sqrt(fx * fx + fy * fy + fz * fz),
+                                       self.sleeve_force(), torque)
+        if breach is not None and self.guarded and not self._stopping:
+            self._protective_stop(breach, (fx, fy, fz))
 
     def _sleep_idle(self, body: NutRunner | Gripper, near: list[ThreadedFastener]) -> None:
         """Let everything the tool cannot be touching sleep."""
@@ -334,7 +427,9 @@ class PyBulletBackend:
         return self._runner.k * max(self._runner.sleeve_x(), 0.0)
 
     def set_spindle(self, velocity: float, torque_limit: float) -> None:
-        """Drive the spindle at ``velocity`` rad/s with motor force ``torque_limit`` N·m."""
+        """Drive the spindle at ``velocity`` rad/s with at most ``torque_limit`` N·m (and the armed limit)."""
+        if self.guarded:
+            torque_limit = min(torque_limit, self._monitor.limits.torque)
         self._runner.drive(velocity, torque_limit)
 
     def spindle(self) -> SpindleState:
@@ -351,6 +446,10 @@ class PyBulletBackend:
         """Return the gripper's measured opening and grip force."""
         width, force = self.world.gripper.reading()
         return GripperState(width, force)
+
+    def part_present(self) -> bool:
+        """Return whether the mounted tool carries a loose fastener (socket magnet or closed fingers)."""
+        return self._holding is not None
 
     def deposit(self) -> bool:
         """Carry what the tool holds to the bin and back; return whether a part arrived in the bin."""
@@ -386,6 +485,7 @@ class PyBulletBackend:
                       self._coupling.fastener, self._coupling.spindle_hold),
             "threads": {k: replace(f.mem) for k, f in w.fasteners.items()},
             "sensor": self._sensor.state(),
+            "monitor": self._monitor.state(),
             "rngs": [g.bit_generator.state for g in w.streams.all()],
             "runners": {k: (r.velocity, r.torque_limit, r.carrier.target) for k, r in w.runners.items()},
             "gripper": (w.gripper.width_cmd, w.gripper.force_cmd, w.gripper.carrier.target),
@@ -403,6 +503,8 @@ class PyBulletBackend:
             w.fasteners[key].mem = mem
             w.fasteners[key].apply_memory()
         self._sensor.restore(memo["sensor"])
+        self._monitor.restore(memo["monitor"])
+        self._apply_drives()
         for gen, st in zip(w.streams.all(), memo["rngs"], strict=True):
             gen.bit_generator.state = st
         for key, (vel, lim, target) in memo["runners"].items():

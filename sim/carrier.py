@@ -23,6 +23,7 @@ STAGE_JOINTS: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
 TOOL_LINK = 5
 FORCES = [3000.0] * 3 + [300.0] * 3
 LINK_MASS = 0.5
+GRAVITY = 9.81  # m/s², the world's (sim.world sets the same)
 
 
 def stage_chain() -> ToolChain:
@@ -90,6 +91,12 @@ class Carrier(Protocol):
     def pose(self) -> Transform:
         """Measured pose of the tool point."""
 
+    def limit_drives(self, force: float | None) -> None:
+        """Let the drives push with at most ``force`` N at the tool (``None``: their full force)."""
+
+    def pre_step(self) -> None:
+        """Apply what the controller adds before each physics step (gravity compensation)."""
+
 
 def _unwrap(angle: float, near: float) -> float:
     return angle + 2 * math.pi * round((near - angle) / (2 * math.pi))
@@ -109,7 +116,29 @@ class StageCarrier:
         self._joints: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._wrist_of: frames.Quat | None = None  # orientation that ``_wrist`` solves
         self._wrist = (0.0, 0.0, 0.0)
+        self._forces = FORCES
+        # what the z slide carries: every link from the z slide down, tool included
+        carried = sum(client.getDynamicsInfo(body, j)[0] for j in range(2, client.getNumJoints(body)))
+        self._lift = (0.0, 0.0, carried * GRAVITY)
+        self._compensate = False
         self.teleport(pose)
+
+    def limit_drives(self, force: float | None) -> None:
+        """Force-limit the slides to ``force`` N with gravity compensated (``None``: full, uncompensated).
+
+        Power and force limiting: with the slides' weight carried by a feed-forward force, what
+        the tool can press on the work is the slides' drive force plus the impact of the moving
+        mass, so a contact cannot outgrow the protective limit within one control step.
+        """
+        self._compensate = force is not None
+        self._forces = FORCES if force is None else [force] * 3 + FORCES[3:]
+        self._p.setJointMotorControlArray(self.body, STAGE_JOINTS, p.POSITION_CONTROL,
+                                          targetPositions=self._joints, forces=self._forces)
+
+    def pre_step(self) -> None:
+        """Carry the slides' weight (the z slide's frame stays parallel to the world's)."""
+        if self._compensate:
+            self._p.applyExternalForce(self.body, 2, self._lift, (0.0, 0.0, 0.0), p.LINK_FRAME)
 
     def _solve(self, pose: Transform) -> tuple[float, ...]:
         if pose[1] != self._wrist_of:
@@ -123,7 +152,7 @@ class StageCarrier:
         self.target = pose
         self._joints = self._solve(pose)
         self._p.setJointMotorControlArray(self.body, STAGE_JOINTS, p.POSITION_CONTROL,
-                                          targetPositions=self._joints, forces=FORCES)
+                                          targetPositions=self._joints, forces=self._forces)
 
     def teleport(self, pose: Transform) -> None:
         """Put the tool at ``pose`` at rest (free-space moves, tool changes)."""

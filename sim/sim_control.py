@@ -36,6 +36,10 @@ class SimControl(Protocol):
         """Return the ground truth: every fastener's state and pose, the obstacles, what the tool holds."""
         ...
 
+    def take_peak_force(self) -> float:
+        """Return the largest raw contact force (N) on the tool since the last call, and start again."""
+        ...
+
     def state_hash(self) -> str:
         """Return a hash of every body's state, the clock, the thread states and the wrist filter."""
         ...

@@ -129,8 +129,12 @@ def _priors(scenario: Scenario, fasteners: dict[str, ThreadedFastener],
     return tuple(out)
 
 
-def build_backend(scenario: Scenario, seed: int | None = None) -> PyBulletBackend:
-    """Build the world of ``scenario`` with ``seed`` (default: the scenario's) behind both protocols."""
+def build_backend(scenario: Scenario, seed: int | None = None, *, guarded: bool = True) -> PyBulletBackend:
+    """Build the world of ``scenario`` with ``seed`` (default: the scenario's) behind both protocols.
+
+    ``guarded=False`` leaves out the controller's protective monitor and force-limited drives
+    (docs/safety.md): the baseline ``bench safety`` compares against, never a cell to run.
+    """
     from sim.backend import PyBulletBackend
 
-    return PyBulletBackend(build_world(scenario, seed))
+    return PyBulletBackend(build_world(scenario, seed), guarded=guarded)

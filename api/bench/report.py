@@ -20,7 +20,7 @@ from rich.table import Table
 from api.bench.bench_row import BenchRow, Status
 
 Progress = Callable[[str], None]
-DIGITS = {"s": 3, "ms": 2, "mm": 3, "rad": 4}  # decimals per unit; everything else gets one
+DIGITS = {"s": 3, "ms": 2, "mm": 3, "rad": 4, "×": 2}  # decimals per unit; everything else gets one
 VERDICT = {"ok": "[green]ok[/green]", "miss": "[red]miss[/red]", "info": ""}
 COLUMNS = (
     ("metric", "left"),

@@ -167,6 +167,21 @@ def bench_campaign(
     print_report(report, as_json)
 
 
+def bench_safety(
+    scenarios: Annotated[str, typer.Option(help="comma-separated library names (default: all)")] = "",
+    generate: Annotated[int, typer.Option(help="generated packs of 4-8 fasteners", min=0)] = 4,
+    seed: Annotated[int, typer.Option(help="run seed (and family seed of the generated packs)")] = 0,
+    hard: Annotated[bool, typer.Option(help="also drive the bare cell into rigid things at speed")] = True,
+    as_json: JsonOption = False,
+) -> None:
+    """Protective stops per skill, guarded and unguarded: peak over the limit and breach-to-stop time."""
+    from api.bench.report import print_report, progress_printer
+    from api.bench.safety import run_safety_bench
+
+    names = [s for s in scenarios.split(",") if s]
+    print_report(run_safety_bench(names, generate, seed, hard, progress_printer(not as_json)), as_json)
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     """Add every benchmark to the bench group; the skill benches also as ``bench skills …``."""
     del app
@@ -175,6 +190,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
     bench.command("api")(bench_api)
     bench.command("predicates")(bench_predicates)
     bench.command("campaign")(bench_campaign)
+    bench.command("safety")(bench_safety)
     skills = typer.Typer(help="The papers' skill experiments in simulation (locate, insert, pack).",
                          no_args_is_help=True)
     bench.add_typer(skills, name="skills")

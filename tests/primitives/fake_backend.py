@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from domain.geometry import CameraFrame, CameraIntrinsics, Pose, Wrench
+from domain.protective_stop import ProtectiveLimits
 from domain.robot_backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
 
 
@@ -21,6 +22,7 @@ class FakeBackend:
         self.spindle_cmd = (0.0, 0.0)
         self.holding = False
         self.moves: list[Pose] = []
+        self.armed: list[ProtectiveLimits] = []
 
     def priors(self) -> tuple[FastenerPrior, ...]:
         return self._priors
@@ -82,6 +84,12 @@ class FakeBackend:
 
     def gripper(self) -> GripperState:
         return GripperState(0.0, 0.0)
+
+    def set_protective_limits(self, limits: ProtectiveLimits) -> None:
+        self.armed.append(limits)
+
+    def part_present(self) -> bool:
+        return self.holding
 
     def deposit(self) -> bool:
         arrived, self.holding = self.holding, False

@@ -70,3 +70,29 @@ def test_change_tool_tracks_the_mounted_tool() -> None:
     out = executor.execute("change-tool", ("nut-runner", "gripper"), executor.initial_observation())
     assert out.ok and out.tool is not None and out.tool.mounted is ToolName.GRIPPER
     assert out.sim_seconds == pytest.approx(6.0)
+
+
+def test_a_part_found_in_the_tool_after_a_retract_is_held_and_deposited() -> None:
+    """A fastener freed after its skill gave up rides in the socket: the executor believes the sensor."""
+    backend = FakeBackend(PRIORS)
+    executor = RobotExecutor(backend)
+    obs = executor.initial_observation()
+    obs = obs.with_readings(obs.fasteners["s1"].updated(fault_reason="unfasten tried 3 times"))
+    executor.committed = "s1"
+    backend.holding = True  # the last failed turn freed it; the magnet kept it in the socket
+    out = executor.execute("retract", ("s1",), obs)
+    assert out.tool is not None and out.tool.holding == "s1" and out.tool.committed_to == "s1"
+    freed = {r.fastener_id: r for r in out.readings}["s1"]
+    assert freed.fault is None and not freed.fault_reason
+    deposited = executor.execute("deposit", ("s1",), obs.with_readings(freed))
+    assert deposited.ok and deposited.readings[0].in_bin
+    assert deposited.tool is not None and deposited.tool.holding is None
+
+
+def test_an_empty_tool_is_not_believed_to_hold_anything() -> None:
+    backend = FakeBackend(PRIORS)
+    executor = RobotExecutor(backend)
+    obs = executor.initial_observation()
+    executor.committed = "s1"
+    out = executor.execute("retract", ("s1",), obs)
+    assert out.tool is not None and out.tool.holding is None and out.tool.committed_to is None

@@ -30,13 +30,15 @@ def unfasten_in(scenario: str, models: SkillModels | None = None) -> Outcome:
         backend.close()
 
 
-# what the skill decided before its rules became the ThreadRule judge (same scenarios and seeds)
+# what the skill decided before its rules became the ThreadRule judge (same scenarios and seeds);
+# the times are those of the guarded cell, whose force-limited drives follow the screw out a few
+# milliseconds differently (docs/safety.md)
 BEFORE = {
-    "m10_single": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev, 11.9 mm travel, peak 22.0 N·m", 4.439),
+    "m10_single": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev, 11.9 mm travel, peak 22.0 N·m", 4.437),
     "m10_seized": (OutcomeStatus.FAULT, Fault.SEIZED,
                    "seized: no rotation at the 60 N·m tool limit either way", 1.475),
     "m10_stripped": (OutcomeStatus.FAULT, Fault.STRIPPED,
-                     "stripped: turned 5.6 rev with 0.5 mm travel", 2.806),
+                     "stripped: turned 5.6 rev with 0.5 mm travel", 2.815),
     "m10_cross_threaded": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev", 4.438),
 }
 

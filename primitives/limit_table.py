@@ -1,0 +1,77 @@
+"""The protective limits of every skill, each with its reason (docs/safety.md).
+
+One table, keyed by PDDL action name: the contact force the wrist may see, the speed near the work,
+and why. The spindle torque is the nut-runner's rated limit for every size: the thread judge was
+trained at that limit, and a seized fastener is one that does not turn at it (docs/safety.md, "Per
+size", says what a per-size torque cap would need). The controller holds these at every control
+step (``RobotBackend.set_protective_limits``): its drives push with half the force limit, and near
+the work it also keeps the speed below what a rigid contact would turn into more than the limit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+from domain.executor import SafetyLimits
+from domain.protective_stop import ProtectiveLimits
+
+
+@dataclass(frozen=True)
+class SkillLimit:
+    """A skill's contact-force limit (N), its speed near the work (m/s) and the reason for both."""
+
+    force: float
+    speed: float
+    reason: str
+
+
+FREE = SkillLimit(80.0, 0.25, "no designed contact: the cell's contact-force limit, free-space speed")
+SLEEVE = SkillLimit(
+    80.0, 0.03,
+    "the sleeve meets the head at F*_z = 10 N (eq. 8) on a 2 kN/m spring; 80 N means the sleeve is "
+    "bottomed on something rigid; 30 mm/s keeps the stage's impact under 40 N",
+)
+
+SKILL_LIMITS: Mapping[str, SkillLimit] = MappingProxyType({
+    "change-tool": FREE,
+    "locate": SkillLimit(30.0, 0.05, "camera views only: any contact is unplanned; stop at 30 N"),
+    "mate": SkillLimit(30.0, 0.05, "aims above the head without touching it; stop at 30 N"),
+    "push": SkillLimit(
+        60.0, 0.02,
+        "sweeps a cable or foam block off a head: a few newtons of friction; 60 N would dent the cover",
+    ),
+    "insert": SLEEVE,
+    "probe": SLEEVE,
+    "fumble": SLEEVE,
+    "search": SLEEVE,
+    "re-insert": SLEEVE,
+    "unfasten": SkillLimit(
+        80.0, 0.03, "the sleeve follows the head out; the thread's push on the socket stays below 40 N",
+    ),
+    "explore": SkillLimit(
+        80.0, 0.02,
+        "closed fingers touch the nut's flank at 4 N (tactile paper, Algorithm 1); the stage's impact "
+        "at the 10 mm/s touch peaks near 45 N",
+    ),
+    "grasp": SkillLimit(
+        80.0, 0.02, "the wrist sees the squeeze of the 60 N grip on a nut a little off the fingers' centre",
+    ),
+    "deposit": FREE,
+    "retract": FREE,
+    "hand-over": FREE,
+})
+
+
+
+def protective_limits(skill: str, cell: SafetyLimits) -> ProtectiveLimits:
+    """Return the limits ``skill`` runs under in a cell with limits ``cell``.
+
+    A skill outside the table (a test's, an extension's) runs under the cell's own limits.
+    """
+    row = SKILL_LIMITS.get(skill, FREE)
+    force = min(row.force, cell.contact_force)
+    return ProtectiveLimits(
+        force=force, sleeve=cell.contact_force, torque=cell.tool_torque, speed=row.speed, skill=skill
+    )
