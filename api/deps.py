@@ -1,10 +1,11 @@
-"""Dependency aliases for the routes: settings, store, planner service, solve pool, worker, API key check.
+"""Dependency aliases for the routes: settings, store, planner, solve pool, worker, key and rate checks.
 
 They are coroutines on purpose: FastAPI runs plain functions in its thread pool, a hop each.
 """
 
 from __future__ import annotations
 
+import hashlib
 import secrets
 from typing import Annotated
 
@@ -12,11 +13,12 @@ from fastapi import Depends, Request
 from fastapi.security import APIKeyHeader
 
 from api.plan_service import PlanService
+from api.rate_limit import RateLimiter
 from api.run_worker import RunWorker
 from api.settings import Settings
 from api.solve_pool import SolvePool
 from api.storage.run_store import RunStore
-from domain.errors import UnauthorizedError
+from domain.errors import RateLimitedError, UnauthorizedError
 
 _api_key_header = APIKeyHeader(
     name="X-API-Key", auto_error=False, description="required when the service has one"
@@ -71,4 +73,35 @@ async def require_api_key(
         raise UnauthorizedError("a valid X-API-Key header is required")
 
 
+async def require_read_key(
+    settings: SettingsDep, key: Annotated[str | None, Depends(_api_key_header)]
+) -> None:
+    """Refuse a read without the API key when the service protects reads (UNFASTEN_PROTECT_READS)."""
+    if settings.protect_reads:
+        await require_api_key(settings, key)
+
+
+async def limit_plan_rate(
+    request: Request, settings: SettingsDep, key: Annotated[str | None, Depends(_api_key_header)]
+) -> None:
+    """Refuse a plan request above the client's rate (429 with Retry-After; api/rate_limit.py).
+
+    A client is its address, and its key when the service has one (the key was checked
+    before this runs): keys a service does not check would let one client pose as many.
+    """
+    limiter: RateLimiter | None = request.app.state.plan_rate
+    if limiter is None:
+        return
+    client = request.client.host if request.client is not None else "unknown"
+    if settings.api_key is not None and key is not None:
+        client += " " + hashlib.sha256(key.encode()).hexdigest()[:16]
+    wait = limiter.wait(client)
+    if wait > 0:
+        raise RateLimitedError(
+            wait, f"more than {limiter.rate:g} plan requests a second from this client; retry in {wait:.2f} s"
+        )
+
+
 ApiKeyDep = Depends(require_api_key)
+ReadKeyDep = Depends(require_read_key)
+PlanRateDep = Depends(limit_plan_rate)

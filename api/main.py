@@ -19,6 +19,7 @@ from api import offline_docs, problem_details
 from api.body_limit import BodyLimit
 from api.input_hygiene import RefuseNul
 from api.plan_service import PlanService
+from api.rate_limit import RateLimiter
 from api.routes import plans, runs, traces, viewer
 from api.run_program import CELLS, ReplanProgram, RunProgram
 from api.run_worker import RunWorker, make_owner, recover_orphans
@@ -53,6 +54,9 @@ def create_app(
         docs_url=None, redoc_url=None,
     )
     app.state.settings = settings
+    app.state.plan_rate = (
+        RateLimiter(settings.plan_rate_limit, settings.plan_rate_burst) if settings.plan_rate_limit else None
+    )
     problem_details.install(app)
     offline_docs.install(app)
     for router in (plans.router, runs.router, traces.router, viewer.router):

@@ -4,7 +4,9 @@ PDDL text goes through :func:`planner.pddl_text.read_pddl` and :func:`planner.en
 (unified-planning's validator accepts every plan before it is returned). A state of the
 disassembly domain goes through the decomposed :class:`~planner.pack_planner.PackPlanner`,
 whose template cache is shared by all requests of the process, and its plan is explained on
-the STRIPS model. ``auto`` tries the engines of :data:`AUTO_PDDL_ENGINES` in order, moving on
+the STRIPS model; a state whose goal has no plan is explained by the delete relaxation
+(:mod:`planner.goal_reachability`): which goal facts are unreachable and which missing facts
+would make them reachable. ``auto`` tries the engines of :data:`AUTO_PDDL_ENGINES` in order, moving on
 when one cannot take the problem or returns a plan the validator rejects.
 """
 
@@ -15,6 +17,7 @@ import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
+from unified_planning.exceptions import UPException
 from unified_planning.model import Problem
 
 from api.schemas.plans import (
@@ -25,12 +28,15 @@ from api.schemas.plans import (
     StatePlanCreate,
     StepPublic,
     TimingsPublic,
+    UnreachablePublic,
 )
 from domain.errors import InvalidStateError, TemplateMissError, UnsupportedPddlError, lookup
 from domain.ground_action import GroundAction
 from domain.state import Belief, Fact, State
+from planner.action_costs import without_costs
 from planner.engines import DEFAULT_ENGINE, SOLVED, Phase, SolveResult, solve, to_up_plan
 from planner.explanation import PlanExplanation, explain_plan, explain_strips
+from planner.goal_reachability import RelaxedReachability, Unreachable
 from planner.ipc_plan import ipc_plan_text
 from planner.pack_planner import PackPlanner, Template
 from planner.pddl_text import ParsedDomains, read_pddl
@@ -41,6 +47,7 @@ from predicates.grounding import SENSED_BY, THRESHOLDS
 AUTO_PDDL_ENGINES = ("fast-downward", "tamer", "pyperplan")
 AUTO_STATE_ENGINE = DEFAULT_ENGINE  # one-fastener templates: in-process pyperplan beats a subprocess
 UP_VALIDATOR = "unified-planning sequential_plan_validator"
+SHOWN_FACTS = 50  # goal and missing facts listed in an answer: a body never grows with the pack
 TEMPLATE_VALIDATOR = "unified-planning validator per fastener template + STRIPS check of the composed plan"
 
 
@@ -92,7 +99,7 @@ class PlanService:
         explanation = None
         if result.status in SOLVED:
             tell("explaining the plan")
-            explanation = explain_plan(problem, to_up_plan(problem, result.plan))
+            explanation = _explained(problem, result)
         return _public_of(result, UP_VALIDATOR).model_copy(
             update={
                 "explanation": _explanation_public(explanation),
@@ -104,13 +111,31 @@ class PlanService:
         """Plan a disassembly state: decomposed for ``done`` goals, one engine call otherwise.
 
         With ``cached_only`` no engine is called: TemplateMissError is raised instead, so that a
-        caller on an event loop can plan inline when the cache is warm and off-loop when not.
+        caller on an event loop can plan inline when the cache is warm and off-loop when not; so
+        it is for a state without a plan, whose explanation takes a relaxed reachability analysis.
         Calls that may reach an engine run one at a time.
         """
         if cached_only:
-            return self._plan_state(request, cached_only=True)
+            public = self._plan_state(request, cached_only=True)
+            if not public.solved:
+                raise TemplateMissError("an unsolvable state is explained off the event loop")
+            return public
         with self._engine_calls:
-            return self._plan_state(request, cached_only=False)
+            public = self._plan_state(request, cached_only=False)
+        return public if public.solved else self._with_unreachable(request, public)
+
+    def _with_unreachable(self, request: StatePlanCreate, public: PlanPublic) -> PlanPublic:
+        """Add why the goal has no plan: relaxed-unreachable goal facts and what would reach them."""
+        state, goal = self._state_of(request)
+        types = {o.name: o.type.name for o in self.model.base.all_objects}  # the tools
+        types.update(pack_objects(state))
+        analysis = RelaxedReachability(self.model.strips, types)
+        found = analysis.explain(initial_facts(state, SENSED_BY), goal)
+        if found is None:
+            why = "each goal fact is reachable ignoring deletes: a delete or negative precondition blocks it"
+            return public.model_copy(update={"reason": f"{public.reason}; {why}"})
+        reason = f"{public.reason}; {found.sentence()}"
+        return public.model_copy(update={"reason": reason, "unreachable": _unreachable_public(found)})
 
     def _plan_state(self, request: StatePlanCreate, cached_only: bool) -> PlanPublic:
         clock = _Timer(time.perf_counter())
@@ -161,6 +186,7 @@ class PlanService:
             compilations=[],
             plan=[str(a) for a in packed.plan] if solved else [],
             plan_text=ipc_plan_text(packed.plan) if solved else "",
+            cost=len(packed.plan) if solved else None,
             validated_by=TEMPLATE_VALIDATOR,
             reason="" if solved else "some fasteners have no plan",
             unsolvable=dict(packed.unsolvable),
@@ -239,6 +265,19 @@ def _quiet(phase: str) -> None:
     del phase
 
 
+def _explained(problem: Problem, result: SolveResult) -> PlanExplanation | None:
+    """Explain a validated plan; None when unified-planning's simulator cannot walk the problem.
+
+    The plan is valid already (the validator accepted it); an explanation is extra, so a
+    problem the simulator refuses answers with the plan and no explanation rather than a fault.
+    """
+    walkable = without_costs(problem)
+    try:
+        return explain_plan(walkable, to_up_plan(walkable, result.plan))
+    except UPException:
+        return None
+
+
 def _kind_facts(fasteners: Mapping[str, str]) -> list[Fact]:
     """Return the static kind facts the pack drawing gives (``is-screw`` / ``is-nut``)."""
     return [Fact(f"is-{kind}", (fid,)) for fid, kind in fasteners.items()]
@@ -251,11 +290,21 @@ def _public_of(result: SolveResult, validator: str) -> PlanPublic:
         engine=result.engine,
         compilations=list(result.compilations),
         plan=[str(a) for a in result.plan],
-        plan_text=ipc_plan_text(result.plan) if result.status in SOLVED else "",
+        plan_text=ipc_plan_text(result.plan, result.cost) if result.status in SOLVED else "",
+        cost=result.plan_cost if result.status in SOLVED else None,
         validated_by=validator,
         reason=result.reason,
         explanation=None,
         timings=_timings(0.0, 0.0, 0.0),
+    )
+
+
+def _unreachable_public(found: Unreachable) -> UnreachablePublic:
+    return UnreachablePublic(
+        goals=[str(g) for g in found.goals[:SHOWN_FACTS]],
+        goals_total=len(found.goals),
+        missing=[str(f) for f in found.missing[:SHOWN_FACTS]],
+        hints=list(found.hints[:SHOWN_FACTS]),
     )
 
 

@@ -6,6 +6,7 @@ The mapping from the :mod:`domain.errors` tree to HTTP lives here and only here.
 from __future__ import annotations
 
 import logging
+import math
 from http import HTTPStatus
 from typing import Any
 
@@ -23,6 +24,7 @@ from domain.errors import (
     PlannerBusyError,
     PlanningLimitError,
     PlanValidationError,
+    RateLimitedError,
     RegistryMismatchError,
     RunEndedError,
     SafetyLimitError,
@@ -56,6 +58,7 @@ STATUS_OF: tuple[tuple[type[UnfastenError], int, str, dict[str, str]], ...] = (
     (UnauthorizedError, 401, "unauthorized", {"WWW-Authenticate": "APIKey"}),
     (RunEndedError, 409, "run-ended", {}),
     (CapacityError, 429, "too-many-runs", {"Retry-After": "5"}),
+    (RateLimitedError, 429, "rate-limited", {}),  # Retry-After from the error (retry_headers)
     (PlannerBusyError, 503, "planner-busy", {"Retry-After": "2"}),
     (TooLargeError, 413, "too-large", {}),
     (RegistryMismatchError, 500, "registry-mismatch", {}),
@@ -72,8 +75,19 @@ def problem_body(status: int, slug: str, detail: str, instance: str, **extra: An
         "detail": _clip(detail, MAX_DETAIL),
         "instance": _clip(instance, ECHO),
     }
-    body.update({k: v for k, v in extra.items() if v is not None})
+    body.update({k: _bounded(v) for k, v in extra.items() if v is not None})
     return body
+
+
+def _bounded(value: Any) -> Any:
+    """Return a field of an error bounded like the detail: strings clipped, lists cut, recursively."""
+    if isinstance(value, str):
+        return _clip(value, MAX_DETAIL)
+    if isinstance(value, list | tuple):
+        return [_bounded(v) for v in value[:MAX_ERRORS]]
+    if isinstance(value, dict):
+        return {_clip(str(k), ECHO): _bounded(v) for k, v in list(value.items())[:MAX_ERRORS]}
+    return value
 
 
 def problem(status: int, slug: str, detail: str, request: Request, **extra: Any) -> JSONResponse:
@@ -86,7 +100,8 @@ def rendered(error: UnfastenError, instance: str) -> tuple[int, dict[str, Any], 
     """Return the status, problem body and headers of a domain error (for code outside a handler)."""
     for cls, status, kind, headers in STATUS_OF:
         if isinstance(error, cls):
-            return status, problem_body(status, kind, str(error), instance, **domain_extras(error)), headers
+            body = problem_body(status, kind, str(error), instance, **domain_extras(error))
+            return status, body, {**headers, **retry_headers(error)}
     return 500, problem_body(500, "internal", "the service failed; the fault is logged", instance), {}
 
 
@@ -102,6 +117,15 @@ def domain_extras(error: UnfastenError) -> dict[str, Any]:
         return {"limit": error.limit, "phase": error.phase}
     if isinstance(error, UnknownNameError):
         return {"kind": error.kind, "name": error.name, "choices": error.choices[:50]}
+    if isinstance(error, RateLimitedError):
+        return {"retry_after": round(error.retry_after, 3)}
+    return {}
+
+
+def retry_headers(error: UnfastenError) -> dict[str, str]:
+    """Return the Retry-After an error says itself (whole seconds, at least one; RFC 9110 10.2.3)."""
+    if isinstance(error, RateLimitedError):
+        return {"Retry-After": str(max(1, math.ceil(error.retry_after)))}
     return {}
 
 
@@ -138,9 +162,15 @@ async def on_http_error(request: Request, error: Exception) -> JSONResponse:
 
 
 async def on_unexpected(request: Request, error: Exception) -> JSONResponse:
-    """Log any other exception and answer 500 without its text or trace."""
+    """Log any other exception and answer 500 without its text or trace.
+
+    The server closes the connection after an unhandled fault, so the answer says so
+    (``Connection: close``, RFC 9112 section 9.6) and the client opens a fresh one.
+    """
     log.exception("unexpected fault on %s", request.url.path, exc_info=error)
-    return problem(500, "internal", "the service failed; the fault is logged", request)
+    response = problem(500, "internal", "the service failed; the fault is logged", request)
+    response.headers["Connection"] = "close"
+    return response
 
 
 def _clip(text: str, limit: int) -> str:

@@ -4,7 +4,9 @@ A child process (the default isolation) keeps the simulator's CPU and memory out
 handlers' interpreter. It opens its own store and stops at its next step on SIGTERM or a cancel
 request; a watchdog thread ends it at once when the service process is gone (SIGKILL), so that
 no step is committed after the service died. (Its parent is the forkserver, which outlives the
-service while children live, hence the service pid rather than the parent's.)
+service while children live, hence the service pid rather than the parent's.) A service that
+was killed but not yet reaped (a zombie) counts as gone (``api/process_liveness.py``), and a
+step is committed only while the service lives.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import threading
 import time
 from collections.abc import Callable, Mapping
 
+from api.process_liveness import alive
 from api.run_program import RunProgram, RunSpec
 from api.storage.database import make_engine
 from api.storage.records import EventKind, RunStatus, StepCommit, StepRecord, TelemetryItem
@@ -34,9 +37,10 @@ INTERNAL_FAULT = "the run failed inside the service; the fault is logged"
 class StepRecorder:
     """The loop's observer: commits each step and forwards events to the store."""
 
-    def __init__(self, store: RunStore, run_id: str) -> None:
+    def __init__(self, store: RunStore, run_id: str, service_pid: int | None = None) -> None:
         self.store = store
         self.run_id = run_id
+        self.service_pid = service_pid  # in a run's own process: commit only while the service lives
 
     def on_step(self, trace: Trace, step: TraceStep, telemetry: Telemetry) -> None:
         """Commit the step, its telemetry and a step-finished event in one transaction."""
@@ -57,6 +61,8 @@ class StepRecorder:
             step.index, step.action or "", step.outcome or "done", step.model_dump(mode="json")
         )
         commit = StepCommit(record, tuple(items), ((EventKind.STEP_FINISHED, finished),))
+        if self.service_pid is not None and not alive(self.service_pid):
+            raise RunEndedError(f"run {self.run_id}: the service process ended")
         self.store.commit_step(self.run_id, commit)
 
     def on_event(self, kind: str, payload: Mapping[str, object]) -> None:
@@ -65,9 +71,18 @@ class StepRecorder:
             self.store.append_event(self.run_id, kind, dict(payload))
 
 
-def execute_run(store: RunStore, program: RunProgram, spec: RunSpec, stopping: Callable[[], bool]) -> None:
-    """Run a started run to its end and store how it ended; ``stopping`` means the service stops."""
-    recorder = StepRecorder(store, spec.run_id)
+def execute_run(
+    store: RunStore,
+    program: RunProgram,
+    spec: RunSpec,
+    stopping: Callable[[], bool],
+    service_pid: int | None = None,
+) -> None:
+    """Run a started run to its end and store how it ended; ``stopping`` means the service stops.
+
+    Given ``service_pid`` (a run in its own process), no step is committed once that process ended.
+    """
+    recorder = StepRecorder(store, spec.run_id, service_pid)
 
     def should_stop() -> bool:
         return stopping() or store.cancel_requested(spec.run_id)
@@ -103,18 +118,14 @@ def run_in_child(spec: RunSpec, program: RunProgram, database_url: str, service_
     threading.Thread(target=_watch, args=(service_pid,), name="unfasten-watchdog", daemon=True).start()
     engine = make_engine(database_url)
     try:
-        execute_run(RunStore(engine), program, spec, stop.is_set)
+        execute_run(RunStore(engine), program, spec, stop.is_set, service_pid)
     finally:
         engine.dispose()
 
 
 def _watch(service_pid: int) -> None:
-    """Exit this process as soon as the service process no longer exists."""
+    """Exit this process as soon as the service process has ended (gone, or a zombie)."""
     while True:
         time.sleep(WATCH_SECONDS)
-        try:
-            os.kill(service_pid, 0)
-        except ProcessLookupError:
+        if not alive(service_pid):
             os._exit(3)  # no cleanup: every committed step is already durable
-        except PermissionError:
-            continue

@@ -20,6 +20,7 @@ import uuid
 from concurrent.futures import ThreadPoolExecutor
 from datetime import timedelta
 
+from api.process_liveness import alive
 from api.run_execution import INTERNAL_FAULT, execute_run, run_in_child
 from api.run_program import RunProgram, RunSpec
 from api.storage.records import RunRecord, RunStatus, now
@@ -44,19 +45,9 @@ def is_orphaned(run: RunRecord, me: str, stale_after: timedelta) -> bool:
     host, _, rest = run.owner.partition(":")
     pid_text = rest.partition(":")[0]
     if host == socket.gethostname() and pid_text.isdigit():
-        return int(pid_text) == os.getpid() or not _alive(int(pid_text))
+        return int(pid_text) == os.getpid() or not alive(int(pid_text))
     beat = run.heartbeat_at or run.created_at
     return now() - beat > stale_after
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def recover_orphans(store: RunStore, me: str, heartbeat_seconds: float) -> list[str]:

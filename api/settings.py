@@ -6,7 +6,7 @@ import os
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field, SecretStr
+from pydantic import Field, SecretStr, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -23,6 +23,13 @@ class Settings(BaseSettings):
 
     database_url: str = Field(default_factory=default_database_url, description="SQLAlchemy URL of the store")
     api_key: SecretStr | None = Field(default=None, description="required on mutating endpoints when set")
+    protect_reads: bool = Field(
+        default=False, description="require the API key on reads too (runs, events, traces, viewer)"
+    )
+    plan_rate_limit: float = Field(
+        default=50.0, ge=0, description="plan requests a second per client (address and key); 0: no limit"
+    )
+    plan_rate_burst: int = Field(default=100, gt=0, description="plan requests a client may send at once")
     max_request_bytes: int = Field(default=1_048_576, gt=0, description="largest request body accepted")
     planner_time_limit: float = Field(default=30.0, gt=0, description="cap on any planner call, seconds")
     planner_workers: int = Field(default=2, gt=0, description="worker processes solving PDDL requests")
@@ -48,6 +55,12 @@ class Settings(BaseSettings):
         default="process", description="each run in a child process of its own, or in a worker thread"
     )
     migrate_on_start: bool = Field(default=True, description="apply alembic migrations when the app starts")
+
+    @model_validator(mode="after")
+    def _reads_need_a_key(self) -> Settings:
+        if self.protect_reads and self.api_key is None:
+            raise ValueError("UNFASTEN_PROTECT_READS needs UNFASTEN_API_KEY: reads are protected by the key")
+        return self
 
     @property
     def run_capacity(self) -> int:

@@ -22,7 +22,8 @@ Faults are exceptions; outcomes are data. The tree::
         ├── RunEndedError         the run already ended: it takes no more steps and cannot be cancelled
         ├── CapacityError         every run slot is taken; try again later
         ├── PlannerBusyError      every planner worker is busy and the queue is full; try again later
-        └── TooLargeError         a request body above the configured size
+        ├── TooLargeError         a request body above the configured size
+        └── RateLimitedError      a client above its request rate; try again after ``retry_after``
 
 The HTTP mapping of these lives only in ``api/problem_details.py``.
 """
@@ -234,3 +235,11 @@ def lookup(registry: Mapping[str, T], name: str, kind: str) -> T:
         return registry[name]
     except KeyError:
         raise UnknownNameError(kind, name, registry) from None
+
+
+class RateLimitedError(RequestRefusedError):
+    """A client sent more requests than its rate allows; ``retry_after`` is the seconds until one is."""
+
+    def __init__(self, retry_after: float, message: str) -> None:
+        self.retry_after = retry_after
+        super().__init__(message)

@@ -9,7 +9,12 @@ Calls within one process run one at a time (``_UP_CALLS``): unified-planning's e
 thread-safe. Concurrency comes from processes instead, and every engine call writes only into
 a temporary folder of its own (fast-downward's driver writes its translation, ``output.sas``,
 into the working directory unless told otherwise, so it is told ``--sas-file`` beside the
-call's plan file). Isolation of whole requests (their own process, deadline and memory cap)
+call's plan file). A compiler or engine that fails inside unified-planning (unbounded variables
+after compiling a quantified conditional effect, a problem its writer cannot write) is an
+:class:`~domain.errors.UnsupportedPddlError` naming what it was asked to do, not a crash; an
+engine that reads PDDL action costs natively gets them even where unified-planning's kind check
+would refuse (``planner/action_costs.py``), and the cost of a plan is the validator's evaluation
+of the problem's metric. Isolation of whole requests (their own process, deadline and memory cap)
 is the caller's: the service and the ``plan`` command run solves in worker processes
 (``api/solve_pool.py``).
 """
@@ -28,12 +33,14 @@ from multiprocessing.connection import Connection
 import unified_planning.shortcuts as ups
 from unified_planning.engines import CompilationKind, PlanGenerationResultStatus, ValidationResultStatus
 from unified_planning.engines.results import CompilerResult
+from unified_planning.exceptions import UPException
 from unified_planning.model import Problem, ProblemKind
 from unified_planning.plans import ActionInstance, SequentialPlan
 
 from domain.errors import UnfastenError, UnknownNameError, UnsupportedPddlError, lookup
 from domain.ground_action import GroundAction
-from planner.engine_registry import DEFAULT_ENGINE, ENGINES
+from planner.action_costs import ACCEPTED, check_integral, cost_metric
+from planner.engine_registry import DEFAULT_ENGINE, ENGINES, EngineSpec
 
 ups.get_environment().credits_stream = None
 
@@ -84,6 +91,12 @@ class SolveResult:
     compilations: tuple[str, ...] = ()
     reason: str = ""
     rejected_plan: bool = False  # the engine returned a plan that failed validation
+    cost: int | float | None = None  # the metric's value for action costs; None: unit cost
+
+    @property
+    def plan_cost(self) -> int | float:
+        """Return the plan's cost: the action-cost metric's value, else its length."""
+        return len(self.plan) if self.cost is None else self.cost
 
     @property
     def solved(self) -> bool:
@@ -98,24 +111,58 @@ def compile_for(
     problem: Problem, engine: str, phase: Phase = _quiet
 ) -> tuple[Problem, list[CompilerResult]]:
     """Apply the compilations ``engine`` needs for ``problem``; raise UnsupportedPddlError if none suffice."""
-    lookup(ENGINES, engine, "engine")
+    spec = lookup(ENGINES, engine, "engine")
     results: list[CompilerResult] = []
     current = problem
     with ups.OneshotPlanner(name=engine) as planner:
         for label, present, kind in COMPILATIONS:
-            if planner.supports(current.kind):
+            if not _missing(planner, spec, current.kind):
                 break
             if not present(current.kind):
                 continue
             phase("grounding" if kind is CompilationKind.GROUNDING else f"compiling away {label}")
-            with ups.Compiler(problem_kind=current.kind, compilation_kind=kind) as compiler:
-                result = compiler.compile(current, kind)
+            result = _compiled(current, kind, label, engine)
             results.append(result)
             current = result.problem  # type: ignore[assignment]
-        if not planner.supports(current.kind):
-            missing = _unsupported_features(planner, current.kind)
-            raise UnsupportedPddlError(missing, f"engine {engine} cannot solve problems with {missing}")
+        missing = _missing(planner, spec, current.kind)
+    if missing:
+        named = ", ".join(missing)
+        raise UnsupportedPddlError(named, f"engine {engine} cannot solve problems with {named}")
+    if _native_costs(spec, current):
+        check_integral(current, engine)
     return current, results
+
+
+def _compiled(problem: Problem, kind: CompilationKind, label: str, engine: str) -> CompilerResult:
+    """Compile ``kind`` away; a compiler that fails names the feature, not a crash."""
+    try:
+        with ups.Compiler(problem_kind=problem.kind, compilation_kind=kind) as compiler:
+            return compiler.compile(problem, kind)
+    except UPException as error:
+        raise UnsupportedPddlError(
+            label,
+            f"engine {engine} needs {label} compiled away, and unified-planning's compiler "
+            f"cannot do it for this problem: {_first_line(str(error))}",
+        ) from None
+
+
+def _missing(planner: object, spec: EngineSpec, kind: ProblemKind) -> list[str]:
+    """Return the features of ``kind`` the engine lacks (sorted), after what it reads natively.
+
+    unified-planning's ``supports`` decides (it compares kinds across feature versions); the
+    names are only for the message.
+    """
+    if spec.integral_action_costs:
+        kind = ProblemKind(kind.features - ACCEPTED, version=kind.version)
+    if planner.supports(kind):  # type: ignore[attr-defined]
+        return []
+    supported = planner.supported_kind().features  # type: ignore[attr-defined]
+    return sorted(f for f in kind.features if f not in supported) or ["unknown features"]
+
+
+def _native_costs(spec: EngineSpec, problem: Problem) -> bool:
+    """Return whether the engine gets action costs that unified-planning's kind check refuses."""
+    return spec.integral_action_costs and bool(ACCEPTED & problem.kind.features)
 
 
 def solve(
@@ -147,24 +194,46 @@ def _solve(problem: Problem, engine: str, time_limit: float | None, phase: Phase
         return SolveResult(status, (), engine, seconds, labels, _status_reason(status, time_limit))
     plan = tuple(GroundAction(name, tuple(args)) for name, args in raw)
     phase("validating the plan")
-    verdict = validate(problem, plan)
+    verdict, cost = checked(problem, plan)
     if verdict:
         reason = f"engine returned an invalid plan: {verdict}"
         return SolveResult(Status.INTERNAL_ERROR, (), engine, seconds, labels, reason, rejected_plan=True)
-    return SolveResult(status, plan, engine, time.perf_counter() - start, labels)
+    return SolveResult(status, plan, engine, time.perf_counter() - start, labels, cost=cost)
 
 
 def validate(problem: Problem, plan: Sequence[GroundAction]) -> str:
     """Validate ``plan`` with unified-planning's sequential validator; return '' if valid, else why not."""
+    return checked(problem, plan)[0]
+
+
+def checked(problem: Problem, plan: Sequence[GroundAction]) -> tuple[str, int | float | None]:
+    """Return why ``plan`` is invalid ('' if valid) and its action-cost metric's value (None: unit cost).
+
+    The validator is named, so it checks problems whose kind it does not declare (action costs
+    with undefined values) with a warning, silenced here: the check itself is complete for them.
+    """
     try:
         up_plan = to_up_plan(problem, plan)
     except (UnfastenError, KeyError, ValueError) as exc:
-        return f"plan does not fit the problem: {exc}"
-    with _UP_CALLS, ups.PlanValidator(name="sequential_plan_validator") as validator:
-        result = validator.validate(problem, up_plan)
-    if result.status is ValidationResultStatus.VALID:
-        return ""
-    return str(result.reason or result.inapplicable_action or "invalid")
+        return f"plan does not fit the problem: {exc}", None
+    try:
+        with _UP_CALLS, warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            with ups.PlanValidator(name="sequential_plan_validator") as validator:
+                result = validator.validate(problem, up_plan)
+    except UPException as exc:
+        return f"the validator cannot check it: {_first_line(str(exc))}", None
+    if result.status is not ValidationResultStatus.VALID:
+        return str(result.reason or result.inapplicable_action or "invalid"), None
+    metric = cost_metric(problem)
+    value = (result.metric_evaluations or {}).get(metric) if metric is not None else None
+    return "", None if value is None else _number(value)
+
+
+def _number(value: object) -> int | float:
+    """Return a metric value as an int when it is integral."""
+    number = float(value)  # type: ignore[arg-type]
+    return int(number) if number.is_integer() else number
 
 
 def to_up_plan(problem: Problem, plan: Sequence[GroundAction]) -> SequentialPlan:
@@ -189,7 +258,14 @@ def _solve_here(
         warnings.simplefilter("ignore")  # engines warn that they ignore output streams
         with ups.OneshotPlanner(name=engine) as planner:
             _own_sas_file(planner)
-            result = planner.solve(compiled, timeout=time_limit) if time_limit else planner.solve(compiled)
+            # compile_for checked the kind, the costs this engine reads natively included
+            planner.skip_checks = _native_costs(ENGINES[engine], compiled)
+            try:
+                result = planner.solve(compiled, timeout=time_limit or None)
+            except UPException as error:
+                raise UnsupportedPddlError(
+                    "engine input", f"engine {engine} cannot take this problem: {_first_line(str(error))}"
+                ) from None
     if result.status not in SOLVED or result.plan is None:
         return result.status, []
     plan = result.plan
@@ -260,7 +336,5 @@ def _status_reason(status: PlanGenerationResultStatus, time_limit: float | None)
     return f"engine ended with {status.name}"
 
 
-def _unsupported_features(planner: object, kind: ProblemKind) -> str:
-    supported = planner.supported_kind()  # type: ignore[attr-defined]
-    extra = [f for f in kind.features if f not in supported.features]
-    return ", ".join(sorted(extra)) or "unknown features"
+def _first_line(text: str) -> str:
+    return text.strip().splitlines()[0].strip()[:500] if text.strip() else "no message"

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from domain.ground_action import GroundAction
 
 
-def ipc_plan_text(plan: Sequence[GroundAction], cost: int | None = None) -> str:
+def ipc_plan_text(plan: Sequence[GroundAction], cost: int | float | None = None) -> str:
     """Return ``plan`` as an IPC plan file; ``cost`` given means a general (metric) cost."""
     lines = [str(step).lower() for step in plan]
     if cost is None:

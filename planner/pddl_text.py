@@ -2,7 +2,7 @@
 
 unified-planning's reader fails on some well-formed PDDL with a message that points at the
 wrong place (``:derived``, ``either`` types) or reads it into a problem no engine takes (a
-``total-time`` metric). Those are recognised on the raw text first and named as
+metric on ``total-time``, alone or compound). Those are recognised on the raw text first and named as
 :class:`~domain.errors.UnsupportedPddlError`; everything else the reader rejects becomes a
 :class:`~domain.errors.PddlError` with source, line, column and what was expected.
 """
@@ -62,8 +62,11 @@ UNREADABLE: tuple[UnreadableConstruct, ...] = (
     ),
     UnreadableConstruct(
         "total-time metric",
-        re.compile(r"\(\s*:metric\s+minimize\s+\(\s*total-time\s*\)"),
-        "a total-time (makespan) metric is not supported by any installed engine",
+        # (total-time) anywhere in the metric, alone or in a compound such as
+        # (+ (* 2 (total-time)) (total-cost)); the metric section holds no further colon
+        re.compile(r"\(\s*:metric\s+(?:minimize|maximize)\b[^:]*?\(\s*total-time\s*\)"),
+        "a metric on total-time (makespan), alone or in a compound expression, is not supported "
+        "by any installed engine",
     ),
     UnreadableConstruct(
         ":preferences",

@@ -29,6 +29,8 @@ def server_process(workers: int = 1) -> Iterator[str]:
     with tempfile.TemporaryDirectory(prefix="unfasten-bench-") as folder:
         env = {**os.environ, "UNFASTEN_DATABASE_URL": f"sqlite:///{Path(folder) / 'bench.db'}"}
         env.pop("UNFASTEN_API_KEY", None)
+        env.pop("UNFASTEN_PROTECT_READS", None)
+        env["UNFASTEN_PLAN_RATE_LIMIT"] = "0"  # the load comes from one address: measure the service
         command = [
             sys.executable,
             "-c",

@@ -52,7 +52,7 @@ def plan(
         raise typer.Exit(1) from None
     steps = [str(a) for a in result.plan]
     if output is not None and result.solved:
-        output.write_text(ipc_plan_text(result.plan), encoding="utf-8")
+        output.write_text(ipc_plan_text(result.plan, result.cost), encoding="utf-8")
     if as_json:
         payload = {
             "status": result.status.name.lower(),
@@ -60,6 +60,8 @@ def plan(
             "engine": engine,
             "seconds": round(result.seconds, 4),
         }
+        if result.solved:
+            payload["cost"] = result.plan_cost
         if result.reason:
             payload["reason"] = result.reason
         typer.echo(json.dumps(payload))
@@ -70,7 +72,7 @@ def plan(
             highlight=False,
         )
         if result.solved:
-            typer.echo(ipc_plan_text(result.plan), nl=False)
+            typer.echo(ipc_plan_text(result.plan, result.cost), nl=False)
     if not result.solved:
         raise typer.Exit(1)
 

@@ -7,7 +7,7 @@ Heavy modules (the simulator, the planner) are imported inside the commands so t
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -16,6 +16,7 @@ import typer
 if TYPE_CHECKING:
     from rich.progress import Progress, TaskID
 
+    from api.campaign.fastener_facts import FastenerFact
     from domain.outcome import Telemetry
     from planner.trace import Trace, TraceStep
 
@@ -38,19 +39,30 @@ class _Progress:
             self.progress.advance(self.task)
 
 
-def summary(trace: Trace) -> dict[str, object]:
-    """Return the ``--json`` summary of a run (``status`` is the run's, as in every ``--json``)."""
-    return {
+def summary(trace: Trace, facts: Sequence[FastenerFact] = ()) -> dict[str, object]:
+    """Return the ``--json`` summary of a run (``status`` is the run's, as in every ``--json``).
+
+    With the simulator's ``facts``, each fastener also carries its truth (thread state, fault, in
+    the bin) and the summary counts the false removals: reported removed, not in the bin.
+    """
+    truth = {f.fastener_id: f for f in facts}
+    fasteners: list[dict[str, object]] = []
+    for f in trace.fasteners:
+        row: dict[str, object] = {
+            name: getattr(f, name).value if name == "outcome" else getattr(f, name) for name in SUMMARY_FIELDS
+        }
+        if (fact := truth.get(f.id)) is not None:
+            row["truth"] = {"state": fact.true_state, "fault": fact.true_fault, "in_bin": fact.in_bin}
+        fasteners.append(row)
+    out: dict[str, object] = {
         "status": trace.status.value,
         "scenario": trace.scenario,
         "seed": trace.seed,
-        "fasteners": [
-            {
-                name: getattr(f, name).value if name == "outcome" else getattr(f, name)
-                for name in SUMMARY_FIELDS
-            }
-            for f in trace.fasteners
-        ],
+        "fasteners": fasteners,
+    }
+    if facts:
+        out["false_removals"] = sum(f.false_removal for f in facts)
+    return out | {
         "removed": trace.removed,
         "handed_over": trace.handed_over,
         "replans": trace.replans,
@@ -79,6 +91,7 @@ def run(
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from api.campaign.fastener_facts import facts_of
     from api.telemetry_files import TelemetryFiles, telemetry_dir
     from api.trace_summary import print_summary, write_trace
     from domain.errors import UnfastenError, lookup
@@ -106,11 +119,16 @@ def run(
     write_trace(trace, path)
     if result.record is not None:
         result.record.write(record_path(path))  # what `unfasten replay` re-decides from
+    facts = facts_of(world, result) if result.truth is not None else ()
     if as_json:
-        typer.echo(json.dumps(summary(trace)))
+        typer.echo(json.dumps(summary(trace, facts)))
     else:
         console = Console(width=150)
         print_summary(trace, console, str(path))
+        if facts:
+            wrong = [f.fastener_id for f in facts if f.false_removal]
+            console.print(f"simulator truth: {len(wrong)} false removal(s) {' '.join(wrong)}".rstrip(),
+                          highlight=False)
         console.print(f"viewer: {path.with_suffix('.html').resolve().as_uri()}", highlight=False)
     pending = len(trace.fasteners) - trace.removed - trace.handed_over
     if pending or trace.status is not RunStatus.COMPLETED:

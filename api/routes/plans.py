@@ -15,7 +15,7 @@ from typing import Annotated, TypeVar
 from fastapi import APIRouter, Body, Request, Response
 from starlette.concurrency import run_in_threadpool
 
-from api.deps import ApiKeyDep, PlannerDep, SolvePoolDep
+from api.deps import ApiKeyDep, PlannerDep, PlanRateDep, SolvePoolDep
 from api.plan_jobs import plan_pddl_job
 from api.schemas.plans import PddlPlanCreate, PlanCreate, PlanPublic
 from api.schemas.problems import PROBLEM_RESPONSES
@@ -27,7 +27,9 @@ CLIENT_CLOSED = 499  # nginx's "client closed request": nobody reads it, the log
 T = TypeVar("T")
 
 
-@router.post("", response_model=PlanPublic, dependencies=[ApiKeyDep], responses=PROBLEM_RESPONSES)
+@router.post(
+    "", response_model=PlanPublic, dependencies=[ApiKeyDep, PlanRateDep], responses=PROBLEM_RESPONSES
+)
 async def create_plan(
     request: Annotated[PlanCreate, Body()], planner: PlannerDep, pool: SolvePoolDep, http: Request
 ) -> Response:
@@ -36,7 +38,8 @@ async def create_plan(
     Unsolvable problems and engine time-outs answer 200 with ``solved: false`` and no plan; PDDL
     that cannot be read, or that no installed engine supports, answers 422 naming the fault, as
     does a solve stopped at its hard deadline or memory cap; with every planner worker busy
-    and the queue full the answer is 503 with Retry-After.
+    and the queue full the answer is 503 with Retry-After, and 429 with Retry-After for a client
+    above its rate. The body may leave ``kind`` out: ``domain`` and ``problem`` alone are PDDL.
     """
     if isinstance(request, PddlPlanCreate):
         limit = planner.limit(request.options.time_limit)

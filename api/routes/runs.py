@@ -15,7 +15,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
-from api.deps import ApiKeyDep, SettingsDep, StoreDep, WorkerDep
+from api.deps import ApiKeyDep, ReadKeyDep, SettingsDep, StoreDep, WorkerDep
 from api.run_program import RunSpec
 from api.schemas.problems import PROBLEM_RESPONSES
 from api.schemas.runs import RunCreate, RunPublic, RunsPublic
@@ -82,7 +82,7 @@ def create_run(body: RunCreate, store: StoreDep, worker: WorkerDep, response: Re
     return RunPublic.of(run)
 
 
-@router.get("", response_model=RunsPublic, responses=PROBLEM_RESPONSES)
+@router.get("", response_model=RunsPublic, dependencies=[ReadKeyDep], responses=PROBLEM_RESPONSES)
 def list_runs(
     store: StoreDep,
     settings: SettingsDep,
@@ -99,7 +99,7 @@ def list_runs(
     )
 
 
-@router.get("/{run_id}", response_model=RunPublic, responses=PROBLEM_RESPONSES)
+@router.get("/{run_id}", response_model=RunPublic, dependencies=[ReadKeyDep], responses=PROBLEM_RESPONSES)
 def get_run(run_id: str, store: StoreDep) -> RunPublic:
     """Return a run's status and progress."""
     return RunPublic.of(load_run(store, run_id))
@@ -123,6 +123,7 @@ def cancel_run(run_id: str, store: StoreDep) -> RunPublic:
 
 @router.get(
     "/{run_id}/events",
+    dependencies=[ReadKeyDep],
     responses={
         200: {"content": {"text/event-stream": {}}, "description": "server-sent events"},
         **PROBLEM_RESPONSES,

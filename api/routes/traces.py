@@ -6,7 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Path, Response
 
-from api.deps import StoreDep
+from api.deps import ReadKeyDep, StoreDep
 from api.routes.runs import load_run
 from api.schemas.problems import PROBLEM_RESPONSES
 from api.schemas.runs import TelemetryEntryPublic
@@ -15,7 +15,7 @@ from domain.errors import NotFoundError
 from planner.trace import RunStatus as TraceStatus
 from planner.trace import Trace
 
-router = APIRouter(prefix="/v1/runs/{run_id}", tags=["traces"])
+router = APIRouter(prefix="/v1/runs/{run_id}", tags=["traces"], dependencies=[ReadKeyDep])
 
 _TRACE_STATUS = {
     RunStatus.QUEUED: TraceStatus.RUNNING,

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse
 
-from api.deps import StoreDep
+from api.deps import ReadKeyDep, StoreDep
 from api.routes.runs import load_run
 from api.routes.traces import assemble_trace
 from api.trace_page import plotly_bundle, render_trace_page
@@ -14,7 +14,9 @@ router = APIRouter(tags=["viewer"])
 PLOTLY_URL = "/static/plotly.min.js"
 
 
-@router.get("/viewer/{run_id}", response_class=HTMLResponse, include_in_schema=False)
+@router.get(
+    "/viewer/{run_id}", response_class=HTMLResponse, dependencies=[ReadKeyDep], include_in_schema=False
+)
 def viewer(run_id: str, store: StoreDep) -> HTMLResponse:
     """Return the viewer page of one run: its trace so far, images from its telemetry."""
     run = load_run(store, run_id)

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag
 
 MAX_PDDL_CHARS = 500_000
 
@@ -41,9 +41,9 @@ class PlanOptions(_Body):
 
 
 class PddlPlanCreate(_Body):
-    """A plan request in PDDL: a domain and a problem, as text."""
+    """A plan request in PDDL: a domain and a problem, as text (``kind`` may be left out)."""
 
-    kind: Literal["pddl"]
+    kind: Literal["pddl"] = "pddl"
     domain: PddlText
     problem: PddlText
     options: PlanOptions = Field(default_factory=PlanOptions)
@@ -73,13 +73,38 @@ class StateCreate(_Body):
 class StatePlanCreate(_Body):
     """A plan request on the disassembly domain, from a state; the goal defaults to every fastener done."""
 
-    kind: Literal["state"]
+    kind: Literal["state"] = "state"
     state: StateCreate
     goal: list[FactText] | None = Field(default=None, max_length=1024)
     options: PlanOptions = Field(default_factory=PlanOptions)
 
 
-PlanCreate = Annotated[PddlPlanCreate | StatePlanCreate, Field(discriminator="kind")]
+def plan_kind(body: Any) -> str | None:
+    """Return the kind of a plan request body; without ``kind``, what its fields say.
+
+    A body of only ``domain`` and ``problem`` (the planning.domains solver API and planutils
+    server form, docs/service.md) is PDDL; one with ``state`` is a state request.
+    """
+    if not isinstance(body, dict):
+        return getattr(body, "kind", None)
+    kind = body.get("kind")
+    if kind is None:
+        if "domain" in body or "problem" in body:
+            return "pddl"
+        if "state" in body:
+            return "state"
+        return None
+    return kind if isinstance(kind, str) else None
+
+
+PlanCreate = Annotated[
+    Annotated[PddlPlanCreate, Tag("pddl")] | Annotated[StatePlanCreate, Tag("state")],
+    Discriminator(
+        plan_kind,
+        custom_error_type="plan_kind",
+        custom_error_message="give kind 'pddl' (or domain and problem) or kind 'state' (and a state)",
+    ),
+]
 
 
 class ConditionPublic(BaseModel):
@@ -116,6 +141,18 @@ class TimingsPublic(BaseModel):
     total: float
 
 
+class UnreachablePublic(BaseModel):
+    """Why a state's goal has no plan, by the delete relaxation of the domain."""
+
+    goals: list[str] = Field(description="goal facts unreachable even ignoring delete effects (first 50)")
+    goals_total: int
+    missing: list[str] = Field(
+        description="facts missing from the state that would make those goal facts reachable; "
+        "empty when none on the achiever chains would"
+    )
+    hints: list[str] = Field(description='what the state lacks, per predicate, e.g. "no tool is mounted"')
+
+
 class PlanPublic(BaseModel):
     """A validated plan (empty unless solved), the engine's status, timings and explanation."""
 
@@ -126,12 +163,22 @@ class PlanPublic(BaseModel):
     plan: list[str]
     plan_text: str = Field(
         default="",
-        description="the plan as an IPC plan file: (action args) lines, then '; cost = N (unit cost)'",
+        description="the plan as an IPC plan file: (action args) lines, then '; cost = N (unit cost)' "
+        "or, for a problem with action costs, '; cost = N (general cost)'",
+    )
+    cost: int | float | None = Field(
+        default=None,
+        description="the plan's cost: the total-cost metric for action costs, else its length; "
+        "null unless solved",
     )
     validated_by: str
     reason: str = ""
     unsolvable: dict[str, str] = Field(default_factory=dict, description="fasteners without a plan, and why")
     solver_calls: int = 0
     cache_hits: int = 0
+    unreachable: UnreachablePublic | None = Field(
+        default=None,
+        description="for a state request without a plan: which goal facts cannot be reached, and why",
+    )
     explanation: ExplanationPublic | None
     timings: TimingsPublic

@@ -30,8 +30,9 @@ PROBLEM_RESPONSES: dict[int | str, dict[str, Any]] = {
     409: _response("the run already ended"),
     413: _response("request body too large"),
     422: _response("the request, PDDL or scenario is invalid (says where)"),
-    429: _response("all run workers are busy"),
+    429: _response("all run workers are busy, or plan requests above the client's rate (Retry-After)"),
     500: _response("the service failed (logged; no trace in the body)"),
+    503: _response("every planner worker is busy and the queue is full (Retry-After)"),
 }
 
 

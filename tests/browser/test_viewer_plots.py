@@ -11,9 +11,16 @@ from playwright.sync_api import sync_playwright
 from api.run_program import replan_loop, run_scenario
 from api.telemetry_files import TelemetryFiles, telemetry_dir
 from api.trace_summary import write_trace
+from domain.errors import ProtectiveStopError
+from domain.geometry import Pose
+from domain.protective_stop import ProtectiveLimits, ProtectiveStop
 from planner.replan_loop import LoopConfig
+from planner.trace import TelemetryRef, Trace
+from primitives.primitive import record_stop
+from primitives.recorder import Recorder
 from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates
 from sim.scenario import load_scenario
+from sim.world import build_backend
 
 CHROMIUM = "/usr/bin/chromium"
 
@@ -127,4 +134,53 @@ def test_a_replan_step_shows_its_cause_the_plan_diff_and_the_plan_stability(
         assert "Replanned because" in why and replan.replan_cause[:30] in why and "plan stability" in why
         assert page.locator("#plan li.added").count() + page.locator("#plan li.removed").count() >= 1
         page.screenshot(path=str(artifacts / "replan.png"), full_page=True)
+        browser.close()
+
+
+def _arm_stop() -> ProtectiveStop:
+    """A real protective stop: the arm's socket driven sideways into the m10 head (docs/safety.md)."""
+    backend = build_backend(load_scenario("m10_arm"))
+    try:
+        x, y, z = next(iter(backend.world.fasteners.values())).frame[0]
+        down = (0.0, 0.0, 0.0, 1.0)
+        backend.move_tool(Pose((x - 0.04, y, z + 0.03), down), speed=0.25, force_limit=1e4)
+        backend.move_tool(Pose((x - 0.04, y, z - 0.002), down), speed=0.05, force_limit=1e4)
+        backend.set_protective_limits(ProtectiveLimits(force=80.0, skill="insert", phase="touch"))
+        with pytest.raises(ProtectiveStopError) as caught:
+            backend.move_tool(Pose((x + 0.01, y, z - 0.002), down), speed=0.1, force_limit=1e4)
+        return caught.value.stop
+    finally:
+        backend.close()
+
+
+@pytest.mark.browser
+def test_a_protective_stop_step_plots_the_controllers_reading_with_the_limit(
+    trace_page, artifacts: Path
+) -> None:
+    """The stop's telemetry as a skill records it, put into the insert step of a real trace."""
+    page_path, insert, _ = trace_page
+    stop = _arm_stop()
+    recorder = Recorder()
+    recorder.sample(limit_force=stop.limit, limit_torque=60.0)
+    record_stop(recorder, ProtectiveStopError(stop))
+    series = recorder.telemetry().series
+    refs = [TelemetryRef(name=k, kind="series", values=list(v)) for k, v in series.items()]
+    trace = Trace.model_validate_json((page_path.with_suffix(".json")).read_text())
+    reason = f"insert stopped: {stop.describe()}"
+    change = {"outcome": "limit-stop", "outcome_reason": reason, "telemetry": refs}
+    steps = [s.model_copy(update=change) if s.index == insert else s for s in trace.steps]
+    stopped = write_trace(trace.model_copy(update={"steps": steps}), page_path.with_name("stopped.json"))
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--headless", "--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        errors: list[str] = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(f"{stopped.as_uri()}#step={insert}")
+        page.wait_for_selector("#plots .chart.stop.js-plotly-plot")
+        text = page.locator("#plots .chart.stop").inner_text()
+        assert "time from the breach (ms)" in text and "limit 80 N" in text
+        assert "breach · peak" in text and "stopped in 1 ms" in text
+        assert errors == []
+        assert "stop_peak" in page.locator("#scalars").inner_text()
+        page.screenshot(path=str(artifacts / "protective-stop.png"), full_page=True)
         browser.close()

@@ -14,7 +14,7 @@ runner = CliRunner()
 def test_bench_group_lists_every_bench() -> None:
     result = runner.invoke(app, ["bench", "--help"])
     assert result.exit_code == 0, result.output
-    for name in ("planner", "sim", "api", "skills"):
+    for name in ("planner", "sim", "api", "skills", "safety"):
         assert name in result.output
     skills = runner.invoke(app, ["bench", "skills", "--help"])
     assert skills.exit_code == 0, skills.output
