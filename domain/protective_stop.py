@@ -10,6 +10,7 @@ measured force within one control period. The blocking command then raises
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 
@@ -23,10 +24,12 @@ class ProtectiveLimits:
     speed: float = 0.25  # m/s, tool-point speed near the work (commanded moves are clamped to it)
     skill: str = ""  # the PDDL action that armed them
     phase: str = ""  # what the skill does now: approach, touch, turn, retreat, ...
+    touch_speed: float = 0.25  # m/s, the speed of designed contacts (the "touch" phase)
 
     def in_phase(self, phase: str) -> ProtectiveLimits:
-        """Return the same limits labelled with ``phase``."""
-        return ProtectiveLimits(self.force, self.sleeve, self.torque, self.speed, self.skill, phase)
+        """Return the same limits labelled with ``phase`` (a touch moves at ``touch_speed`` at most)."""
+        speed = min(self.speed, self.touch_speed) if phase == "touch" else self.speed
+        return dataclasses.replace(self, phase=phase, speed=speed)
 
 
 @dataclass(frozen=True)

@@ -20,11 +20,15 @@ from domain.protective_stop import ProtectiveLimits
 
 @dataclass(frozen=True)
 class SkillLimit:
-    """A skill's contact-force limit (N), its speed near the work (m/s) and the reason for both."""
+    """A skill's contact-force limit (N), its speeds near the work (m/s) and the reason for them.
+
+    ``touch_speed`` caps the designed contacts (``SafetyGuard.touch``); ``speed`` every other move.
+    """
 
     force: float
     speed: float
     reason: str
+    touch_speed: float | None = None
 
 
 FREE = SkillLimit(80.0, 0.25, "no designed contact: the cell's contact-force limit, free-space speed")
@@ -52,8 +56,9 @@ SKILL_LIMITS: Mapping[str, SkillLimit] = MappingProxyType({
     ),
     "explore": SkillLimit(
         80.0, 0.02,
-        "closed fingers touch the nut's flank at 4 N (tactile paper, Algorithm 1); the stage's impact "
-        "at the 10 mm/s touch peaks near 45 N",
+        "closed fingers touch the nut's flank at 4 N (tactile paper, Algorithm 1); a nut held on its "
+        "stud takes the stage's impact at up to 8.5 N per mm/s (bench safety), so touches go at 5 mm/s",
+        touch_speed=0.005,
     ),
     "grasp": SkillLimit(
         80.0, 0.02, "the wrist sees the squeeze of the 60 N grip on a nut a little off the fingers' centre",
@@ -73,5 +78,6 @@ def protective_limits(skill: str, cell: SafetyLimits) -> ProtectiveLimits:
     row = SKILL_LIMITS.get(skill, FREE)
     force = min(row.force, cell.contact_force)
     return ProtectiveLimits(
-        force=force, sleeve=cell.contact_force, torque=cell.tool_torque, speed=row.speed, skill=skill
+        force=force, sleeve=cell.contact_force, torque=cell.tool_torque, speed=row.speed, skill=skill,
+        touch_speed=row.touch_speed or row.speed,
     )

@@ -23,6 +23,9 @@ STATES = (ContactState.SUCCESS, ContactState.PART, ContactState.LOST)
 OFFSETS = "2.5–9.5 mm off"
 
 
+MAX_PLANAR_MM = 0.5  # mm: the worst aim a located head may give the socket, over both covers
+
+
 def _mean(values: Sequence[float]) -> float:
     return float(np.mean(values)) if len(values) else 0.0
 
@@ -61,6 +64,9 @@ def _locate_rows(name: str, trials: list[LocateTrial]) -> list[BenchRow]:
         BenchRow("y error", name, _mean(np.abs(err[:, 1])), "mm", detail=frame),
         BenchRow("z error", name, _mean(np.abs(err[:, 2])), "mm", detail=f"{frame}, along the axis"),
         BenchRow("planar error", name, _mean(np.hypot(err[:, 0], err[:, 1])), "mm", detail="mean in-plane"),
+        BenchRow("max planar error", name, float(np.hypot(err[:, 0], err[:, 1]).max()) if len(err) else 0.0,
+                 "mm", MAX_PLANAR_MM,
+                 detail="largest in-plane, both covers (vision paper: max 0.856 mm against its 0.88 mm gap)"),
         BenchRow("orientation error", name, _mean([t.normal_error for t in trials]), "rad",
                  detail="mean angle between the normals"),
         BenchRow("yaw error", name, _mean([t.yaw_error for t in trials]), "rad", detail="mean, mod 60°"),

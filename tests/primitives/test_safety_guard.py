@@ -3,6 +3,7 @@ from fake_backend import FakeBackend
 
 from domain.errors import SafetyLimitError
 from domain.executor import SafetyLimits
+from primitives.limit_table import protective_limits
 from primitives.safety_guard import SafetyGuard
 
 
@@ -27,3 +28,16 @@ def test_check_raises_on_torque_and_force() -> None:
 def test_grip_force_above_limit_is_refused() -> None:
     with pytest.raises(SafetyLimitError):
         SafetyGuard(FakeBackend(), SafetyLimits(grip_force=120.0)).grip(0.02, 150.0)
+
+
+def test_a_touch_arms_the_skills_touch_speed_and_every_command_its_phase() -> None:
+    backend = FakeBackend()
+    guard = SafetyGuard(backend, SafetyLimits(), protective_limits("explore", SafetyLimits()))
+    guard.arm()
+    guard.move(backend.tool_pose(), force_limit=10.0)
+    guard.touch(backend.tool_pose(), 4.0, speed=0.01)
+    guard.spindle(1.0, 5.0)
+    phases = [(a.phase, a.speed) for a in backend.armed]
+    assert phases[0][0] == "" and phases[1] == ("approach", 0.02)
+    assert ("touch", 0.005) in phases and phases[-1][0] == "turn"
+    assert all(a.skill == "explore" and a.force == 80.0 for a in backend.armed)
