@@ -11,6 +11,7 @@ import typer
 
 from api.commands import bench as bench_commands
 from api.commands import campaign as campaign_commands
+from api.commands import models as models_commands
 from api.commands import plan as plan_commands
 from api.commands import rehearse as rehearse_commands
 from api.commands import replay as replay_commands
@@ -42,6 +43,7 @@ REGISTRARS: tuple[Registrar, ...] = (
     campaign_commands.register,
     bench_commands.register,
     train_commands.register,
+    models_commands.register,
 )
 
 for _register in REGISTRARS:

@@ -40,6 +40,7 @@ def run_header(
         "domain_sha256": domain_hash(),
         "grounding": grounding,
         "models": shipped_models() if grounding == "neural" else {},
+        "model_versions": model_versions() if grounding == "neural" else {},
         "thresholds": dict(thresholds),
         "engine": config.engine,
         "max_steps": config.max_steps,
@@ -66,3 +67,21 @@ def loop_config(header: dict[str, Any]) -> LoopConfig:
         scenario=str(header.get("scenario", "")),
         seed=int(header.get("seed", 0)),
     )
+
+
+def model_versions() -> dict[str, dict[str, str | None]]:
+    """Return per shipped model the card's version, its catalogue label and the weights' sha256 prefix.
+
+    The label (v1, v2, …) is the promoted version's in ``predicates/weights/versions`` (docs/learning.md),
+    None when the current files are not catalogued yet; the digest names the weights whatever their card says.
+    """
+    from predicates.model_versions import ModelVersions, sha256_of
+
+    out: dict[str, dict[str, str | None]] = {}
+    for name in sorted(p.stem for p in WEIGHTS_DIR.glob("*.json")):
+        versions = ModelVersions(name)
+        card = versions.current_card()
+        digest = sha256_of(WEIGHTS_DIR / card.weights_file)
+        label = versions.current_label()
+        out[name] = {"card": card.version, "catalogue": label, "weights_sha256": digest[:16]}
+    return out

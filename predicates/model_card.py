@@ -3,7 +3,9 @@
 A card is JSON (``predicates/weights/<name>.json``): the data recipe and its seed, so that
 ``unfasten train <name>`` reproduces the weights; the model's size; its metrics on its own
 held-out split (accuracy, per-class recall, ECE, the calibration temperature); how long training
-took. Loading code reads the version and the temperature from it.
+took. Loading code reads the version and the temperature from it. A version trained from recorded
+runs also names its parent version and the run data it learned from (:class:`RunData`,
+docs/learning.md); cards without it read and write as before.
 """
 
 from __future__ import annotations
@@ -29,6 +31,22 @@ class DataRecipe(BaseModel):
     split: dict[str, float] = Field(default_factory=lambda: {"train": 0.7, "validation": 0.15, "test": 0.15})
 
 
+class RunData(BaseModel):
+    """The recorded runs a version learned from: which, how many samples, labelled how."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    parent: str  # the version it was trained beside (and compared with)
+    sources: list[str]  # the record files, each with its sha256 prefix
+    records: int
+    samples: int  # labelled run samples merged with the synthetic set
+    labels: dict[str, int]  # samples per class
+    label_sources: dict[str, int]  # samples per labelling ("next-event", "sim-truth")
+    skipped: dict[str, int]  # evidence left unlabelled, per reason
+    synthetic: int  # synthetic samples of the recipe merged in
+    run_weight: int = 1  # how often each run sample is repeated in the training split
+
+
 class ModelCard(BaseModel):
     """Everything a reader of the weights needs: recipe, size, metrics, calibration, cost."""
 
@@ -49,11 +67,13 @@ class ModelCard(BaseModel):
     per_class_recall: dict[str, float]
     training_seconds: float
     command: str
+    runs: RunData | None = None  # set on versions trained from recorded runs
 
     def write(self, directory: Path = WEIGHTS_DIR) -> Path:
         """Write the card as ``<name>.json`` in ``directory``; return its path."""
         path = directory / f"{self.name}.json"
-        path.write_text(json.dumps(self.model_dump(), indent=2, sort_keys=True) + "\n", encoding="utf-8")
+        data = self.model_dump(exclude={"runs"} if self.runs is None else set())
+        path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         return path
 
     @classmethod

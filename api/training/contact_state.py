@@ -75,8 +75,8 @@ def _augmented(window: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
 
 
 def fit(train: Sequence[ContactSample], validation: Sequence[ContactSample], seed: int,
-        progress: Progress) -> ContactNet:
-    """Fit a ContactNet on ``train``; return the epoch with the lowest validation loss."""
+        progress: Progress, epochs: int = EPOCHS) -> ContactNet:
+    """Fit a ContactNet on ``train`` for ``epochs``; return the epoch with the lowest validation loss."""
     gen = torch.Generator().manual_seed(seed)
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(seed)  # parameter initialisation, inside a forked RNG: nothing global changes
@@ -92,9 +92,9 @@ def fit(train: Sequence[ContactSample], validation: Sequence[ContactSample], see
     counts = torch.bincount(labels, minlength=len(STATES)).float().clamp_min(1.0)
     loss_fn = nn.CrossEntropyLoss(weight=counts.sum() / (len(STATES) * counts))
     optimiser = torch.optim.AdamW(model.parameters(), lr=LEARNING_RATE, weight_decay=WEIGHT_DECAY)
-    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, EPOCHS)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, epochs)
     best, best_state = float("inf"), {k: v.clone() for k, v in model.state_dict().items()}
-    for epoch in range(EPOCHS):
+    for epoch in range(epochs):
         model.train()
         order = torch.randperm(len(labels), generator=gen)
         for start in range(0, len(labels), BATCH):
@@ -109,7 +109,7 @@ def fit(train: Sequence[ContactSample], validation: Sequence[ContactSample], see
             v_loss = float(nn.functional.cross_entropy(model(v_probe, v_window), v_labels))
         if v_loss < best:
             best, best_state = v_loss, {k: v.clone() for k, v in model.state_dict().items()}
-        if epoch % 50 == 0 or epoch == EPOCHS - 1:
+        if epoch % 50 == 0 or epoch == epochs - 1:
             progress(f"epoch {epoch}: train loss {float(loss.detach()):.4f}, validation loss {v_loss:.4f}")
     model.load_state_dict(best_state)
     return model.eval()
@@ -144,28 +144,33 @@ def train_contact_state(samples: int, seed: int, out_dir: Path | None, progress:
     made = cached(samples, seed, NOMINAL, progress)
     parts = split(made.samples, seed)
     progress(" · ".join(f"{k} {len(v)}" for k, v in parts.items()))
-    fitted = _fit_calibrated(parts, seed, progress)
+    fitted = fit_calibrated(parts, seed, progress)
     scores, recall = metrics(fitted.test_probs, [s.label for s in parts["test"]])
     directory = out_dir or WEIGHTS_DIR
     directory.mkdir(parents=True, exist_ok=True)
-    buffer = io.BytesIO()
-    torch.save(fitted.model.state_dict(), buffer)
-    weights = buffer.getvalue()
+    weights = weights_of(fitted.model)
     (directory / f"{NAME}.pt").write_bytes(weights)
     metrics_of_card = {
         **scores,
         "fitted_temperature": fitted.fitted_temperature,
         **({"generation_seconds": made.seconds} if made.seconds is not None else {}),
     }
-    card = _card(fitted, weights, len(made.samples), samples, seed, metrics_of_card, recall)
+    card = card_of(fitted, weights, len(made.samples), samples, seed, metrics_of_card, recall)
     temperature = fitted.temperature
     card.write(directory)
     progress(f"test: accuracy {scores['accuracy']:.4f}, ECE {scores['ece']:.4f}, T={temperature:.3f}")
     return card
 
 
+def weights_of(model: ContactNet) -> bytes:
+    """Return the model's state dict as the bytes of a ``.pt`` file."""
+    buffer = io.BytesIO()
+    torch.save(model.state_dict(), buffer)
+    return buffer.getvalue()
+
+
 @dataclass(frozen=True)
-class _Fitted:
+class Fitted:
     """A trained, calibrated model and what calibration and the test split said."""
 
     model: ContactNet
@@ -175,13 +180,14 @@ class _Fitted:
     test_probs: NDArray[np.float64]
 
 
-def _fit_calibrated(parts: dict[str, list[ContactSample]], seed: int, progress: Progress) -> _Fitted:
+def fit_calibrated(parts: dict[str, list[ContactSample]], seed: int, progress: Progress,
+                   epochs: int = EPOCHS) -> Fitted:
     """Fit on the train split, temperature-scale on validation, and score the test split (one core)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # one core: the simulator and the other trainers keep the other
     try:
         start = time.perf_counter()
-        model = fit(parts["train"], parts["validation"], seed, progress)
+        model = fit(parts["train"], parts["validation"], seed, progress, epochs)
         fitted_t = fit_temperature(logits_of(model, parts["validation"]), labels_of(parts["validation"]))
         # a validation split the model gets all right drives T towards 0 (ever sharper, never wrong
         # there): it cannot say how sharp to be, so calibration may soften the model but never sharpen it
@@ -190,11 +196,11 @@ def _fit_calibrated(parts: dict[str, list[ContactSample]], seed: int, progress: 
         probs = torch.softmax(logits_of(model, parts["test"]) / temperature, dim=1).numpy()
     finally:
         torch.set_num_threads(threads)
-    return _Fitted(model, temperature, fitted_t, seconds, np.asarray(probs, dtype=np.float64))
+    return Fitted(model, temperature, fitted_t, seconds, np.asarray(probs, dtype=np.float64))
 
 
-def _card(
-    fitted: _Fitted,
+def card_of(
+    fitted: Fitted,
     weights: bytes,
     made: int,
     samples: int,

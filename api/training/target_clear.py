@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -65,7 +66,8 @@ def _augment(images: torch.Tensor, k: int) -> torch.Tensor:
     return torch.flip(out, dims=(3,)) if k >= 4 else out
 
 
-def fit(train: Sequence[ClearanceSample], seed: int, progress: Progress) -> ClearanceNet:
+def fit(train: Sequence[ClearanceSample], seed: int, progress: Progress,
+        epochs: int = EPOCHS) -> ClearanceNet:
     """Fit the CNN on ``train`` (Adam, cosine-decayed rate, class-balanced loss, flip/rotate)."""
     torch.manual_seed(seed)  # the model's initial weights; a local generator drives the batches
     gen = torch.Generator().manual_seed(seed)
@@ -75,10 +77,10 @@ def fit(train: Sequence[ClearanceSample], seed: int, progress: Progress) -> Clea
     share = float(labels.float().mean().clamp(0.05, 0.95))
     loss_fn = torch.nn.CrossEntropyLoss(weight=torch.tensor([0.5 / (1 - share), 0.5 / share]))
     optimiser = torch.optim.AdamW(model.parameters(), lr=3e-3, weight_decay=1e-4)
-    steps = EPOCHS * ((len(train) + BATCH - 1) // BATCH)
+    steps = epochs * ((len(train) + BATCH - 1) // BATCH)
     schedule = torch.optim.lr_scheduler.OneCycleLR(optimiser, max_lr=3e-3, total_steps=steps)
     model.train()
-    for epoch in range(EPOCHS):
+    for epoch in range(epochs):
         order = torch.randperm(len(train), generator=gen)
         total = 0.0
         for start in range(0, len(train), BATCH):
@@ -91,7 +93,7 @@ def fit(train: Sequence[ClearanceSample], seed: int, progress: Progress) -> Clea
             schedule.step()
             total += float(loss.detach()) * len(idx)
         if epoch % 10 == 9:
-            progress(f"  epoch {epoch + 1}/{EPOCHS}: loss {total / len(train):.4f}")
+            progress(f"  epoch {epoch + 1}/{epochs}: loss {total / len(train):.4f}")
     return model.eval()
 
 
@@ -164,12 +166,40 @@ def train_target_clear(samples: int, seed: int, out_dir: Path | None, progress: 
     data = ClearanceScenes(seed, "training").samples(samples, progress)
     generated = time.perf_counter() - start
     progress(f"  generated in {generated:.0f} s")
-    parts = split(data, seed)
+    fitted = fit_calibrated(split(data, seed), seed, progress)
+    model, temperature, threshold, scores = fitted.model, fitted.temperature, fitted.threshold, fitted.scores
+    scores.update(generation_seconds=generated)
+    path = weights_path(directory)
+    torch.save(model.state_dict(), path)
+    card = card_of(model, path, samples, seed, temperature, scores, fitted.recall, fitted.seconds)
+    card.write(directory)
+    progress(
+        f"  test: accuracy {scores['accuracy']:.4f}, falsely clear {scores['falsely_clear']:.4f}, "
+        f"ECE {scores['ece']:.4f}, threshold {threshold:.3f}, wrote {path}"
+    )
+    return card
+
+
+@dataclass(frozen=True)
+class Fitted:
+    """A fitted, calibrated model, its abstention threshold, and its test split's scores."""
+
+    model: ClearanceNet
+    temperature: float
+    threshold: float
+    scores: dict[str, float]
+    recall: dict[str, float]
+    seconds: float
+
+
+def fit_calibrated(parts: dict[str, list[ClearanceSample]], seed: int, progress: Progress,
+                   epochs: int = EPOCHS) -> Fitted:
+    """Fit on train, temperature and threshold on validation, score test (one core)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # one core: the simulator and the other trainers keep the other
     try:
         fit_start = time.perf_counter()
-        model = fit(parts["train"], seed, progress)
+        model = fit(parts["train"], seed, progress, epochs)
         temperature = fit_temperature(logits_of(model, parts["validation"]), labels_of(parts["validation"]))
         fitted = time.perf_counter() - fit_start
     finally:
@@ -182,21 +212,11 @@ def train_target_clear(samples: int, seed: int, out_dir: Path | None, progress: 
     scores, recall = metrics(
         classifier.clear_probabilities([s.evidence for s in test]), [s.obstructed for s in test], threshold
     )
-    scores.update(
-        clear_threshold=threshold, ms_per_call=ms_per_call(classifier, test), generation_seconds=generated
-    )
-    path = weights_path(directory)
-    torch.save(model.state_dict(), path)
-    card = _card(model, path, samples, seed, temperature, scores, recall, fitted)
-    card.write(directory)
-    progress(
-        f"  test: accuracy {scores['accuracy']:.4f}, falsely clear {scores['falsely_clear']:.4f}, "
-        f"ECE {scores['ece']:.4f}, threshold {threshold:.3f}, wrote {path}"
-    )
-    return card
+    scores.update(clear_threshold=threshold, ms_per_call=ms_per_call(classifier, test))
+    return Fitted(model, temperature, threshold, scores, recall, fitted)
 
 
-def _card(
+def card_of(
     model: ClearanceNet,
     path: Path,
     samples: int,
@@ -206,6 +226,7 @@ def _card(
     recall: dict[str, float],
     fitted: float,
 ) -> ModelCard:
+    """Return the model card of weights written at ``path`` (recipe of the ``training`` condition)."""
     r = RANDOMISATION["training"]
     recipe = DataRecipe(
         generator="api.training.clearance_scenes:ClearanceScenes (condition 'training')",

@@ -3,6 +3,8 @@
 Each entry names the module and function that train one model, so that the CLI imports torch and
 the simulator only when a model is trained. A trainer takes the number of samples, the seed of the
 data recipe and a progress printer, writes ``predicates/weights/<name>.*`` and returns its card.
+A model that also learns from recorded runs names its :class:`~api.training.run_learning.RunLearner`
+(``unfasten train NAME --from-runs DIR``, docs/learning.md).
 """
 
 from __future__ import annotations
@@ -27,12 +29,20 @@ class Trainer:
     default_samples: int
     default_seed: int
     entry: str  # "module:function" taking (samples, seed, out_dir, progress) and returning a ModelCard
+    from_runs: str | None = None  # "module:object", its RunLearner; None: it does not learn from runs yet
 
     def run(self, samples: int, seed: int, out_dir: Path | None, progress: Progress) -> object:
         """Import the training code and run it; return the model card it wrote."""
         module, function = self.entry.split(":")
         train = getattr(importlib.import_module(module), function)
         return train(samples, seed, out_dir, progress)
+
+    def learner(self) -> object:
+        """Import and return the model's run learner; a model without one raises with those that have one."""
+        if self.from_runs is None:
+            raise UnknownNameError("model that learns from runs", self.name, learners())
+        module, name = self.from_runs.split(":")
+        return getattr(importlib.import_module(module), name)
 
 
 TRAINERS: dict[str, Trainer] = {
@@ -43,6 +53,7 @@ TRAINERS: dict[str, Trainer] = {
         default_samples=1600,
         default_seed=0,
         entry="api.training.contact_state:train_contact_state",
+        from_runs="api.training.contact_runs:LEARNER",
     ),
     "target-clear": Trainer(
         name="target-clear",
@@ -51,6 +62,7 @@ TRAINERS: dict[str, Trainer] = {
         default_samples=6000,
         default_seed=0,
         entry="api.training.target_clear:train_target_clear",
+        from_runs="api.training.clearance_runs:LEARNER",
     ),
     "fastener-detector": Trainer(
         name="fastener-detector",
@@ -81,3 +93,8 @@ def trainer_for(name: str) -> Trainer:
             return trainer
     names = list(TRAINERS) + [p for t in TRAINERS.values() for p in t.predicates]
     raise UnknownNameError("model or predicate", name, names)
+
+
+def learners() -> list[str]:
+    """Return the models that learn from recorded runs."""
+    return [name for name, trainer in TRAINERS.items() if trainer.from_runs is not None]
