@@ -56,8 +56,8 @@ SKILL_LIMITS: Mapping[str, SkillLimit] = MappingProxyType({
     ),
     "explore": SkillLimit(
         80.0, 0.02,
-        "closed fingers touch the nut's flank at 4 N (tactile paper, Algorithm 1); a nut held on its "
-        "stud takes the stage's impact at up to 8.5 N per mm/s (bench safety), so touches go at 5 mm/s",
+        "closed fingers touch the nut's flank at 4 N (tactile paper, Algorithm 1); touching a nut held "
+        "on its stud peaked at 85 N at 10 mm/s (bench safety), so touches go at 5 mm/s",
         touch_speed=0.005,
     ),
     "grasp": SkillLimit(

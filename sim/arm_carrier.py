@@ -25,6 +25,11 @@ from sim.tool_chain import ToolChain
 ARM_BASE = (0.0, -0.5, 0.0)  # beside the pack's long side
 FLANGE_TO_TOOL = 0.06  # m from the last link frame to the tool point
 ARM_FORCE = 600.0  # N·m per joint
+GRAVITY = 9.81  # m/s², the world's (sim.world sets the same)
+HOLD_TORQUE = 2.0  # N·m every force-limited joint keeps, so that the servo still tracks
+# the iiwa's links stopped by a rigid contact at the tool within one step: about 5.6 N per mm/s
+# above the drives' force (bench safety, "arm: socket sideways into a head"), 10 N per mm/s assumed
+ARM_IMPACT = 10000.0
 IK_ITERATIONS = 20
 
 
@@ -103,6 +108,12 @@ class ArmCarrier:
                       if client.getJointInfo(body, j)[2] != p.JOINT_FIXED]
         for j in self.joints:
             client.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.1)
+        self._axes = [tuple(model.axes[j]) for j in self.joints]
+        links = range(client.getNumJoints(body))
+        self._weights = [(j, client.getDynamicsInfo(body, j)[0] * GRAVITY) for j in links]
+        self._drive: tuple[float, float] | None = None  # (force N, torque N·m) when force-limited
+        self._forces = [ARM_FORCE] * len(self.joints)
+        self.impact = ARM_IMPACT
         self.target: Transform = pose
         self.teleport(pose)
 
@@ -119,9 +130,32 @@ class ArmCarrier:
     def command(self, pose: Transform) -> None:
         """Servo the tool point towards ``pose`` (IK from the current joint angles)."""
         self.target = pose
+        if self._drive is not None:
+            self._forces = self._joint_limits(*self._drive)
         self._p.setJointMotorControlArray(self.body, self.joints, p.POSITION_CONTROL,
                                           targetPositions=self._solve(pose, IK_ITERATIONS),
-                                          forces=[ARM_FORCE] * len(self.joints))
+                                          forces=self._forces)
+
+    def _joint_limits(self, force: float, torque: float) -> list[float]:
+        """Joint torques that push the tool point with about ``force`` N and turn it with ``torque`` N·m.
+
+        A joint whose axis passes at distance r from the tool point makes force·r of torque to push
+        the tool with ``force``. The spindle's reaction ``torque`` is held by the wrist's last joint,
+        whose axis is the flange's and so the tool's: giving it to a joint farther up the arm with a
+        parallel axis would let that joint push the tool sideways with torque / r. The arm's weight
+        is carried by :meth:`pre_step`, not by these.
+        """
+        states = self._p.getLinkStates(self.body, [*self.joints, self.tool_link])
+        tool = states[-1][4]
+        limits = []
+        for axis_local, state in zip(self._axes, states[:-1], strict=True):
+            axis = frames.rotate(state[5], axis_local)
+            arm = [t - o for t, o in zip(tool, state[4], strict=True)]
+            along = sum(a * b for a, b in zip(arm, axis, strict=True))
+            r = math.sqrt(max(sum(a * a for a in arm) - along * along, 0.0))
+            limits.append(HOLD_TORQUE + force * r)
+        limits[-1] += torque
+        return limits
 
     def teleport(self, pose: Transform) -> None:
         """Put the tool at ``pose`` at rest (the arm back on its base if it was parked)."""
@@ -132,15 +166,27 @@ class ArmCarrier:
                 self._p.resetJointState(self.body, j, q, 0.0)
         self.command(pose)
 
-    def limit_drives(self, force: float | None) -> None:
-        """Keep the joints at full torque: the arm's drives are not force-limited (docs/safety.md).
+    def limit_drives(self, force: float | None, torque: float = 0.0) -> None:
+        """Force-limit the joints to push the tool with about ``force`` N, weight compensated.
 
-        Limiting joint torques needs the arm's gravity torques at every step; the protective
-        monitor still stops and backs off on the first step above a limit.
+        ``None`` puts the joints back at full torque without compensation (a parked arm).
         """
+        self._drive = None if force is None else (force, torque)
+        self._forces = [ARM_FORCE] * len(self.joints)
+        self.command(self.target)
 
     def pre_step(self) -> None:
-        """Nothing to add before a step: the joint servos carry the arm's weight."""
+        """Carry the weight of every link at its centre of mass (gravity compensation).
+
+        A tool link's weight is carried on the flange under its centre of mass, so a sleeve still
+        hangs on its spring as it does on the stage.
+        """
+        if self._drive is None:
+            return
+        states = self._p.getLinkStates(self.body, [j for j, _ in self._weights])
+        for (link, weight), state in zip(self._weights, states, strict=True):
+            on = link if link <= self.tool_link else self.tool_link
+            self._p.applyExternalForce(self.body, on, (0.0, 0.0, weight), state[0], p.WORLD_FRAME)
 
     def park(self, pose: Transform) -> None:
         """Move the whole arm (its base) out of the way."""

@@ -173,7 +173,10 @@ class PyBulletBackend:
         self._apply_drives()
 
     def _apply_drives(self) -> None:
-        self._body().carrier.limit_drives(self._monitor.drive_force if self.guarded else None)
+        if self.guarded:
+            self._body().carrier.limit_drives(self._monitor.drive_force, self._monitor.limits.torque)
+        else:
+            self._body().carrier.limit_drives(None)
 
     def take_peak_force(self) -> float:
         """Return the largest raw contact force (N) on the tool since the last call (benchmarks only)."""
@@ -193,7 +196,7 @@ class PyBulletBackend:
         if isinstance(body, NutRunner):
             body.drive(0.0, body.torque_limit)
         peak, stop_time = breach.value, breach_time
-        curve = list(self._monitor.history)
+        curve = self._monitor.recent(breach.quantity)
         self._stopping = True
         try:
             for _ in range(STOP_STEPS):
@@ -266,7 +269,7 @@ class PyBulletBackend:
 
     def _near_speed(self) -> float:
         """Return the fastest a move may go near the work: the armed limit, and the impact-safe speed."""
-        return min(self._monitor.limits.speed, self._monitor.safe_speed)
+        return min(self._monitor.limits.speed, self._monitor.safe_speed(self._body().carrier.impact))
 
     def _steps_for(self, dist: float, turn: float, speed: float) -> int:
         return max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt - 1e-9))

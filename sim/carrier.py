@@ -22,6 +22,9 @@ from sim.tool_chain import ToolChain
 STAGE_JOINTS: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
 TOOL_LINK = 5
 FORCES = [3000.0] * 3 + [300.0] * 3
+# the stage's 3 kg of slides stopped by a rigid contact within one step: up to 4.5 N per mm/s above
+# the drives' force (a held nut's flank touched by the fingers, bench safety), 5 N per mm/s assumed
+STAGE_IMPACT = 5000.0
 LINK_MASS = 0.5
 GRAVITY = 9.81  # m/s², the world's (sim.world sets the same)
 
@@ -78,6 +81,7 @@ class Carrier(Protocol):
     body: int
     target: Transform
     joints: tuple[int, ...]
+    impact: float  # N per m/s: a rigid contact met at speed v peaks near impact·v (docs/safety.md)
 
     def command(self, pose: Transform) -> None:
         """Servo the tool point towards ``pose``."""
@@ -91,8 +95,11 @@ class Carrier(Protocol):
     def pose(self) -> Transform:
         """Measured pose of the tool point."""
 
-    def limit_drives(self, force: float | None) -> None:
-        """Let the drives push with at most ``force`` N at the tool (``None``: their full force)."""
+    def limit_drives(self, force: float | None, torque: float = 0.0) -> None:
+        """Let the drives push with at most ``force`` N at the tool (``None``: their full force).
+
+        ``torque`` is the spindle torque the drives must hold against (arms need it per joint).
+        """
 
     def pre_step(self) -> None:
         """Apply what the controller adds before each physics step (gravity compensation)."""
@@ -113,6 +120,7 @@ class StageCarrier:
                                   localInertiaDiagonal=[1e-3, 1e-3, 1e-3])
         self.target: Transform = pose
         self.joints = STAGE_JOINTS
+        self.impact = STAGE_IMPACT
         self._joints: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._wrist_of: frames.Quat | None = None  # orientation that ``_wrist`` solves
         self._wrist = (0.0, 0.0, 0.0)
@@ -123,13 +131,16 @@ class StageCarrier:
         self._compensate = False
         self.teleport(pose)
 
-    def limit_drives(self, force: float | None) -> None:
+    def limit_drives(self, force: float | None, torque: float = 0.0) -> None:
         """Force-limit the slides to ``force`` N with gravity compensated (``None``: full, uncompensated).
+
+        The wrist keeps its torque: it holds the spindle's reaction whatever ``torque`` is.
 
         Power and force limiting: with the slides' weight carried by a feed-forward force, what
         the tool can press on the work is the slides' drive force plus the impact of the moving
         mass, so a contact cannot outgrow the protective limit within one control step.
         """
+        del torque
         self._compensate = force is not None
         self._forces = FORCES if force is None else [force] * 3 + FORCES[3:]
         self._p.setJointMotorControlArray(self.body, STAGE_JOINTS, p.POSITION_CONTROL,

@@ -19,10 +19,9 @@ from domain.protective_stop import ProtectiveLimits
 HISTORY_STEPS = 30  # control steps of force kept before a breach, for the stop's curve
 DRIVE_SHARE = 0.5  # the stage's drives push with at most this share of the force limit
 TORQUE_MARGIN = 1.05  # spindle torque reading allowed above its limit (the motor clamps at the limit)
-# A rigid contact met at speed v peaks at about IMPACT·v on this stage in the first control step
-# (the moving mass is stopped within one step; measured up to 4.3 N per mm/s by bench safety's
-# rigid-contact cases): near the work the controller keeps v at or below limit / IMPACT.
-IMPACT = 5000.0  # N per m/s
+
+
+QUANTITIES = ("contact force", "sleeve force", "spindle torque")  # the readings kept per step
 
 
 @dataclass(frozen=True)
@@ -40,7 +39,7 @@ class ProtectiveMonitor:
 
     def __init__(self) -> None:
         self.limits = ProtectiveLimits()
-        self.history: deque[tuple[float, float]] = deque(maxlen=HISTORY_STEPS)
+        self.history: deque[tuple[float, float, float, float]] = deque(maxlen=HISTORY_STEPS)
         self._peak = 0.0
 
     def arm(self, limits: ProtectiveLimits) -> None:
@@ -52,14 +51,18 @@ class ProtectiveMonitor:
         """Return the force (N) the drives may push with under the armed limits."""
         return DRIVE_SHARE * self.limits.force
 
-    @property
-    def safe_speed(self) -> float:
-        """Return the speed (m/s) near the work at which a rigid contact stays inside the force limit."""
-        return self.limits.force / IMPACT
+    def safe_speed(self, impact: float) -> float:
+        """Return the speed (m/s) near the work at which a rigid contact stays inside the force limit.
+
+        ``impact`` (N per m/s) is what a rigid contact met at speed v adds to the drives' force, per
+        m/s, in its first control step on the carrier that moves the tool (its moving mass is stopped
+        within a step): drive force plus ``impact``·v stays at the limit.
+        """
+        return (self.limits.force - self.drive_force) / impact
 
     def observe(self, t: float, force: float, sleeve: float, torque: float) -> Breach | None:
         """Record one control step's readings; return the breach if a limit is passed."""
-        self.history.append((t, force))
+        self.history.append((t, force, sleeve, abs(torque)))
         if force > self._peak:
             self._peak = force
         limits = self.limits
@@ -70,6 +73,11 @@ class ProtectiveMonitor:
         if abs(torque) > limits.torque * TORQUE_MARGIN:
             return Breach("spindle torque", "N·m", abs(torque), limits.torque)
         return None
+
+    def recent(self, quantity: str) -> list[tuple[float, float]]:
+        """Return the kept steps' (time, reading) of ``quantity`` (a :class:`Breach` quantity)."""
+        column = QUANTITIES.index(quantity) + 1
+        return [(row[0], row[column]) for row in self.history]
 
     def take_peak(self) -> float:
         """Return the largest contact force (N) seen since the last call, and start again."""

@@ -203,7 +203,6 @@ HARD_CASES = (
     HardCase("sleeve pressed onto a cable at 0.05 m/s", "cable_over_m10", ToolName.NUT_RUNNER, _onto_cable),
     HardCase("fingers sideways into a nut on its stud at 0.1 m/s", "nut_m8_single", ToolName.GRIPPER,
              _head_sideways),
-    # the arm's joint drives are not force-limited: here the stop alone bounds the contact
     HardCase("arm: socket sideways into a head at 0.1 m/s", "m10_arm", ToolName.NUT_RUNNER, _head_sideways),
 )
 

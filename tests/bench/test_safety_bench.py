@@ -15,8 +15,7 @@ def test_safety_bench_bounds_hard_contacts_and_counts_both_modes() -> None:
         guarded = rows["hard contact: peak / limit", f"{case.name} · guarded"]
         unguarded = rows["hard contact: peak / limit", f"{case.name} · unguarded"]
         assert unguarded.value > 5 * guarded.value  # the monitor, the drives and the speed clamp at work
-        if not case.name.startswith("arm"):  # the arm's drives are not force-limited (docs/safety.md)
-            assert guarded.status == "ok"
+        assert guarded.status == "ok"
     stop_rows = [r for r in report.rows if r.metric == "breach to stop, max" or "breach to stop" in r.metric]
     assert all(r.value <= 2.0 for r in stop_rows if "guarded" in r.case)
     assert (report.bench, report.seed, report.trials) == ("safety", 0, 2)

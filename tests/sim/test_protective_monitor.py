@@ -46,28 +46,37 @@ def test_without_the_monitor_the_same_press_goes_far_past_the_limit(unguarded: P
     assert _press_fingers_on_cover(unguarded, ProtectiveLimits(force=60.0)) > 10 * 60.0
 
 
-def test_a_breach_stops_and_backs_off_within_the_control_period() -> None:
-    """The arm's joints are not force-limited: its socket pressed on a head breaches; the monitor stops it."""
+def test_a_breach_stops_and_backs_off_within_the_control_period(m10: PyBulletBackend) -> None:
+    """The socket pressed on the cover at the drives' 40 N passes a 10 N sleeve limit: stopped at once."""
+    top = m10.world.scenario.cover("top").center[2]
+    m10.move_tool(Pose((0.12, 0.08, top + 0.03), DOWN), speed=0.25, force_limit=1e4)
+    m10.set_protective_limits(ProtectiveLimits(force=80.0, sleeve=10.0, skill="test", phase="pressing"))
+    with pytest.raises(ProtectiveStopError) as caught:
+        m10.move_tool(Pose((0.12, 0.08, top - 0.02), DOWN), speed=0.25, force_limit=1e4)
+    stop = caught.value.stop
+    assert isinstance(caught.value, SafetyLimitError)
+    assert stop.quantity == "sleeve force" and stop.limit == 10.0 and 10.0 < stop.peak <= 11.0
+    assert (stop.skill, stop.phase) == ("test", "pressing")
+    assert stop.seconds_to_stop <= 0.002 + 1e-9
+    assert stop.backed_off_mm > 0.5
+    assert max(stop.curve_value) == pytest.approx(stop.peak)
+    assert stop.curve_t[0] < stop.breach_time <= stop.curve_t[-1]
+    assert "above the 10 N limit" in stop.describe()
+    m10.wait(0.05)  # stopped and clear: the sleeve is back under its limit
+    assert m10.sleeve_force() < 10.0
+
+
+def test_the_arms_drives_are_force_limited_too() -> None:
+    """The arm's joints push the tool with about half the limit; a rigid contact stays inside it."""
     backend = build_backend(load_scenario("m10_arm"))
     try:
         x, y, z = next(iter(backend.world.fasteners.values())).frame[0]
         backend.move_tool(Pose((x - 0.04, y, z + 0.03), DOWN), speed=0.25, force_limit=1e4)
         backend.move_tool(Pose((x - 0.04, y, z - 0.002), DOWN), speed=0.05, force_limit=1e4)
-        backend.set_protective_limits(ProtectiveLimits(force=80.0, skill="test", phase="sideways"))
-        with pytest.raises(ProtectiveStopError) as caught:
-            backend.move_tool(Pose((x + 0.01, y, z - 0.002), DOWN), speed=0.1, force_limit=1e4)
-        stop = caught.value.stop
-        assert isinstance(caught.value, SafetyLimitError)
-        assert stop.quantity == "contact force" and stop.limit == 80.0 and stop.peak > 80.0
-        assert (stop.skill, stop.phase) == ("test", "sideways")
-        assert stop.seconds_to_stop <= 0.002 + 1e-9
-        assert stop.backed_off_mm > 0.5
-        assert max(stop.curve_value) == pytest.approx(stop.peak)
-        assert stop.curve_t[0] < stop.breach_time <= stop.curve_t[-1]
-        assert "above the 80 N limit" in stop.describe()
+        backend.set_protective_limits(ProtectiveLimits(force=80.0))
         backend.take_peak_force()
-        backend.wait(0.05)  # stopped and clear: nothing presses any more
-        assert backend.take_peak_force() < 80.0
+        backend.move_tool(Pose((x + 0.01, y, z - 0.002), DOWN), speed=0.1, force_limit=1e4)
+        assert 20.0 < backend.take_peak_force() <= 1.1 * 80.0
     finally:
         backend.close()
 
