@@ -245,7 +245,7 @@ class PyBulletBackend:
         start = carrier.target
         dist, turn = _dist(start[0], goal[0]), frames.rotation_angle(start[1], goal[1])
         n = self._steps_for(dist, turn, speed)  # at the commanded speed (free stretches)
-        near = self._steps_for(dist, turn, min(speed, self._near_speed())) if self.guarded else n
+        near = self._steps_for(dist, turn, min(speed, self._near_speed(start, goal))) if self.guarded else n
         peak, done = 0.0, 0.0  # done: the fraction of the line covered
         per_step = (dist + turn * TOOL_REACH[self._tool]) / n  # how far any tool point moves per step
         while done < 1.0:
@@ -267,9 +267,23 @@ class PyBulletBackend:
                     break
         return MotionResult(self.tool_pose(), False, peak)
 
-    def _near_speed(self) -> float:
-        """Return the fastest a move may go near the work: the armed limit, and the impact-safe speed."""
-        return min(self._monitor.limits.speed, self._monitor.safe_speed(self._body().carrier.impact))
+    def _near_speed(self, start: Transform, goal: Transform) -> float:
+        """Return the fastest a move may go near the work: the armed limit, and the impact-safe speed.
+
+        The nut-runner's sleeve is compliant along the tool axis (2 kN/m over 15 mm of travel, its
+        force never above the limit): only the part of a move across the axis meets the work
+        rigidly, so only that part is held to the impact-safe speed. The fingers are rigid every way.
+        """
+        safe = self._monitor.safe_speed(self._body().carrier.impact)
+        if self._tool is ToolName.NUT_RUNNER:
+            axis = frames.rotate(start[1], (0.0, 0.0, 1.0))
+            step = [g - a for g, a in zip(goal[0], start[0], strict=True)]
+            length = math.sqrt(sum(c * c for c in step))
+            if length > 1e-9:
+                along = sum(c * a for c, a in zip(step, axis, strict=True)) / length
+                across = math.sqrt(max(0.0, 1.0 - along * along))
+                safe = safe / across if across > 1e-6 else math.inf
+        return min(self._monitor.limits.speed, safe)
 
     def _steps_for(self, dist: float, turn: float, speed: float) -> int:
         return max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt - 1e-9))

@@ -51,8 +51,8 @@ def test_a_breach_stops_and_backs_off_within_the_control_period(m10: PyBulletBac
     top = m10.world.scenario.cover("top").center[2]
     m10.move_tool(Pose((0.12, 0.08, top + 0.03), DOWN), speed=0.25, force_limit=1e4)
     m10.set_protective_limits(ProtectiveLimits(force=80.0, sleeve=10.0, skill="test", phase="pressing"))
-    with pytest.raises(ProtectiveStopError) as caught:
-        m10.move_tool(Pose((0.12, 0.08, top - 0.02), DOWN), speed=0.25, force_limit=1e4)
+    with pytest.raises(ProtectiveStopError) as caught:  # at the sleeve skills' 30 mm/s
+        m10.move_tool(Pose((0.12, 0.08, top - 0.02), DOWN), speed=0.03, force_limit=1e4)
     stop = caught.value.stop
     assert isinstance(caught.value, SafetyLimitError)
     assert stop.quantity == "sleeve force" and stop.limit == 10.0 and 10.0 < stop.peak <= 11.0
