@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from domain.executor import SafetyLimits
+from domain.iso_hex import hex_size
 from primitives.contact.contact_model import ContactThresholds
 
 
@@ -56,8 +57,25 @@ class CellConfig:
     nut_runner: NutRunnerConfig = NutRunnerConfig()
     contact: ContactThresholds = ContactThresholds()
     gripper_open: float = 0.06  # m, finger opening when released
-    grip_force: float = 60.0  # N
+    grip_force: float = 60.0  # N, the most the gripper squeezes with
+    # the fingers turn a nut by friction on two flats, s/2 from its axis: torque ≈ μ·F·s. A
+    # hand-tight nut needs up to 0.3 N·m (sim/backend.py top: "enough for 0.3 N·m at μ = 1");
+    # 50 % over that turned M6 and M12 nuts of 0.3 N·m in the sim, 25 % under it slipped
+    nut_torque: float = 0.3  # N·m the fingers must turn
+    finger_friction: float = 1.0  # μ of the finger pads on steel
+    nut_grip_margin: float = 1.5
+    min_nut_grip: float = 15.0  # N: below this the lift test's 8 N could pull the fingers off the nut
     retry_radius: float = 0.01  # m, largest fumble / search radius
     theta_safety_deg: float = 360.0  # θ_s of the cooperated motion
     seed: int = 0
     extra: dict[str, float] = field(default_factory=dict)
+
+    def nut_grip_force(self, size: str) -> float:
+        """Return the grip force (N) for a nut of ISO ``size``: enough for :attr:`nut_torque`, no more.
+
+        More squeeze is not free: above about 25 N the round fingers on a flat develop a lateral
+        friction force (about 0.7 N per N of grip, sim/backend.py top) that the wrist's force guard
+        of a turning stroke reads as a stuck nut.
+        """
+        needed = self.nut_grip_margin * self.nut_torque / (self.finger_friction * hex_size(size).s)
+        return min(self.grip_force, max(self.min_nut_grip, needed))

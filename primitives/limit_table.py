@@ -56,12 +56,12 @@ SKILL_LIMITS: Mapping[str, SkillLimit] = MappingProxyType({
     ),
     "explore": SkillLimit(
         80.0, 0.02,
-        "closed fingers touch the nut's flank at 4 N (tactile paper, Algorithm 1); touching a nut held "
-        "on its stud peaked at 85 N at 10 mm/s (bench safety), so touches go at 5 mm/s",
+        "one closed finger touches the nut's flank at 4 N (tactile paper, Algorithm 1); two fingers "
+        "meeting a held nut at 10 mm/s peaked at 85 N (bench safety): touches at most 5 mm/s",
         touch_speed=0.005,
     ),
     "grasp": SkillLimit(
-        80.0, 0.02, "the wrist sees the squeeze of the 60 N grip on a nut a little off the fingers' centre",
+        80.0, 0.02, "the wrist sees the squeeze of the grip (up to 60 N) on a nut a little off centre",
     ),
     "deposit": FREE,
     "retract": FREE,

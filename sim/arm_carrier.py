@@ -108,7 +108,9 @@ class ArmCarrier:
                       if client.getJointInfo(body, j)[2] != p.JOINT_FIXED]
         for j in self.joints:
             client.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.1)
-        self._axes = [tuple(model.axes[j]) for j in self.joints]
+        self._axes: list[tuple[float, float, float]] = [
+            (model.axes[j][0], model.axes[j][1], model.axes[j][2]) for j in self.joints
+        ]
         links = range(client.getNumJoints(body))
         self._weights = [(j, client.getDynamicsInfo(body, j)[0] * GRAVITY) for j in links]
         self._drive: tuple[float, float] | None = None  # (force N, torque N·m) when force-limited

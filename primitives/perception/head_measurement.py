@@ -34,6 +34,10 @@ from primitives.perception.plane_fit import (
 
 FloatArray = NDArray[np.float64]
 OBSTACLE_MARGIN = 0.003  # m above the head top that counts as something lying over it
+# a nut's stud (its thread's diameter, proud of the nut) is no obstacle; its rim spreads over up to
+# three depth pixels beyond its radius (1.7 mm at the 0.12 m stand-off, measured on M8–M20 studs),
+# so it is left out with a pixel to spare (0.36·s left M20 studs' rims in the footprint: 9 % of it)
+STUD_SPREAD_PX = 4.0
 NUT_RING_BAND = 0.0015  # m about the ring's median depth that belongs to a nut's top face
 
 
@@ -211,7 +215,8 @@ class HeadMeasurer:
         self, frame: CameraFrame, centre: tuple[float, float, float], obstruction: float, offset: float | None
     ) -> ClearanceEvidence:
         """Return the crop around pixel ``centre`` (u, v, head-top depth); ``offset`` None: no head found."""
-        stud = 0.36 * self.dims.s if self.kind == "nut" else 0.0
+        f = focal(frame.intrinsics)
+        stud = self._stud_px(f, centre[2]) * centre[2] / f if self.kind == "nut" else 0.0
         return clearance_evidence(
             frame,
             centre,
@@ -222,6 +227,10 @@ class HeadMeasurer:
             depth_offset=offset or 0.0,
         )
 
+    def _stud_px(self, f: float, d0: float) -> float:
+        """Return the radius (pixels) a nut's stud and its rim take up around the head's centre."""
+        return f * self.dims.shank_radius / d0 + STUD_SPREAD_PX
+
     def _obstruction(self, frame: CameraFrame, u0: float, v0: float, d0: float) -> float:
         """Return the fraction of the tool footprint with something closer than the head top."""
         f = focal(frame.intrinsics)
@@ -231,7 +240,7 @@ class HeadMeasurer:
         r2 = (us - u0) ** 2 + (vs - v0) ** 2
         disk = r2 <= radius**2
         if self.kind == "nut":  # the stud a nut sits on is not an obstacle
-            disk &= r2 > (f * (0.36 * self.dims.s) / d0) ** 2
+            disk &= r2 > self._stud_px(f, d0) ** 2
         depth = frame.depth[disk]
         if depth.size == 0:
             return 0.0

@@ -1,19 +1,46 @@
-"""Nut contour from tactile probe points: Pratt circle fit and scaled ICP on a hypotrochoid (tactile paper).
+"""Nut contour from tactile probe points: Pratt circle, scaled ICP on a hypotrochoid, contact refinement.
 
-Algorithm 2 first fits a circle to the contact points with Pratt's method for
-the centre; the hexagon's orientation comes from registering the points to a
-hypotrochoid approximation of a hexagon (eq. 10, a = 6, b = −1, d = 0.25) by a
-scaled ICP (eq. 11).
+Algorithm 2 of the tactile paper first fits a circle to the contact points with
+Pratt's method for the centre; the hexagon's orientation comes from registering
+the points to a hypotrochoid approximation of a hexagon (eq. 10, a = 6, b = −1,
+d = 0.25) by a scaled ICP (eq. 11). The hypotrochoid's corner lobes modulate its
+radius by only ±3.5 %, so on a dozen probe points the ICP's orientation is coarse
+(and undefined when the probe directions are 30° apart: then every point sits on
+a lobe or a flat and sin 6θ vanishes at all of them). :func:`fit_hex_contour`
+therefore refines the paper's estimate with the probe's contact model: each point
+is the centre of a round finger of known radius touching a regular hexagon, and
+the hexagon's centre, flat direction and width across flats are fitted to the
+points by least squares (the width is not taken from the drawing, so it also
+identifies the nut's size).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import least_squares
 
 FloatArray = NDArray[np.float64]
+SECTOR = math.pi / 3  # the hexagon's symmetry
+OUTLIER = 0.0005  # m off the fitted contour: a point that touched something else (a neighbour, a burr)
+STD_FLOOR = 0.00005  # m, the stage's repeatability: no fit is better than the points it is made of
+PARAMETERS = 4  # centre (2), flat direction, apothem
+
+
+@dataclass(frozen=True)
+class ContourFit:
+    """A regular hexagon fitted to finger contacts: where it is, how it is turned, how big it is."""
+
+    centre: FloatArray  # (2,) m, in the probe plane
+    yaw: float  # rad, direction of a flat's outward normal, in [-π/6, π/6)
+    apothem: float  # m, half the width across flats
+    rms: float  # m, residual of the inlier contacts
+    centre_std: float  # m, 1-σ of the centre from the fit's covariance
+    inliers: int
+    contacts: int
 
 
 def pratt_circle(points: FloatArray) -> tuple[FloatArray, float]:
@@ -80,3 +107,93 @@ def _similarity(source: FloatArray, target: FloatArray) -> tuple[float, float, F
     scale = float(np.trace(np.diag(sig) @ sign) / var) if var > 0 else 1.0
     shift = mt - scale * rot @ ms
     return math.atan2(rot[1, 0], rot[0, 0]), scale, shift
+
+
+def hex_distance(points: FloatArray, apothem: float, yaw: float) -> FloatArray:
+    """Return the signed distance (m) of (N, 2) points from a regular hexagon centred at the origin.
+
+    ``yaw`` is the direction of a flat's outward normal. Outside the distance is exact (to a flat
+    or a corner); inside it is the distance to the nearest flat, negative.
+    """
+    phi = np.arctan2(points[:, 1], points[:, 0]) - yaw
+    sector = (phi + SECTOR / 2) % SECTOR - SECTOR / 2  # angle from the nearest flat's normal
+    rho = np.linalg.norm(points, axis=1)
+    x, y = rho * np.cos(sector), np.abs(rho * np.sin(sector))
+    over = np.maximum(y - apothem * math.tan(SECTOR / 2), 0.0)  # beyond the flat's end: a corner is nearest
+    dx = x - apothem
+    return np.asarray(np.where(over > 0.0, np.hypot(dx, over), dx), dtype=np.float64)
+
+
+def fit_hex_contour(centres: FloatArray, finger_radius: float, apothem: float) -> ContourFit:
+    """Fit a hexagon to the (N, 2) centres of a round finger of ``finger_radius`` stopped on its flanks.
+
+    Pratt's circle and the scaled ICP (Algorithm 2, steps 1–4) start the fit; least squares on the
+    contact model (each centre lies ``finger_radius`` from the hexagon) refines centre, flat
+    direction and apothem, from several starting directions (the cost has a minimum every 60°
+    only at the truth, but shallow ones between). Contacts more than :data:`OUTLIER` off the
+    first fit are dropped once, while enough remain. ``apothem`` (the drawing's) starts the fit.
+    """
+    centre0, _ = pratt_circle(centres)
+    corner, _, _ = scaled_icp(centres - centre0, hypotrochoid(72))
+    starts = [corner + SECTOR / 2, *np.linspace(0.0, SECTOR, 6, endpoint=False)]
+    keep = np.ones(len(centres), dtype=bool)
+    params = _best_fit(centres, finger_radius, centre0, apothem, starts)
+    residual = _residual(params, centres, finger_radius)
+    outliers = np.abs(residual) > OUTLIER
+    if outliers.any() and len(centres) - int(outliers.sum()) >= PARAMETERS + 2:
+        keep = ~outliers
+        params = _best_fit(centres[keep], finger_radius, params[:2], params[3], [params[2]])
+    return _contour(params, centres[keep], finger_radius, len(centres))
+
+
+def _residual(params: FloatArray, centres: FloatArray, finger_radius: float) -> FloatArray:
+    cx, cy, yaw, apothem = params
+    return hex_distance(centres - np.array([cx, cy]), apothem, yaw) - finger_radius
+
+
+def _best_fit(
+    centres: FloatArray, finger_radius: float, centre: FloatArray, apothem: float, yaws: list[float]
+) -> FloatArray:
+    """Return the least-squares (cx, cy, yaw, apothem) with the lowest cost over the starting yaws."""
+    best: tuple[float, FloatArray] | None = None
+    low, high = [-np.inf, -np.inf, -np.inf, 0.5 * apothem], [np.inf, np.inf, np.inf, 1.5 * apothem]
+    for yaw in yaws:
+        start = np.array([centre[0], centre[1], yaw, apothem])
+        start[3] = float(np.clip(start[3], low[3] * 1.001, high[3] * 0.999))
+        result = least_squares(_residual, start, args=(centres, finger_radius), bounds=(low, high))
+        if best is None or result.cost < best[0]:
+            best = (float(result.cost), np.asarray(result.x, dtype=np.float64))
+    assert best is not None
+    return best[1]
+
+
+def _contour(params: FloatArray, centres: FloatArray, finger_radius: float, contacts: int) -> ContourFit:
+    """Return the fit with its residual and the centre's 1-σ from the Gauss–Newton covariance."""
+    residual = _residual(params, centres, finger_radius)
+    n = len(centres)
+    rms = float(np.sqrt(np.mean(residual**2)))
+    std = math.inf
+    if n > PARAMETERS:
+        jac = _jacobian(params, centres, finger_radius)
+        sigma2 = float(residual @ residual) / (n - PARAMETERS)
+        try:
+            cov = np.linalg.inv(jac.T @ jac) * max(sigma2, STD_FLOOR**2)
+            std = max(math.sqrt(max(0.5 * (cov[0, 0] + cov[1, 1]), 0.0)), STD_FLOOR)
+        except np.linalg.LinAlgError:
+            std = math.inf
+    yaw = (float(params[2]) + SECTOR / 2) % SECTOR - SECTOR / 2
+    return ContourFit(np.asarray(params[:2], dtype=np.float64), yaw, float(params[3]), rms, std, n, contacts)
+
+
+def _jacobian(
+    params: FloatArray, centres: FloatArray, finger_radius: float, step: float = 1e-7
+) -> FloatArray:
+    """Return the residual's Jacobian by central differences."""
+    columns = []
+    for i in range(PARAMETERS):
+        delta = np.zeros(PARAMETERS)
+        delta[i] = step
+        up = _residual(params + delta, centres, finger_radius)
+        down = _residual(params - delta, centres, finger_radius)
+        columns.append((up - down) / (2 * step))
+    return np.column_stack(columns)

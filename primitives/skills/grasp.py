@@ -1,4 +1,11 @@
-"""grasp: close the gripper fingers on two parallel flats of an explored nut (tactile paper, Algorithm 2)."""
+"""grasp: close the gripper fingers on two parallel flats of an explored nut (tactile paper, Algorithm 2).
+
+Of the nut's three pairs of flats the fingers take the one whose open fingers
+keep farthest from the neighbouring fasteners (they come down 3 mm beside each
+flat, so the three pairs are equally good on a lone nut). The descent is
+force-guarded: fingers that come down on something stop there, and the grasp
+fails instead of pressing on.
+"""
 
 from __future__ import annotations
 
@@ -6,19 +13,21 @@ import math
 
 import numpy as np
 
-from domain.frames import rotation_matrix
+from domain.frames import frame_from_normal, rotation_matrix
 from domain.iso_hex import hex_size
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 from primitives.motion.approach import coaxial
 from primitives.motion.transit import transit
 from primitives.primitive import Context, Primitive
+from primitives.skills.explore import CONTACT_N, FINGER_RADIUS, Keepout, clearance, keepouts
 
-OPEN_MARGIN = 0.012  # m beyond the width across flats
+OPEN_MARGIN = 0.006  # m beyond the width across flats: 3 mm each side, over the corners at a 30° yaw error
+WIDTH_TOLERANCE = 0.003  # m of finger opening off the flats at which the grasp is surely not on them
 
 
 class Grasp(Primitive):
-    """Orient the fingers normal to two flats, come down open and close with the grip force."""
+    """Orient the fingers normal to two flats, come down open and close with the nut's grip force."""
 
     name = "grasp"
     tool = ToolName.GRIPPER
@@ -31,19 +40,41 @@ class Grasp(Primitive):
         top = np.asarray(reading.pose.position, dtype=np.float64)
         normal = rotation_matrix(reading.pose.orientation)[:, 2]
         side_yaw = ctx.memory.of(reading.fastener_id).yaw or 0.0
-        yaw = side_yaw + math.pi / 2  # the fingers close along tool x, normal to a pair of flats
-        ctx.guard.grip(dims.s + OPEN_MARGIN, ctx.config.grip_force)
+        base = frame_from_normal(normal)
+        opening = dims.s + OPEN_MARGIN
+        around = keepouts(ctx, reading, top, normal, base)
+        yaw = closing_yaw(side_yaw, opening, around)  # the fingers close along tool x
+        force = ctx.config.nut_grip_force(reading.size)
+        ctx.guard.grip(opening, force)
         transit(ctx.guard, coaxial(top, normal, yaw, 0.01), approach=0.03)
         ctx.backend.wait(0.15)
-        ctx.guard.move(coaxial(top, normal, yaw, -0.5 * dims.m), speed=0.02)
-        ctx.guard.grip(0.0, ctx.config.grip_force)
+        down = ctx.guard.move(coaxial(top, normal, yaw, -0.5 * dims.m), speed=0.02, force_limit=CONTACT_N)
+        if down.stopped_by_force:
+            ctx.guard.move(coaxial(top, normal, yaw, 0.01), speed=0.02, force_limit=1e4)
+            fid, peak = reading.fastener_id, down.max_force
+            why = f"the open fingers came down on something above {fid} ({peak:.0f} N)"
+            return Outcome(OutcomeStatus.FAILED, reason=why)
+        ctx.guard.grip(0.0, force)
         ctx.backend.wait(0.3)
         state = ctx.backend.gripper()
         ctx.recorder.sample(grip_width=state.width, grip_force=state.force)
         error = abs(state.width - dims.s)
-        prob = float(np.clip(1.0 - error / 0.003, 0.02, 0.98))
+        prob = float(np.clip(1.0 - error / WIDTH_TOLERANCE, 0.02, 0.98))
         updated = reading.updated(grasp_prob=prob)
         reason = (
             f"fingers {state.width * 1000:.1f} mm apart on {dims.s * 1000:.0f} mm flats, {state.force:.0f} N"
         )
         return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(updated,))
+
+
+def closing_yaw(side_yaw: float, opening: float, around: list[Keepout]) -> float:
+    """Return the tool yaw (fingers closing along tool x, normal to two flats) farthest from ``around``."""
+    reach = opening / 2 + FINGER_RADIUS  # each open finger's centre from the nut's axis
+
+    def margin(yaw: float) -> float:
+        x = np.array([math.cos(yaw), math.sin(yaw)])
+        fingers = (reach * x, -reach * x)
+        return min((clearance((f, f), k) for f in fingers for k in around), default=math.inf)
+
+    flats = [side_yaw + math.pi / 2 + k * math.pi / 3 for k in range(3)]
+    return max(flats, key=margin)

@@ -33,6 +33,9 @@ from primitives.primitive import Context, Primitive
 FloatArray = NDArray[np.float64]
 DRAWING_HEIGHT_STD = 0.0003  # m, the cover plane's height in the pack drawing
 OBSTRUCTED = 0.12  # fraction of the tool footprint above the head that means "something lies over it"
+# loose cables and foam rest only on covers facing up (the scenario schema puts obstacles on horizontal
+# covers only): over a fastener on a wall nothing can be pushed off, so no push is planned there
+RESTING = 0.7  # cos of the largest cover tilt from level an obstacle can lie on (45°)
 
 
 @dataclass
@@ -143,7 +146,8 @@ class Locate(Primitive):
         fid = reading.fastener_id
         obstruction = result.obstruction()
         obstacle = f"obstacle-{fid}"
-        if obstruction >= OBSTRUCTED:
+        pushable = obstruction >= OBSTRUCTED and float(result.kalman.normal[2]) >= RESTING
+        if pushable:
             ctx.memory.obstacles[obstacle] = fid
         over = {name: 0.97 for name, under in ctx.memory.obstacles.items() if under == fid}
         if obstruction < OBSTRUCTED:
@@ -152,7 +156,7 @@ class Locate(Primitive):
         clear = float(np.clip(1.0 - obstruction / OBSTRUCTED, 0.02, 0.98))
         sensed = reading.updated(clear_prob=clear, clearance_evidence=result.clearance())
         kalman = result.kalman
-        if not result.seen and obstruction >= OBSTRUCTED:
+        if not result.seen and pushable:
             # the head is hidden: keep the drawing's estimate, good enough to push the obstacle off
             pose = pose_at(kalman.position, frame_from_normal(kalman.normal))
             hidden = sensed.updated(pose=pose, pose_std_mm=1.0, obstacle_probs=over)

@@ -1,0 +1,63 @@
+"""The gripper path on the simulator: sound hand-tight nuts come off and land in the bin (slow)."""
+
+import pytest
+
+from api.run_program import run_library_scenario, run_scenario
+from planner.trace import FastenerOutcome
+from primitives.robot_executor import RobotExecutor
+from sim.scenario import parse_scenario
+from sim.world import build_backend
+
+pytestmark = pytest.mark.slow
+
+HAND_TIGHT = "engaged_length_mm: 6.0, breakaway_torque: 0.2, running_torque: 0.04"
+TOP = "tool: {start: gripper}\ncovers: [{id: top, center: [0.0, 0.0, 0.1], size: [0.3, 0.2]}]\n"
+PACKS = {
+    "lone M12": TOP + f"fasteners: [{{id: n1, kind: nut, size: M12, cover: top, {HAND_TIGHT}}}]\n",
+    "two M8 30 mm apart": TOP + (
+        "fasteners:\n"
+        f"  - {{id: n1, kind: nut, size: M8, cover: top, at: [-0.015, 0.0], {HAND_TIGHT}}}\n"
+        f"  - {{id: n2, kind: nut, size: M8, cover: top, at: [0.015, 0.0], {HAND_TIGHT}}}\n"
+    ),
+    "M10 on a wall": (
+        "tool: {start: gripper}\ntray: {height: 0.096}\n"
+        "covers: [{id: side, center: [0.304, 0.0, 0.048], normal: '+x', size: [0.36, 0.08]}]\n"
+        f"fasteners: [{{id: n1, kind: nut, size: M10, cover: side, {HAND_TIGHT}}}]\n"
+    ),
+}
+
+
+def test_a_left_hand_nut_is_turned_off_left_hand_and_lands_in_the_bin() -> None:
+    result = run_library_scenario("nut_m8_left_hand")
+    trace, truth = result.trace, result.world_truth()
+    (nut,) = trace.fasteners
+    assert nut.outcome is FastenerOutcome.REMOVED
+    assert truth.in_bin == (nut.id,)
+    turns = [s.outcome_reason for s in trace.steps if s.action and s.action.startswith("(unfasten")]
+    assert turns and turns[-1].endswith("left-hand")
+
+
+@pytest.mark.parametrize("pack", sorted(PACKS))
+def test_sound_hand_tight_nuts_are_removed(pack: str) -> None:
+    scenario = parse_scenario(f"name: nuts\n{PACKS[pack]}", source=pack)
+    result = run_scenario(scenario)
+    trace, truth = result.trace, result.world_truth()
+    assert all(f.outcome is FastenerOutcome.REMOVED for f in trace.fasteners), [
+        (f.id, f.outcome, f.reason) for f in trace.fasteners
+    ]
+    assert sorted(truth.in_bin) == sorted(f.id for f in trace.fasteners)
+
+
+@pytest.mark.parametrize("size", ["M12", "M20"])
+def test_a_lone_nuts_stud_is_no_obstacle(size: str) -> None:
+    text = TOP + f"fasteners: [{{id: n1, kind: nut, size: {size}, cover: top, {HAND_TIGHT}}}]\n"
+    backend = build_backend(parse_scenario(f"name: lone\n{text}"))
+    try:
+        executor = RobotExecutor(backend)  # the classical detector and the geometric rule's evidence
+        out = executor.execute("locate", ("n1",), executor.initial_observation())
+        (reading,) = out.readings
+        assert out.ok and out.obstacles == ()
+        assert reading.clearance_evidence is not None and reading.clearance_evidence.obstruction < 0.01
+        assert reading.clear_prob is not None and reading.clear_prob >= 0.8  # target-clear's threshold
+    finally:
+        backend.close()
