@@ -179,6 +179,12 @@ class HardCase:
     scenario: str
     tool: ToolName
     motion: Callable[[PyBulletBackend], tuple[Pose, Pose, float]]  # start, goal, commanded speed
+    limits: ProtectiveLimits = ProtectiveLimits(force=80.0, skill="bench", phase="hard contact")
+
+
+def _socket_onto_cover(backend: PyBulletBackend) -> tuple[Pose, Pose, float]:
+    start, goal, _ = _cover_from_above(backend)
+    return start, goal, 0.03
 
 
 def _cover_from_above(backend: PyBulletBackend) -> tuple[Pose, Pose, float]:
@@ -204,20 +210,24 @@ HARD_CASES = (
     HardCase("fingers sideways into a nut on its stud at 0.1 m/s", "nut_m8_single", ToolName.GRIPPER,
              _head_sideways),
     HardCase("arm: socket sideways into a head at 0.1 m/s", "m10_arm", ToolName.NUT_RUNNER, _head_sideways),
+    # the drives push with 40 N, past this sleeve limit: a breach the controller must stop
+    HardCase("socket pressed on the cover past a 10 N sleeve limit at 30 mm/s", "m10_single",
+             ToolName.NUT_RUNNER, _socket_onto_cover,
+             ProtectiveLimits(force=80.0, sleeve=10.0, skill="bench", phase="hard contact")),
 )
 
 
 def _hard_rows(seed: int, progress: Progress | None) -> list[BenchRow]:
     rows = []
-    limits = ProtectiveLimits(force=80.0, skill="bench", phase="hard contact")
     for case in HARD_CASES:
         for mode, guarded in MODES.items():
             if progress is not None:
                 progress(f"{case.name} · {mode}")
-            peak, stop_ms = _hard_contact(case, seed, guarded, limits)
+            peak, stop_ms = _hard_contact(case, seed, guarded, case.limits)
             label = f"{case.name} · {mode}"
-            detail = f"{peak:.0f} N at {limits.force:g} N"
-            rows.append(BenchRow("hard contact: peak / limit", label, peak / limits.force, "×",
+            limit = min(case.limits.force, case.limits.sleeve)
+            detail = f"{peak:.1f} N at {limit:g} N"
+            rows.append(BenchRow("hard contact: peak / limit", label, peak / limit, "×",
                                  PEAK_RATIO if guarded else None, detail=detail))
             if stop_ms is not None:
                 rows.append(BenchRow("hard contact: breach to stop", label, stop_ms, "ms", STOP_MS))
@@ -227,7 +237,11 @@ def _hard_rows(seed: int, progress: Progress | None) -> list[BenchRow]:
 def _hard_contact(
     case: HardCase, seed: int, guarded: bool, limits: ProtectiveLimits
 ) -> tuple[float, float | None]:
-    """Run one hard case; return the peak raw contact force and the breach-to-stop time (if stopped)."""
+    """Run one hard case; return the peak and the breach-to-stop time (if stopped).
+
+    The peak is the breached reading's when the controller stopped the motion, else the largest raw
+    contact force.
+    """
     backend = build_backend(load_scenario(case.scenario), seed, guarded=guarded)
     try:
         backend.change_tool(case.tool)
@@ -243,8 +257,8 @@ def _hard_contact(
         try:
             backend.move_tool(goal, speed=speed, force_limit=1e4)
             backend.wait(0.05)
-        except ProtectiveStopError as exc:
-            return max(exc.stop.peak, backend.take_peak_force()), 1000 * exc.stop.seconds_to_stop
+        except ProtectiveStopError as exc:  # the reading that breached, at its peak
+            return exc.stop.peak, 1000 * exc.stop.seconds_to_stop
         return backend.take_peak_force(), None
     finally:
         backend.close()
