@@ -76,7 +76,7 @@ def test_table_has_title_rows_verdicts_and_targets_line() -> None:
     for header in ("metric", "case", "value", "unit", "target", "detail"):
         assert header in text
     rtf_line = next(line for line in text.splitlines() if "real-time factor" in line)
-    assert "7.7" in rtf_line and "≥ 5" in rtf_line and "ok" in rtf_line and "4041 steps" in rtf_line
+    assert "7.65" in rtf_line and "≥ 5" in rtf_line and "ok" in rtf_line and "4041 steps" in rtf_line
     frame_line = next(line for line in text.splitlines() if "RGB-D frame" in line)
     assert "60" in frame_line and "≤ 50" in frame_line and "miss" in frame_line
     build_line = next(line for line in text.splitlines() if "scene build" in line)
@@ -89,6 +89,6 @@ def test_values_get_the_decimals_of_their_unit() -> None:
     assert format_value(72.579, "ms") == "72.58"
     assert format_value(0.3812, "mm") == "0.381"
     assert format_value(0.01734, "rad") == "0.0173"
-    assert format_value(7.652, "×") == "7.7"
+    assert format_value(7.652, "×") == "7.65"
     assert format_value(81, "actions") == "81"
     assert format_target(RTF) == "≥ 5" and format_target(FRAME) == "≤ 50" and format_target(BUILD) == ""

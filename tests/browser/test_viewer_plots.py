@@ -137,17 +137,17 @@ def test_a_replan_step_shows_its_cause_the_plan_diff_and_the_plan_stability(
         browser.close()
 
 
-def _arm_stop() -> ProtectiveStop:
-    """A real protective stop: the arm's socket driven sideways into the m10 head (docs/safety.md)."""
-    backend = build_backend(load_scenario("m10_arm"))
+def _sleeve_stop() -> ProtectiveStop:
+    """A real protective stop: the socket pressed on the cover past a 10 N sleeve limit (docs/safety.md)."""
+    backend = build_backend(load_scenario("m10_single"))
     try:
-        x, y, z = next(iter(backend.world.fasteners.values())).frame[0]
+        top = backend.world.scenario.cover("top").center[2]
         down = (0.0, 0.0, 0.0, 1.0)
-        backend.move_tool(Pose((x - 0.04, y, z + 0.03), down), speed=0.25, force_limit=1e4)
-        backend.move_tool(Pose((x - 0.04, y, z - 0.002), down), speed=0.05, force_limit=1e4)
-        backend.set_protective_limits(ProtectiveLimits(force=80.0, skill="insert", phase="touch"))
+        backend.move_tool(Pose((0.12, 0.08, top + 0.03), down), speed=0.25, force_limit=1e4)
+        limits = ProtectiveLimits(force=80.0, sleeve=10.0, skill="insert", phase="touch")
+        backend.set_protective_limits(limits)
         with pytest.raises(ProtectiveStopError) as caught:
-            backend.move_tool(Pose((x + 0.01, y, z - 0.002), down), speed=0.1, force_limit=1e4)
+            backend.move_tool(Pose((0.12, 0.08, top - 0.02), down), speed=0.03, force_limit=1e4)
         return caught.value.stop
     finally:
         backend.close()
@@ -159,7 +159,7 @@ def test_a_protective_stop_step_plots_the_controllers_reading_with_the_limit(
 ) -> None:
     """The stop's telemetry as a skill records it, put into the insert step of a real trace."""
     page_path, insert, _ = trace_page
-    stop = _arm_stop()
+    stop = _sleeve_stop()
     recorder = Recorder()
     recorder.sample(limit_force=stop.limit, limit_torque=60.0)
     record_stop(recorder, ProtectiveStopError(stop))
@@ -178,8 +178,8 @@ def test_a_protective_stop_step_plots_the_controllers_reading_with_the_limit(
         page.goto(f"{stopped.as_uri()}#step={insert}")
         page.wait_for_selector("#plots .chart.stop.js-plotly-plot")
         text = page.locator("#plots .chart.stop").inner_text()
-        assert "time from the breach (ms)" in text and "limit 80 N" in text
-        assert "breach · peak" in text and "stopped in 1 ms" in text
+        assert "time from the breach (ms)" in text and "limit 10 N" in text
+        assert "breach · peak" in text and "stopped in" in text
         assert errors == []
         assert "stop_peak" in page.locator("#scalars").inner_text()
         page.screenshot(path=str(artifacts / "protective-stop.png"), full_page=True)

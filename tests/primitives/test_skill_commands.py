@@ -18,12 +18,12 @@ def test_run_json_summary_and_trace_file(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     summary = json.loads(result.stdout.strip().splitlines()[-1])
     assert set(summary) == {
-        "status", "scenario", "seed", "fasteners", "removed", "handed_over", "replans", "sim_seconds",
-        "wall_seconds",
+        "status", "scenario", "seed", "fasteners", "false_removals", "removed", "handed_over", "replans",
+        "sim_seconds", "wall_seconds",
     }
     assert (summary["status"], summary["scenario"], summary["seed"]) == ("completed", "m10_single", 1)
     (fastener,) = summary["fasteners"]
-    assert set(fastener) == {"id", "kind", "size", "outcome", "steps", "sim_seconds", "reason"}
+    assert set(fastener) == {"id", "kind", "size", "outcome", "steps", "sim_seconds", "reason", "truth"}
     assert summary["removed"] == 1 and fastener["outcome"] == "removed"
     assert json.loads(trace.read_text())["removed"] == 1
     assert trace.with_suffix(".html").exists()

@@ -31,15 +31,15 @@ def unfasten_in(scenario: str, models: SkillModels | None = None) -> Outcome:
 
 
 # what the skill decided before its rules became the ThreadRule judge (same scenarios and seeds);
-# the times are those of the guarded cell, whose force-limited drives follow the screw out a few
-# milliseconds differently (docs/safety.md)
+# the times and the peak torque are those of the guarded cell, whose force-limited drives and
+# near-work speeds follow the screw out a little differently (docs/safety.md)
 BEFORE = {
-    "m10_single": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev, 11.9 mm travel, peak 22.0 N·m", 4.437),
+    "m10_single": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev, 11.9 mm travel, peak 24.0 N·m", 4.442),
     "m10_seized": (OutcomeStatus.FAULT, Fault.SEIZED,
                    "seized: no rotation at the 60 N·m tool limit either way", 1.475),
     "m10_stripped": (OutcomeStatus.FAULT, Fault.STRIPPED,
-                     "stripped: turned 5.6 rev with 0.5 mm travel", 2.815),
-    "m10_cross_threaded": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev", 4.438),
+                     "stripped: turned 5.6 rev with 0.5 mm travel", 2.808),
+    "m10_cross_threaded": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev", 4.440),
 }
 
 

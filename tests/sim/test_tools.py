@@ -167,7 +167,13 @@ def test_joint_torques_carry_gravity_and_noise(m10: PyBulletBackend) -> None:
     m10.wait(0.05)
     efforts = m10.joint_torques()
     assert len(efforts) == 6
-    assert efforts[2] > 10.0  # the z slide holds the tool up against gravity
+    assert abs(efforts[2]) < 2.0  # the controller carries the slides' weight (docs/safety.md)
+    unguarded = build_backend(load_scenario("m10_single"), guarded=False)
+    try:
+        unguarded.wait(0.05)
+        assert unguarded.joint_torques()[2] > 10.0  # without it the z slide holds the tool up
+    finally:
+        unguarded.close()
 
 
 def test_pushing_the_cable_off_the_head() -> None:
