@@ -109,17 +109,9 @@ def bench_pack(
     """Every library scenario through the loop: removed / handed over / wrongly reported per fault kind."""
     from api.bench.pack import run_pack_bench
     from api.bench.report import print_report, progress_printer
-    from domain.errors import UnknownNameError, lookup
-    from predicates.grounding import GROUNDING_MODES
 
     names = [s for s in scenarios.split(",") if s]
-    modes = [g for g in grounding.split(",") if g]
-    try:
-        for mode in modes:
-            lookup({m: m for m in GROUNDING_MODES}, mode, "grounding mode")
-    except UnknownNameError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from exc
+    modes = _modes(grounding)
     print_report(run_pack_bench(names, progress_printer(not as_json), modes), as_json)
 
 
