@@ -16,6 +16,7 @@ import threading
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 
 from unified_planning.exceptions import UPException
 from unified_planning.model import Problem
@@ -35,7 +36,7 @@ from domain.ground_action import GroundAction
 from domain.state import Belief, Fact, State
 from planner.action_costs import without_costs
 from planner.engines import DEFAULT_ENGINE, SOLVED, Phase, SolveResult, solve, to_up_plan
-from planner.explanation import PlanExplanation, explain_plan, explain_strips
+from planner.explanation import ConditionCheck, PlanExplanation, explain_plan, explain_strips
 from planner.goal_reachability import RelaxedReachability, Unreachable
 from planner.ipc_plan import ipc_plan_text
 from planner.pack_planner import PackPlanner, Template
@@ -317,6 +318,15 @@ def _timings(read: float, planned: float, total: float) -> TimingsPublic:
     )
 
 
+@lru_cache(maxsize=4096)
+def _conditions_public(checks: tuple[ConditionCheck, ...]) -> tuple[ConditionPublic, ...]:
+    """Copy precondition checks into response models (memoised: a plan repeats its schemas' checks).
+
+    The models are shared between answers; nothing mutates a response model once built.
+    """
+    return tuple(ConditionPublic.model_construct(condition=c.condition, holds=c.holds) for c in checks)
+
+
 def _explanation_public(explanation: PlanExplanation | None) -> ExplanationPublic | None:
     """Copy an explanation into response models; its fields are typed already, so skip validation."""
     if explanation is None:
@@ -328,10 +338,7 @@ def _explanation_public(explanation: PlanExplanation | None) -> ExplanationPubli
             StepPublic.model_construct(
                 index=s.index,
                 action=s.action,
-                preconditions=[
-                    ConditionPublic.model_construct(condition=c.condition, holds=c.holds)
-                    for c in s.preconditions
-                ],
+                preconditions=list(_conditions_public(s.preconditions)),
                 achieves=list(s.achieves),
                 serves=list(s.serves),
             )

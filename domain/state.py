@@ -11,10 +11,33 @@ DEFAULT_THRESHOLD = 0.8
 
 @dataclass(frozen=True, order=True)
 class Fact:
-    """A ground atom, e.g. ``Fact("located", ("s1",))``."""
+    """A ground atom, e.g. ``Fact("located", ("s1",))``.
+
+    Facts live in the planner's sets, hashed and compared millions of times per plan request,
+    so the hash is computed once and equality looks at it first; a pickled fact recomputes it,
+    because string hashes differ between processes.
+    """
 
     predicate: str
     args: tuple[str, ...] = ()
+    _hash: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_hash", hash((self.predicate, self.args)))
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        if other.__class__ is not Fact:
+            return NotImplemented
+        assert isinstance(other, Fact)
+        return self._hash == other._hash and self.predicate == other.predicate and self.args == other.args
+
+    def __reduce__(self) -> tuple[type[Fact], tuple[str, tuple[str, ...]]]:
+        return Fact, (self.predicate, self.args)
 
     def __str__(self) -> str:
         return f"({' '.join((self.predicate, *self.args))})"

@@ -41,6 +41,7 @@ from domain.errors import UnfastenError, UnknownNameError, UnsupportedPddlError,
 from domain.ground_action import GroundAction
 from planner.action_costs import ACCEPTED, check_integral, cost_metric
 from planner.engine_registry import DEFAULT_ENGINE, ENGINES, EngineSpec
+from planner.sealed_problem import sealed
 
 ups.get_environment().credits_stream = None
 
@@ -113,7 +114,7 @@ def compile_for(
     """Apply the compilations ``engine`` needs for ``problem``; raise UnsupportedPddlError if none suffice."""
     spec = lookup(ENGINES, engine, "engine")
     results: list[CompilerResult] = []
-    current = problem
+    current = sealed(problem)  # the kind is read at every check below: walk it once per problem
     with ups.OneshotPlanner(name=engine) as planner:
         for label, present, kind in COMPILATIONS:
             if not _missing(planner, spec, current.kind):
@@ -123,7 +124,7 @@ def compile_for(
             phase("grounding" if kind is CompilationKind.GROUNDING else f"compiling away {label}")
             result = _compiled(current, kind, label, engine)
             results.append(result)
-            current = result.problem  # type: ignore[assignment]
+            current = sealed(result.problem)  # type: ignore[arg-type]
         missing = _missing(planner, spec, current.kind)
     if missing:
         named = ", ".join(missing)
@@ -173,7 +174,8 @@ def solve(
 ) -> SolveResult:
     """Plan for ``problem`` with ``engine`` within ``time_limit`` seconds, validated before it is returned.
 
-    ``phase`` is told each step (compiling, solving, validating) as it starts.
+    ``phase`` is told each step (compiling, solving, validating) as it starts. The problem is
+    sealed (:mod:`planner.sealed_problem`): it must not be changed afterwards.
     """
     with _UP_CALLS:
         return _solve(problem, engine, time_limit, phase)

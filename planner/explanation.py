@@ -207,49 +207,69 @@ def _serves(
 def explain_strips(
     model: StripsModel, facts: frozenset[Fact], plan: Sequence[GroundAction], goal: Sequence[Fact]
 ) -> PlanExplanation:
-    """Explain a STRIPS plan from the true ``facts``, by the rules of :func:`explain_plan`."""
-    states = [facts]
-    effects = []
-    for action in plan:
-        eff = model.effects(action)
-        if not eff.applicable(states[-1]):
-            effects.append(eff)
-            break
-        effects.append(eff)
-        states.append(eff.apply(states[-1]))
-    steps_done = len(states) - 1
-    # what a step changed, from its (small) effect sets rather than by comparing whole states
-    changed = [
-        (e.add - before) | ((e.delete - e.add) & before)
-        for e, before in zip(effects[:steps_done], states[:steps_done], strict=True)
-    ]
+    """Explain a STRIPS plan from the true ``facts``, by the rules of :func:`explain_plan`.
+
+    One mutable set walks the plan, and each step records only what it changed: the cost is the
+    plan's effects, not a copy of the whole state per step.
+    """
+    current = set(facts)
     goals = frozenset(goal)
-    achieves = [
-        [g for g in goal if g in hit and g in states[i + 1]] if (hit := changed[i] & goals) else []
-        for i in range(steps_done)
-    ]
-    achieves += [[] for _ in range(len(effects) - steps_done)]
+    effects = []
+    changed: list[frozenset[Fact]] = []
+    achieves: list[list[Fact]] = []
+    failed: frozenset[Fact] | None = None  # the state before an inapplicable step
+    last_change: dict[Fact, int] = {}  # the latest step so far that changed each atom
+    supporters: list[set[int]] = []  # per step: the steps that established its preconditions
+    for index, action in enumerate(plan):
+        eff = model.effects(action)
+        effects.append(eff)
+        if not (eff.pre_pos <= current and current.isdisjoint(eff.pre_neg)):
+            failed = frozenset(current)
+            achieves.append([])
+            break
+        # a precondition the initial state did not satisfy was established by its last changer
+        established = (eff.pre_pos - facts) | (eff.pre_neg & facts)
+        supporters.append({last_change[a] for a in established if a in last_change})
+        # what a step changed, from its (small) effect sets rather than by comparing whole states
+        step_changed = (eff.add - current) | ((eff.delete - eff.add) & current)
+        current.difference_update(eff.delete)
+        current.update(eff.add)
+        changed.append(step_changed)
+        for atom in step_changed:
+            last_change[atom] = index
+        hit = step_changed & goals
+        achieves.append([g for g in goal if g in hit and g in current] if hit else [])
+    steps_done = len(changed)
     serves = [set(a) for a in achieves]
     for j in range(steps_done - 1, -1, -1):
-        if not serves[j]:
-            continue
-        established = (effects[j].pre_pos - facts) | (effects[j].pre_neg & facts)
-        for atom in established:
-            supporter = next((i for i in range(j - 1, -1, -1) if atom in changed[i]), None)
-            if supporter is not None:
+        if serves[j]:
+            for supporter in supporters[j]:
                 serves[supporter] |= serves[j]
     text = {g: str(g) for g in goal}
+    served: dict[frozenset[Fact], tuple[str, ...]] = {}  # steps of one fastener serve the same goals
+
+    def served_text(goals_served: set[Fact]) -> tuple[str, ...]:
+        key = frozenset(goals_served)
+        if key not in served:
+            served[key] = tuple(text[g] for g in goal if g in key)
+        return served[key]
+
     steps = tuple(
         ActionExplanation(
             index=i,
             action=str(plan[i]),
-            preconditions=_strips_checks(eff.pre_pos, eff.pre_neg, states[i]),
+            # an applied step's preconditions all held (that is what applicable means)
+            preconditions=(
+                _all_held(eff.pre_pos, eff.pre_neg)
+                if failed is None or i < steps_done
+                else _strips_checks(eff.pre_pos, eff.pre_neg, failed)
+            ),
             achieves=tuple(text[g] for g in achieves[i]),
-            serves=tuple(text[g] for g in goal if g in serves[i]),
+            serves=served_text(serves[i]),
         )
         for i, eff in enumerate(effects)
     )
-    reached = steps_done == len(plan) and all(g in states[-1] for g in goal)
+    reached = steps_done == len(plan) and all(g in current for g in goal)
     return PlanExplanation(goals=tuple(text[g] for g in goal), steps=steps, goals_reached=reached)
 
 
@@ -259,6 +279,12 @@ def _strips_checks(
     return tuple(
         ConditionCheck(text, (f in facts) == wanted) for text, f, wanted in _rendered(positive, negative)
     )
+
+
+@lru_cache(maxsize=4096)
+def _all_held(positive: frozenset[Fact], negative: frozenset[Fact]) -> tuple[ConditionCheck, ...]:
+    """Return the checks of preconditions that all held (memoised: a plan repeats its schemas)."""
+    return tuple(ConditionCheck(text, True) for text, _, _ in _rendered(positive, negative))
 
 
 @lru_cache(maxsize=4096)

@@ -94,18 +94,23 @@ class ParsedDomains:
 
     unified-planning's reader spends most of a small request in pyparsing's pass over the
     domain; a service sees the same domain again and again. The cache keeps that pass's
-    result (pyparsing ``ParseResults``, plain data) and builds each problem from it afresh,
-    with a reader of its own, as ``PDDLReader.parse_problem_string`` does.
+    result (pyparsing ``ParseResults``, plain data) and builds each problem from it afresh, as
+    ``PDDLReader.parse_problem_string`` does; its one reader is reused, so a ParsedDomains
+    serves one thread (a solve worker has one).
     """
 
     def __init__(self, size: int = 16) -> None:
         self.size = size
         self._parsed: OrderedDict[str, Any] = OrderedDict()
         self.hits = 0
+        self._reader: PDDLReader | None = None  # its pyparsing grammar takes ~10 ms to build
 
     def parse(self, domain_text: str, problem_text: str) -> up_model.Problem:
         """Return the problem of ``domain_text`` and ``problem_text``; the reader's errors pass."""
-        reader = PDDLReader()
+        if self._reader is None:
+            self._reader = PDDLReader()
+        reader = self._reader
+        reader._totalcost = None  # the one thing a reader keeps of the problem it read last
         domain = domain_text.replace("\t", " ").lower()
         key = hashlib.sha256(domain.encode()).hexdigest()
         parsed = self._parsed.get(key)

@@ -19,6 +19,7 @@ from domain.state import Fact
 # An atom template: predicate and, per argument, ("param", index) or ("const", name).
 Term = tuple[str, int | str]
 AtomTemplate = tuple[str, tuple[Term, ...]]
+MEMO_LIMIT = 200_000  # ground actions whose effects are kept (a few hundred bytes each)
 
 
 @dataclass(frozen=True)
@@ -33,12 +34,19 @@ class ActionSchema:
     add: tuple[AtomTemplate, ...]
     delete: tuple[AtomTemplate, ...]
 
-    def bind(self, templates: Iterable[AtomTemplate], args: Sequence[str]) -> frozenset[Fact]:
-        """Instantiate atom templates with the action's arguments."""
-        return frozenset(
+    def bind(
+        self, templates: Iterable[AtomTemplate], args: Sequence[str], interned: dict[Fact, Fact]
+    ) -> frozenset[Fact]:
+        """Instantiate atom templates with the action's arguments, one object per distinct fact.
+
+        Sharing one object per fact across actions lets set lookups between effects of
+        different steps stop at identity instead of comparing field by field.
+        """
+        facts = (
             Fact(pred, tuple(args[int(v)] if kind == "param" else str(v) for kind, v in terms))
             for pred, terms in templates
         )
+        return frozenset(interned.setdefault(f, f) for f in facts)
 
 
 @dataclass(frozen=True)
@@ -66,6 +74,7 @@ class StripsModel:
         self.schemas: dict[str, ActionSchema] = {a.name: _schema(a) for a in problem.actions}
         self.predicates: tuple[str, ...] = tuple(f.name for f in problem.fluents)
         self._cache: dict[GroundAction, GroundEffects] = {}
+        self._facts: dict[Fact, Fact] = {}
 
     def effects(self, action: GroundAction) -> GroundEffects:
         """Return the ground preconditions and effects of ``action`` (memoised)."""
@@ -79,27 +88,35 @@ class StripsModel:
             raise PlanValidationError(
                 f"{action} takes {len(schema.parameters)} arguments ({', '.join(schema.parameters)})"
             )
+        if len(self._cache) >= MEMO_LIMIT:  # a long-lived service meets unboundedly many names
+            self._cache.clear()
+            self._facts.clear()
         ground = GroundEffects(
-            schema.bind(schema.pre_pos, action.args),
-            schema.bind(schema.pre_neg, action.args),
-            schema.bind(schema.add, action.args),
-            schema.bind(schema.delete, action.args),
+            schema.bind(schema.pre_pos, action.args, self._facts),
+            schema.bind(schema.pre_neg, action.args, self._facts),
+            schema.bind(schema.add, action.args, self._facts),
+            schema.bind(schema.delete, action.args, self._facts),
         )
         self._cache[action] = ground
         return ground
 
     def simulate(self, facts: frozenset[Fact], plan: Sequence[GroundAction]) -> frozenset[Fact]:
-        """Apply ``plan`` from ``facts``; raise PlanValidationError at the first inapplicable step."""
+        """Apply ``plan`` from ``facts``; raise PlanValidationError at the first inapplicable step.
+
+        One mutable set walks the plan: a step costs its effects, not a copy of the whole state.
+        """
+        current = set(facts)
         for index, action in enumerate(plan):
             eff = self.effects(action)
-            if not eff.applicable(facts):
-                missing = sorted(map(str, eff.pre_pos - facts))
-                forbidden = sorted(map(str, eff.pre_neg & facts))
+            if not (eff.pre_pos <= current and current.isdisjoint(eff.pre_neg)):
+                missing = sorted(map(str, eff.pre_pos - current))
+                forbidden = sorted(map(str, eff.pre_neg & current))
                 raise PlanValidationError(
                     f"step {index} {action} not applicable: missing {missing}, forbidden {forbidden}"
                 )
-            facts = eff.apply(facts)
-        return facts
+            current.difference_update(eff.delete)
+            current.update(eff.add)
+        return frozenset(current)
 
     def check(self, facts: frozenset[Fact], plan: Sequence[GroundAction], goal: Iterable[Fact]) -> None:
         """Raise PlanValidationError unless ``plan`` is applicable and reaches ``goal``."""

@@ -118,3 +118,15 @@ def test_strips_explanation_stops_at_an_inapplicable_step() -> None:
     )
     assert len(explanation.steps) == 1 and not explanation.steps[0].applicable
     assert not explanation.goals_reached
+
+
+def test_the_strips_memo_forgets_past_its_limit_and_answers_the_same(monkeypatch: pytest.MonkeyPatch) -> None:
+    import planner.strips_model as strips_model
+
+    model = DomainModel().strips
+    action = GroundAction("locate", ("s1",))
+    before = model.effects(action)
+    monkeypatch.setattr(strips_model, "MEMO_LIMIT", 1)
+    other = model.effects(GroundAction("locate", ("s2",)))  # full: the memo is cleared first
+    again = model.effects(action)
+    assert again == before and again is not before and other != before
