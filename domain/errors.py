@@ -194,6 +194,10 @@ class CampaignError(UnfastenError):
     """A campaign that cannot start or go on: a store it cannot open, a Ray cluster it cannot reach."""
 
 
+class BenchError(UnfastenError):
+    """A bench that cannot start: a database server it cannot reach, a database it cannot name."""
+
+
 class RequestRefusedError(UnfastenError):
     """The service refuses a request about its runs (the request was well formed)."""
 

@@ -1,8 +1,9 @@
 """The service bench: plan requests per second and latency on loopback vs in-process planning.
 
-A real server process (uvicorn, SQLite store in a temporary folder) answers plan requests for a
-4- and a 16-fastener state from 1, 8 and 32 concurrent clients (and the PDDL rows of
-:mod:`api.bench.api_pddl`); the same state requests are planned
+A real server process (uvicorn with ``--workers N``, on a throw-away SQLite or PostgreSQL store)
+answers plan requests for a 4- and a 16-fastener state from 1, 8 and 32 concurrent clients (then
+the store rows of :mod:`api.bench.api_store` and the PDDL rows of :mod:`api.bench.api_pddl`);
+the same state requests are planned
 in-process by :class:`~api.plan_service.PlanService`, and the overhead ratio is the service's
 median latency over the in-process median.
 """
@@ -16,6 +17,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from api.bench.api_pddl import pddl_rows, post_load
+from api.bench.api_store import store_rows
+from api.bench.bench_database import bench_database
 from api.bench.bench_row import BenchRow
 from api.bench.percentile import percentile
 from api.bench.report import BenchReport, Progress
@@ -26,9 +29,12 @@ from api.schemas.plans import StatePlanCreate
 CLIENTS = (1, 8, 32)
 SIZES = (4, 16)
 TARGETS = (
-    "targets: ≥ 200 req/s and p99 ≤ 100 ms at 8 clients (4 fasteners); service overhead ≤ 2× in-process"
-    " at the median (the 1-client rows; with more clients the ratio includes queueing behind the others)"
+    "targets (with --workers 2): ≥ 500 req/s and p99 ≤ 50 ms at 8 clients for 4 fasteners, ≥ 300 req/s"
+    " for 16; service overhead ≤ 2× in-process at the median (the 1-client rows; with more clients the"
+    " ratio includes queueing behind the others)"
 )
+# (fasteners, clients) -> (requests/s at least, p99 ms at most) of the rows the targets are set for
+LOADED = {(4, 8): (500.0, 50.0), (16, 8): (300.0, None)}
 REQUESTS = "requests"
 ERRORS = "errors"
 RATE = "requests/s"
@@ -74,10 +80,15 @@ def run_api_bench(
     workers: int = 1,
     progress: Progress | None = None,
     pddl: bool = True,
+    database: str = "sqlite",
 ) -> BenchReport:
-    """Measure every size × concurrency against one server process, then the PDDL rows."""
+    """Measure every size × concurrency against one server, then the store and PDDL rows.
+
+    ``database`` is the server's store (:func:`~api.bench.bench_database.bench_database`):
+    plan requests do not touch it; the store rows read seeded runs from it.
+    """
     rows: list[BenchRow] = []
-    with server_process(workers) as base:
+    with bench_database(database) as url, server_process(workers, url) as base:
         for size in sizes:
             body = state_request(size)
             baseline = in_process_p50(body)
@@ -89,11 +100,16 @@ def run_api_bench(
                 latencies, errors = asyncio.run(post_load(base, body, count, seconds))
                 elapsed = time.perf_counter() - start
                 rows += _rows(size, count, latencies, errors, elapsed, baseline)
+        backend = "PostgreSQL" if url.startswith("postgresql") else "SQLite"
+        if progress is not None:
+            progress(f"run store reads on {backend}")
+        rows += store_rows(base, url, backend, seconds)
         if pddl:
             if progress is not None:
                 progress("small PDDL problems and a bomb")
             rows += pddl_rows(base, seconds)
-    title = f"unfasten bench api (loopback, {workers} server process, {seconds:g} s per row)"
+    processes = f"{workers} server process" + ("es" if workers > 1 else "")
+    title = f"unfasten bench api (loopback, {processes}, {backend} store, {seconds:g} s per row)"
     return BenchReport("api", title, tuple(rows), TARGETS)
 
 
@@ -101,13 +117,13 @@ def _rows(
     size: int, count: int, latencies: list[float], errors: int, elapsed: float, baseline: float
 ) -> list[BenchRow]:
     label, p50 = case(size, count), statistics.median(latencies)
-    loaded = (size, count) == (4, 8)  # the row the throughput and tail targets are set for
+    rate_target, p99_target = LOADED.get((size, count), (None, None))
     return [
         BenchRow(REQUESTS, label, len(latencies), "requests", detail=f"in {elapsed:.2f} s"),
         BenchRow(ERRORS, label, errors, "requests", 0.0, detail="not 200 or not solved"),
-        BenchRow(RATE, label, len(latencies) / elapsed, "1/s", 200.0 if loaded else None, at_least=True),
+        BenchRow(RATE, label, len(latencies) / elapsed, "1/s", rate_target, at_least=True),
         BenchRow(P50, label, p50 * 1000, "ms"),
-        BenchRow(P99, label, percentile(latencies, 0.99) * 1000, "ms", 100.0 if loaded else None),
+        BenchRow(P99, label, percentile(latencies, 0.99) * 1000, "ms", p99_target),
         BenchRow(IN_PROCESS, label, baseline * 1000, "ms", detail="PlanService.plan_state, cache warm"),
         BenchRow(OVERHEAD, label, p50 / baseline, "×", 2.0 if count == 1 else None),
     ]

@@ -23,11 +23,16 @@ def free_port() -> int:
 
 
 @contextmanager
-def server_process(workers: int = 1) -> Iterator[str]:
-    """Start ``unfasten serve`` in a subprocess with a throw-away SQLite store; yield its base URL."""
+def server_process(workers: int = 1, database_url: str | None = None) -> Iterator[str]:
+    """Start ``unfasten serve`` in a subprocess; yield its base URL.
+
+    The store is ``database_url`` (an empty database the caller made, see
+    :mod:`api.bench.bench_database`) or a throw-away SQLite file.
+    """
     port = free_port()
     with tempfile.TemporaryDirectory(prefix="unfasten-bench-") as folder:
-        env = {**os.environ, "UNFASTEN_DATABASE_URL": f"sqlite:///{Path(folder) / 'bench.db'}"}
+        url = database_url or f"sqlite:///{Path(folder) / 'bench.db'}"
+        env = {**os.environ, "UNFASTEN_DATABASE_URL": url}
         env.pop("UNFASTEN_API_KEY", None)
         env.pop("UNFASTEN_PROTECT_READS", None)
         env["UNFASTEN_PLAN_RATE_LIMIT"] = "0"  # the load comes from one address: measure the service

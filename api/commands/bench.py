@@ -44,12 +44,21 @@ def bench_api(
     clients: Annotated[str, typer.Option(help="comma-separated concurrent clients")] = "1,8,32",
     sizes: Annotated[str, typer.Option(help="comma-separated fastener counts")] = "4,16",
     workers: Annotated[int, typer.Option(help="server worker processes", min=1)] = 1,
+    database: Annotated[
+        str, typer.Option(help="the server's store: sqlite, postgres (local server) or a postgresql URL")
+    ] = "sqlite",
 ) -> None:
     """Plan requests/s and p50/p99 latency at 1, 8 and 32 clients on loopback, beside in-process planning."""
     from api.bench.api_service import run_api_bench
     from api.bench.report import print_report, progress_printer
+    from domain.errors import BenchError
 
-    report = run_api_bench(_ints(clients), _ints(sizes), seconds, workers, progress_printer(not as_json))
+    try:
+        report = run_api_bench(
+            _ints(clients), _ints(sizes), seconds, workers, progress_printer(not as_json), database=database
+        )
+    except BenchError as error:
+        raise typer.BadParameter(str(error), param_hint="--database") from None
     print_report(report, as_json)
 
 
