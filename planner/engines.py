@@ -29,6 +29,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
+from pathlib import Path
 
 import unified_planning.shortcuts as ups
 from unified_planning.engines import CompilationKind, PlanGenerationResultStatus, ValidationResultStatus
@@ -105,6 +106,7 @@ class SolveResult:
         return self.status in SOLVED
 
 
+LEAN_DRIVER = Path(__file__).with_name("fd_lean_driver.py")
 _UP_CALLS = threading.RLock()  # a worker process has one thread: never contended there
 
 
@@ -259,7 +261,7 @@ def _solve_here(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # engines warn that they ignore output streams
         with ups.OneshotPlanner(name=engine) as planner:
-            _own_sas_file(planner)
+            _lean_driver(planner)
             # compile_for checked the kind, the costs this engine reads natively included
             planner.skip_checks = _native_costs(ENGINES[engine], compiled)
             try:
@@ -279,23 +281,27 @@ def _solve_here(
     ]
 
 
-def _own_sas_file(planner: object) -> None:
-    """Make fast-downward write its translation beside the call's plan file, not into the CWD.
+def _lean_driver(planner: object) -> None:
+    """Run Fast Downward through the lean driver, writing its translation beside the plan file.
 
     unified-planning's PDDL planners run each call in a temporary folder (domain, problem and
     plan file), but Fast Downward's driver writes the translated task to ``output.sas`` in the
     working directory by default (``--sas-file``, www.fast-downward.org/PlannerUsage), so two
-    calls in one folder read each other's translation. The override is on this instance only.
+    calls in one folder read each other's translation. The driver itself is replaced by
+    :mod:`planner.fd_lean_driver` (same translator and search, one interpreter start-up instead
+    of three). The override is on this instance only.
     """
     base_cmd = getattr(planner, "_base_cmd", None)
     if base_cmd is None:
         return
 
-    def with_sas_file(plan_filename: str) -> list[str]:
+    def lean_with_sas_file(plan_filename: str) -> list[str]:
         command: list[str] = base_cmd(plan_filename)
-        return [*command, "--sas-file", os.path.join(os.path.dirname(plan_filename), "output.sas")]
+        python, driver, *options = command
+        lean = [python, "-S", str(LEAN_DRIVER), str(Path(driver).parent), *options]
+        return [*lean, "--sas-file", os.path.join(os.path.dirname(plan_filename), "output.sas")]
 
-    planner._base_cmd = with_sas_file  # type: ignore[attr-defined]
+    planner._base_cmd = lean_with_sas_file  # type: ignore[attr-defined]
 
 
 def _child(conn: Connection, compiled: Problem, chain: list[CompilerResult], engine: str) -> None:
