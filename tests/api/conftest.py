@@ -17,12 +17,14 @@ from fastapi import FastAPI
 from sqlalchemy import Engine, create_engine, text
 from sqlalchemy.exc import OperationalError
 
+from api.bench.bench_database import bench_database
 from api.main import create_app
 from api.run_program import RunProgram
 from api.settings import Settings
 from api.solve_pool import SolvePool
 from api.storage.database import make_engine, upgrade
 from api.storage.run_store import RunStore
+from domain.errors import BenchError
 
 POSTGRES_ADMIN_URL = "postgresql+psycopg://postgres@127.0.0.1:5432/test"
 POOL_SETTINGS = frozenset(
@@ -154,12 +156,21 @@ def client(make_client: Callable[..., httpx.Client]) -> httpx.Client:
     return make_client()
 
 
-@pytest.fixture(scope="module")
-def fuzz_base_url(tmp_path_factory: pytest.TempPathFactory, solve_pool: SolvePool) -> Iterator[str]:
-    """Serve one app for a whole fuzzing module, with a short planner cap."""
+@pytest.fixture(scope="module", params=["sqlite", pytest.param("postgres", marks=pytest.mark.postgres)])
+def fuzz_base_url(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory, solve_pool: SolvePool
+) -> Iterator[str]:
+    """Serve one app per store kind for a whole fuzzing module, with a short planner cap."""
     folder = tmp_path_factory.mktemp("fuzz")
-    app = create_app(settings_for(folder, planner_time_limit=2.0, max_queued_runs=8), solve_pool=solve_pool)
-    with serve_in_thread(app) as base:
+    overrides: dict[str, object] = {"planner_time_limit": 2.0, "max_queued_runs": 8}
+    with ExitStack() as stack:
+        if request.param == "postgres":
+            try:
+                overrides["database_url"] = stack.enter_context(bench_database("postgres"))
+            except BenchError as error:
+                pytest.skip(f"{error}")
+        app = create_app(settings_for(folder, **overrides), solve_pool=solve_pool)
+        base = stack.enter_context(serve_in_thread(app))
         yield base
 
 
