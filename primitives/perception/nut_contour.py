@@ -10,8 +10,9 @@ a lobe or a flat and sin 6θ vanishes at all of them). :func:`fit_hex_contour`
 therefore refines the paper's estimate with the probe's contact model: each point
 is the centre of a round finger of known radius touching a regular hexagon, and
 the hexagon's centre, flat direction and width across flats are fitted to the
-points by least squares (the width is not taken from the drawing, so it also
-identifies the nut's size).
+points by least squares. The fit starts from Pratt's circle, not from the drawing's
+width, and :func:`identify_nut` names the ISO size of the width it finds: the size is
+identified from the touches alone, without a size prior.
 """
 
 from __future__ import annotations
@@ -23,11 +24,16 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
+from domain.iso_hex import ISO_SIZES, HexSize
+
 FloatArray = NDArray[np.float64]
 SECTOR = math.pi / 3  # the hexagon's symmetry
 OUTLIER = 0.0005  # m off the fitted contour: a point that touched something else (a neighbour, a burr)
 STD_FLOOR = 0.00005  # m, the stage's repeatability: no fit is better than the points it is made of
 PARAMETERS = 4  # centre (2), flat direction, apothem
+# the finger centres of touches spread round a regular hexagon lie between a + r and a·2/√3 + r from
+# its centre: their mean radius is about a·(1 + 2/√3)/2 + r
+MEAN_RADIUS_PER_APOTHEM = (1.0 + 2.0 / math.sqrt(3.0)) / 2.0
 
 
 @dataclass(frozen=True)
@@ -124,26 +130,57 @@ def hex_distance(points: FloatArray, apothem: float, yaw: float) -> FloatArray:
     return np.asarray(np.where(over > 0.0, np.hypot(dx, over), dx), dtype=np.float64)
 
 
-def fit_hex_contour(centres: FloatArray, finger_radius: float, apothem: float) -> ContourFit:
+def fit_hex_contour(centres: FloatArray, finger_radius: float, apothem: float | None = None) -> ContourFit:
     """Fit a hexagon to the (N, 2) centres of a round finger of ``finger_radius`` stopped on its flanks.
 
     Pratt's circle and the scaled ICP (Algorithm 2, steps 1–4) start the fit; least squares on the
     contact model (each centre lies ``finger_radius`` from the hexagon) refines centre, flat
     direction and apothem, from several starting directions (the cost has a minimum every 60°
     only at the truth, but shallow ones between). Contacts more than :data:`OUTLIER` off the
-    first fit are dropped once, while enough remain. ``apothem`` (the drawing's) starts the fit.
+    first fit are dropped once, while enough remain. The apothem starts from Pratt's radius
+    unless ``apothem`` is given (no size prior is needed).
     """
-    centre0, _ = pratt_circle(centres)
+    centre0, radius0 = pratt_circle(centres)
+    if apothem is None:
+        apothem = max(radius0 - finger_radius, 1e-4) / MEAN_RADIUS_PER_APOTHEM
     corner, _, _ = scaled_icp(centres - centre0, hypotrochoid(72))
     starts = [corner + SECTOR / 2, *np.linspace(0.0, SECTOR, 6, endpoint=False)]
     keep = np.ones(len(centres), dtype=bool)
     params = _best_fit(centres, finger_radius, centre0, apothem, starts)
     residual = _residual(params, centres, finger_radius)
     outliers = np.abs(residual) > OUTLIER
-    if outliers.any() and len(centres) - int(outliers.sum()) >= PARAMETERS + 2:
-        keep = ~outliers
-        params = _best_fit(centres[keep], finger_radius, params[:2], params[3], [params[2]])
+    if outliers.any() and len(centres) > PARAMETERS + 2:
+        # on few contacts one stray point drags the whole fit, so that the points off it are not
+        # the stray one: refit without each point in turn and keep the fit that leaves out the worst
+        keep = _without_worst(centres, finger_radius, params, starts)
+        params = _best_fit(centres[keep], finger_radius, params[:2], params[3], starts)
+        outliers = np.abs(_residual(params, centres, finger_radius)) > OUTLIER
+        if len(centres) - int(outliers.sum()) >= PARAMETERS + 2:
+            keep = ~outliers
+            params = _best_fit(centres[keep], finger_radius, params[:2], params[3], [params[2]])
     return _contour(params, centres[keep], finger_radius, len(centres))
+
+
+def _without_worst(
+    centres: FloatArray, finger_radius: float, params: FloatArray, starts: list[float]
+) -> NDArray[np.bool_]:
+    """Return the mask that leaves out the one contact whose removal fits the rest best."""
+    best: tuple[float, NDArray[np.bool_]] | None = None
+    for i in range(len(centres)):
+        keep = np.ones(len(centres), dtype=bool)
+        keep[i] = False
+        fitted = _best_fit(centres[keep], finger_radius, params[:2], params[3], [params[2], *starts[:1]])
+        cost = float(np.sum(_residual(fitted, centres[keep], finger_radius) ** 2))
+        if best is None or cost < best[0]:
+            best = (cost, keep)
+    assert best is not None
+    return best[1]
+
+
+def identify_nut(width: float, tolerance: float) -> HexSize | None:
+    """Return the ISO size whose width across flats is nearest ``width`` (m), if within ``tolerance``."""
+    nearest = min(ISO_SIZES.values(), key=lambda size: abs(size.s - width))
+    return nearest if abs(nearest.s - width) <= tolerance else None
 
 
 def _residual(params: FloatArray, centres: FloatArray, finger_radius: float) -> FloatArray:
