@@ -34,6 +34,7 @@ from api.schemas.plans import (
 from domain.errors import InvalidStateError, TemplateMissError, UnsupportedPddlError, lookup
 from domain.ground_action import GroundAction
 from domain.state import Belief, Fact, State
+from domain.tool_rack import DEFAULT_TOOL
 from planner.action_costs import without_costs
 from planner.engines import DEFAULT_ENGINE, SOLVED, Phase, SolveResult, solve, to_up_plan
 from planner.explanation import ConditionCheck, PlanExplanation, explain_plan, explain_strips
@@ -240,6 +241,8 @@ class PlanService:
                 (item, True, 1.0) if isinstance(item, str) else (item.fact, item.value, item.confidence)
             )
             beliefs[self._fact(text, known)] = Belief(value, confidence)
+        for tool_fact in _default_tools(spec.fasteners, beliefs):
+            beliefs[tool_fact] = Belief(True)
         for predicate in spec.thresholds:
             self._predicate(predicate)
         goal = (
@@ -282,6 +285,16 @@ def _explained(problem: Problem, result: SolveResult) -> PlanExplanation | None:
 def _kind_facts(fasteners: Mapping[str, str]) -> list[Fact]:
     """Return the static kind facts the pack drawing gives (``is-screw`` / ``is-nut``)."""
     return [Fact(f"is-{kind}", (fid,)) for fid, kind in fasteners.items()]
+
+
+def _default_tools(fasteners: Mapping[str, str], beliefs: Mapping[Fact, Belief]) -> list[Fact]:
+    """Return ``(turns <tool> f)`` for each fastener the request gives no ``turns`` fact of.
+
+    A state without the drawing's torques gets its kind's standard tool (the nut-runner for a
+    screw, the fingers for a nut; domain/tool_rack.py), as the loop grounds a drawing without them.
+    """
+    given = {f.args[1] for f in beliefs if f.predicate == "turns"}
+    return [Fact("turns", (DEFAULT_TOOL[kind], fid)) for fid, kind in fasteners.items() if fid not in given]
 
 
 def _public_of(result: SolveResult, validator: str) -> PlanPublic:

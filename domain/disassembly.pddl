@@ -5,25 +5,30 @@
 ; function (a test checks both ways). Requirements are kept to what every
 ; installed classical engine reads: STRIPS, typing, negative preconditions.
 ;
-; Screws follow the nut-runner path:  locate -> mate -> insert -> (probe |
-; fumble | search -> re-insert) -> unfasten -> deposit.
+; The socket path (screws, and torqued nuts with a deep socket):  locate ->
+; mate -> insert -> (probe | fumble | search -> re-insert) -> unfasten -> deposit.
 ; The tool works on one fastener at a time: mate/explore commit it, deposit
 ; or retract free it, and only an idle tool may locate, push or be changed.
-; Nuts follow the gripper path:       locate -> explore -> grasp -> unfasten
-; -> deposit. Obstacles are cleared by push. A fastener that cannot be
-; removed is handed over to a person (it then counts as done, never removed).
+; The finger path (nuts within the fingers' torque): locate -> explore -> grasp
+; -> unfasten -> deposit. Which tool may turn which fastener is a static fact of
+; the drawing, (turns ?t ?f), from its expected torque and the rack's capacities
+; (domain/tool_rack.py); mate and explore choose the tool. Obstacles are cleared
+; by push. A fastener that cannot be removed (or that no tool can turn) is
+; handed over to a person (it then counts as done, never removed).
 ;
 ; Sensing actions (locate, explore, probe) have optimistic effects: the loop
 ; re-grounds after every action and replans from what was observed.
 (define (domain unfasten-disassembly)
   (:requirements :strips :typing :negative-preconditions)
   (:types tool fastener obstacle - object)
-  (:constants nut-runner gripper - tool)
+  (:constants nut-runner high-torque-runner deep-socket-runner gripper - tool)
   (:predicates
-    ; ?f is a hex screw (bolt head up): the nut-runner path (pack drawing, static)
+    ; ?f is a hex screw (bolt head up) (pack drawing, static)
     (is-screw ?f - fastener)
-    ; ?f is a hex nut on a stud: the gripper path (pack drawing, static)
+    ; ?f is a hex nut on a stud (pack drawing, static)
     (is-nut ?f - fastener)
+    ; tool ?t fits ?f and gives its expected torque (drawing + tool rack, static)
+    (turns ?t - tool ?f - fastener)
     ; ?t is the end effector on the arm's flange (tool-changer sensor)
     (mounted ?t - tool)
     ; the mounted tool holds no loose fastener (socket load / gripper width)
@@ -40,7 +45,7 @@
     (target-clear ?f - fastener)
     ; obstacle ?o lies over ?f (geometric: obstacle footprint over the fastener's axis)
     (obstructs ?o - obstacle ?f - fastener)
-    ; the nut-runner axis is aligned above screw ?f (target_aim of the paper)
+    ; the nut-runner axis is aligned above fastener ?f (target_aim of the paper)
     (aimed ?f - fastener)
     ; the sleeve is down on screw ?f: axial spring compression above contact threshold
     (engaged ?f - fastener)
@@ -85,46 +90,47 @@
     :precondition (and (tool-idle) (hand-empty) (located ?f) (obstructs ?o ?f) (not (done ?f)))
     :effect (and (not (obstructs ?o ?f)) (target-clear ?f)))
 
+  ; commits a nut-runner of the rack that turns ?s (the planner chooses which; not the fingers)
   (:action mate
-    :parameters (?s - fastener)
-    :precondition (and (is-screw ?s) (mounted nut-runner) (hand-empty) (tool-idle) (located ?s)
-                       (target-clear ?s) (not (needs-person ?s)) (not (done ?s)))
+    :parameters (?t - tool ?s - fastener)
+    :precondition (and (mounted ?t) (not (mounted gripper)) (turns ?t ?s) (hand-empty) (tool-idle)
+                       (located ?s) (target-clear ?s) (not (needs-person ?s)) (not (done ?s)))
     :effect (and (aimed ?s) (committed ?s) (not (tool-idle))))
 
   (:action insert
     :parameters (?s - fastener)
-    :precondition (and (is-screw ?s) (committed ?s) (aimed ?s) (not (engaged ?s))
+    :precondition (and (committed ?s) (aimed ?s) (not (engaged ?s))
                        (not (repositioned ?s)) (not (needs-person ?s)))
     :effect (and (engaged ?s) (clamped ?s) (secured ?s)))
 
   ; sensing: the active +-x/+-y probe decides the contact state when it is unknown
   (:action probe
     :parameters (?s - fastener)
-    :precondition (and (is-screw ?s) (committed ?s) (engaged ?s) (not (clamped ?s))
+    :precondition (and (committed ?s) (engaged ?s) (not (clamped ?s))
                        (not (part-clamped ?s)) (not (lost ?s)) (not (needs-person ?s)))
     :effect (and (clamped ?s) (secured ?s)))
 
   (:action fumble
     :parameters (?s - fastener)
-    :precondition (and (is-screw ?s) (committed ?s) (engaged ?s) (part-clamped ?s)
+    :precondition (and (committed ?s) (engaged ?s) (part-clamped ?s)
                        (not (needs-person ?s)))
     :effect (and (not (part-clamped ?s)) (clamped ?s) (secured ?s)))
 
   (:action search
     :parameters (?s - fastener)
-    :precondition (and (is-screw ?s) (committed ?s) (engaged ?s) (lost ?s) (not (needs-person ?s)))
+    :precondition (and (committed ?s) (engaged ?s) (lost ?s) (not (needs-person ?s)))
     :effect (and (not (lost ?s)) (not (engaged ?s)) (repositioned ?s)))
 
   (:action re-insert
     :parameters (?s - fastener)
-    :precondition (and (is-screw ?s) (committed ?s) (repositioned ?s) (not (needs-person ?s)))
+    :precondition (and (committed ?s) (repositioned ?s) (not (needs-person ?s)))
     :effect (and (not (repositioned ?s)) (engaged ?s) (clamped ?s) (secured ?s)))
 
   ; sensing: tactile exploration of the nut with the fingertips (Algorithm 1)
   (:action explore
     :parameters (?n - fastener)
-    :precondition (and (is-nut ?n) (mounted gripper) (hand-empty) (tool-idle) (located ?n)
-                       (target-clear ?n) (not (needs-person ?n)) (not (done ?n)))
+    :precondition (and (is-nut ?n) (mounted gripper) (turns gripper ?n) (hand-empty) (tool-idle)
+                       (located ?n) (target-clear ?n) (not (needs-person ?n)) (not (done ?n)))
     :effect (and (explored ?n) (committed ?n) (not (tool-idle))))
 
   (:action grasp

@@ -43,6 +43,7 @@ class Fault(StrEnum):
     BUDGET = "budget-exhausted"
     NO_PLAN = "no-plan"
     LIMIT = "safety-limit"
+    BEYOND_TOOLS = "beyond-tools"  # the expected torque is beyond every tool of the rack
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,7 @@ class FastenerReading:
     fault: Fault | None = None
     fault_reason: str = ""
     handed_over: bool = False
+    expected_torque: float | None = None  # N·m breakaway the drawing expects (None: not given)
 
     def updated(self, **changes: object) -> FastenerReading:
         """Return a copy with ``changes`` applied."""

@@ -37,9 +37,11 @@ from domain.protective_stop import ProtectiveLimits
 
 
 class ToolName(StrEnum):
-    """End effectors the tool changer can mount; values are the PDDL constants."""
+    """End effectors the tool changer can mount; values are the PDDL constants (domain/tool_rack.py)."""
 
     NUT_RUNNER = "nut-runner"
+    HIGH_TORQUE_RUNNER = "high-torque-runner"
+    DEEP_SOCKET_RUNNER = "deep-socket-runner"
     GRIPPER = "gripper"
 
 
@@ -71,12 +73,17 @@ class MotionResult:
 
 @dataclass(frozen=True)
 class FastenerPrior:
-    """What the pack's drawing says of a fastener: id, kind, size and nominal pose."""
+    """What the pack's drawing says of a fastener: id, kind, size, nominal pose and expected torque.
+
+    ``expected_torque`` is the breakaway (N·m) the drawing's tightening spec leads one to expect
+    (None: the drawing gives none); the planner chooses the tool by it (domain/tool_rack.py).
+    """
 
     fastener_id: str
     kind: str  # "screw" or "nut"
     size: str  # ISO size, e.g. "M10"
     nominal_pose: Pose
+    expected_torque: float | None = None
 
 
 @runtime_checkable
@@ -119,7 +126,8 @@ class RobotBackend(Protocol):
         The position follows the straight line at ``speed`` m/s, the orientation is interpolated
         (slerp) at the cell's wrist speed. The move stops, holding the pose reached, as soon as
         the filtered wrist force magnitude exceeds ``force_limit`` N. With the nut-runner mounted,
-        the socket for the size of the drawing fastener nearest ``target`` is fitted first.
+        the socket for the size of the drawing fastener nearest ``target`` is fitted first (with
+        a spindle tool mounted: any nut-runner of the rack).
         """
         ...
 
@@ -174,7 +182,7 @@ class RobotBackend(Protocol):
 
     # -- nut-runner ---------------------------------------------------------------------------------
     def sleeve_force(self) -> float:
-        """Return the axial force k·x (N) of the nut-runner's compliant sleeve (0 when not mounted)."""
+        """Return the axial force k·x (N) of the mounted nut-runner's sleeve (0 for the gripper)."""
         ...
 
     def set_spindle(self, velocity: float, torque_limit: float) -> None:

@@ -6,11 +6,14 @@ only ``deposit``/``retract`` free it — so a pack plan is a concatenation of
 per-fastener plans linked only through the tool facts (mounted, hand-empty,
 tool-idle). We therefore
 
-1. order the fasteners: the one the tool is committed to (or holds) first, then
-   those whose tool is mounted, then the rest (one tool change per group);
-2. abstract each fastener to a *signature*: its own facts and those of the
-   obstacles over it, renamed canonically (``f``, ``o1``…), plus the tool facts
-   reached after the fasteners before it;
+1. order the fasteners and choose each one's tool (``planner/tool_groups.py``):
+   the one the tool is committed to (or holds) first, then those to hand over,
+   then those the mounted tool turns, then group by group (one tool change per
+   group);
+2. abstract each fastener to a *signature*: its own facts (of its ``turns``
+   facts only its group's tool) and those of the obstacles over it, renamed
+   canonically (``f``, ``o1``…), plus the tool facts reached after the
+   fasteners before it;
 3. look the signature up in a template cache; on a miss, solve the one-fastener
    problem with the configured engine (validated by unified-planning's
    validator inside :func:`planner.engines.solve`) and store the template;
@@ -25,7 +28,6 @@ pack in one engine call instead (the baseline the benchmark compares against).
 
 from __future__ import annotations
 
-import re
 import time
 from collections.abc import Iterable, Mapping, MutableMapping
 from dataclasses import dataclass, field
@@ -37,9 +39,9 @@ from domain.ground_action import GroundAction
 from domain.state import Fact, State
 from planner.engines import DEFAULT_ENGINE, SOLVED, solve
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
+from planner.tool_groups import tool_groups
 
 GLOBAL_PREDICATES = frozenset({"mounted", "hand-empty", "tool-idle"})
-TOOL_OF_KIND = {"screw": "nut-runner", "nut": "gripper"}
 Signature = tuple[str, frozenset[Fact]]
 PROVEN = frozenset({PlanGenerationResultStatus.UNSOLVABLE_PROVEN})
 
@@ -118,10 +120,11 @@ class PackPlanner:
         unsolvable: dict[str, str] = {}
         calls = hits = 0
         current = facts
-        for fid in order_fasteners(state, facts, targets):
+        for slot in tool_groups(facts, targets):
+            fid = slot.fastener
             if Fact("done", (fid,)) in current:
                 continue
-            signature, names = signature_of(current, fid)
+            signature, names = signature_of(current, fid, slot.tool)
             template = self.templates.get(signature)
             if template is None:
                 template = self._solve_template(signature, names)
@@ -153,26 +156,20 @@ class PackPlanner:
         return template
 
 
-def signature_of(facts: frozenset[Fact], fastener: str) -> tuple[Signature, dict[str, str]]:
-    """Abstract one fastener's facts to canonical names; return the signature and canonical -> real."""
-    own = [f for f in facts if f.args and f.args[-1] == fastener]
+def signature_of(
+    facts: frozenset[Fact], fastener: str, tool: str | None = None
+) -> tuple[Signature, dict[str, str]]:
+    """Abstract one fastener's facts to canonical names; return the signature and canonical -> real.
+
+    With ``tool``, the fastener is planned with that tool: its other ``turns`` facts are left out.
+    """
+    own = [
+        f for f in facts
+        if f.args and f.args[-1] == fastener and (tool is None or f.predicate != "turns" or f.args[0] == tool)
+    ]
     obstacles = sorted({f.args[0] for f in own if f.predicate == "obstructs"})
     rename = {fastener: "f", **{o: f"o{i + 1}" for i, o in enumerate(obstacles)}}
     canonical = frozenset(Fact(f.predicate, tuple(rename.get(a, a) for a in f.args)) for f in own)
-    tool = frozenset(f for f in facts if f.predicate in GLOBAL_PREDICATES)
+    global_facts = frozenset(f for f in facts if f.predicate in GLOBAL_PREDICATES)
     kind = "screw" if Fact("is-screw", (fastener,)) in facts else "nut"
-    return (kind, canonical | tool), {v: k for k, v in rename.items()}
-
-
-def order_fasteners(state: State, facts: frozenset[Fact], targets: Iterable[str]) -> list[str]:
-    """Order fasteners: the one the tool is busy with, then the mounted tool's, then the rest."""
-    mounted = next((f.args[0] for f in facts if f.predicate == "mounted"), "")
-    busy = {f.args[0] for f in facts if f.predicate in ("committed", "holding")}
-
-    def rank(fid: str) -> tuple[int, list[int | str]]:
-        natural: list[int | str] = [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", fid)]
-        if fid in busy:
-            return (0, natural)
-        return (1 if TOOL_OF_KIND.get(state.fasteners.get(fid, ""), "") == mounted else 2, natural)
-
-    return sorted(targets, key=rank)
+    return (kind, canonical | global_facts), {v: k for k, v in rename.items()}

@@ -6,9 +6,9 @@ from collections.abc import Iterable, Mapping, Sequence
 
 from domain.ground_action import GroundAction
 from domain.state import Fact, State
-from planner.pack_planner import TOOL_OF_KIND
 from planner.problem_builder import initial_facts
 from planner.strips_model import GroundEffects, StripsModel
+from planner.tool_groups import tool_groups
 from planner.trace import EffectCheck, FactBelief, PreconditionSeen, TraceStep, Why
 
 
@@ -127,15 +127,8 @@ def order_reason(state: State, action: GroundAction) -> str:
     fastener = next((a for a in reversed(action.args) if a in state.fasteners), None)
     if fastener is None:
         return "a tool action: it serves the fasteners that follow"
-    facts = state.true_facts()
-    if Fact("committed", (fastener,)) in facts or Fact("holding", (fastener,)) in facts:
-        return f"the tool is busy with {fastener}: it is finished first"
-    mounted = next((f.args[0] for f in facts if f.predicate == "mounted"), "")
-    kind = state.fasteners.get(fastener, "")
-    if TOOL_OF_KIND.get(kind) == mounted:
-        return f"the mounted {mounted} serves {kind}s: they go before a tool change, in drawing order"
-    tool = TOOL_OF_KIND.get(kind)
-    return f"no {kind} is left for the mounted {mounted or 'tool'}: {fastener} needs the {tool}"
+    slot = next((s for s in tool_groups(state.true_facts(), state.fasteners) if s.fastener == fastener), None)
+    return slot.reason if slot is not None else f"{fastener} is next in drawing order"
 
 
 def _achieved_by(needs: Iterable[Fact], history: Sequence[TraceStep]) -> dict[str, int]:

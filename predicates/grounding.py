@@ -23,6 +23,7 @@ from itertools import product
 from domain.errors import lookup
 from domain.observation import ContactState, FastenerKind, FastenerReading, Observation
 from domain.state import Belief, Fact, State
+from domain.tool_rack import TOOL_RACK, tools_for
 from predicates.clearance.clearance_classifier import CachedClearance, ClearanceClassifier
 from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.contact.contact_classifier import CachedContact, ContactClassifier
@@ -83,9 +84,9 @@ def _secured(classifier: ContactClassifier) -> GroundingFn:
 
     def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
         reading = _reading(obs, args)
-        if reading.kind is FastenerKind.NUT:
+        if reading.kind is FastenerKind.NUT and not TOOL_RACK[obs.tool.mounted.value].spindle:
             return _probability(reading.grasp_prob) if reading.grasp_prob is not None else FALSE
-        return clamped(obs, args)
+        return clamped(obs, args)  # a screw, or a nut in a deep socket
 
     return ground
 
@@ -131,6 +132,12 @@ def _aimed(obs: Observation, args: tuple[str, ...]) -> Belief:
     return _flag(error is not None and error <= AIM_MM)
 
 
+def _turns(obs: Observation, args: tuple[str, ...]) -> Belief:
+    """Ground turns(t, f) from the drawing's expected torque and the rack's capacities (static)."""
+    reading = obs.fasteners[args[1]]
+    return _flag(args[0] in tools_for(reading.kind.value, reading.size, reading.expected_torque))
+
+
 def _grasped(obs: Observation, args: tuple[str, ...]) -> Belief:
     p = _reading(obs, args).grasp_prob
     return FALSE if p is None else _probability(p)
@@ -148,6 +155,7 @@ def groundings(
     return {
         "is-screw": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.SCREW)),
         "is-nut": Grounding(lambda o, a: _flag(_reading(o, a).kind is FastenerKind.NUT)),
+        "turns": Grounding(_turns, ("tool", "fastener")),
         "mounted": Grounding(lambda o, a: _flag(o.tool.mounted.value == a[0]), ("tool",)),
         "hand-empty": Grounding(lambda o, a: Belief(o.tool.holding is None, o.tool.holding_prob), ()),
         "tool-idle": Grounding(_tool_idle, ()),
@@ -191,7 +199,7 @@ GROUNDING_MODES = ("geometric", "neural")
 DEFAULT_MODE = "neural"
 
 GROUNDINGS = groundings(CachedContact(ContactRule()), CachedClearance(ClearanceRule()))
-TOOLS = ("nut-runner", "gripper")
+TOOLS = tuple(TOOL_RACK)
 SENSED_BY: dict[str, str] = {name: g.sensed_by for name, g in GROUNDINGS.items() if g.sensed_by}
 THRESHOLDS: dict[str, float] = {name: g.threshold for name, g in GROUNDINGS.items()}
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from domain.executor import SafetyLimits
-from domain.iso_hex import hex_size
+from domain.tool_rack import FINGERS, FingerGrip
 from primitives.contact.contact_model import ContactThresholds
 
 
@@ -57,14 +57,14 @@ class CellConfig:
     nut_runner: NutRunnerConfig = NutRunnerConfig()
     contact: ContactThresholds = ContactThresholds()
     gripper_open: float = 0.06  # m, finger opening when released
-    grip_force: float = 60.0  # N, the most the gripper squeezes with
-    # the fingers turn a nut by friction on two flats, s/2 from its axis: torque ≈ μ·F·s. A
-    # hand-tight nut needs up to 0.3 N·m (sim/backend.py top: "enough for 0.3 N·m at μ = 1");
-    # 50 % over that turned M6 and M12 nuts of 0.3 N·m in the sim, 25 % under it slipped
-    nut_torque: float = 0.3  # N·m the fingers must turn
-    finger_friction: float = 1.0  # μ of the finger pads on steel
-    nut_grip_margin: float = 1.5
-    min_nut_grip: float = 15.0  # N: below this the lift test's 8 N could pull the fingers off the nut
+    grip_force: float = FINGERS.max_force  # N, the most the gripper squeezes with
+    # the fingers turn a nut by friction on two flats, s/2 from its axis: torque ≈ μ·F·s; the
+    # grip model and its figures are the tool rack's (domain/tool_rack.py, FingerGrip), which the
+    # planner's turns facts come from
+    nut_torque: float = FINGERS.rated_torque  # N·m the fingers must turn
+    finger_friction: float = FINGERS.friction  # μ of the finger pads on steel
+    nut_grip_margin: float = FINGERS.margin
+    min_nut_grip: float = FINGERS.min_force  # N: the lift test's 8 N must not pull the fingers off
     retry_radius: float = 0.01  # m, largest fumble / search radius
     theta_safety_deg: float = 360.0  # θ_s of the cooperated motion
     seed: int = 0
@@ -77,5 +77,7 @@ class CellConfig:
         friction force (about 0.7 N per N of grip, sim/backend.py top) that the wrist's force guard
         of a turning stroke reads as a stuck nut.
         """
-        needed = self.nut_grip_margin * self.nut_torque / (self.finger_friction * hex_size(size).s)
-        return min(self.grip_force, max(self.min_nut_grip, needed))
+        grip = FingerGrip(
+            self.nut_torque, self.finger_friction, self.nut_grip_margin, self.min_nut_grip, self.grip_force
+        )
+        return grip.force(size)

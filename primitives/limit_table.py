@@ -1,11 +1,12 @@
 """The protective limits of every skill, each with its reason (docs/safety.md).
 
 One table, keyed by PDDL action name: the contact force the wrist may see, the speed near the work,
-and why. The spindle torque is the nut-runner's rated limit for every size: the thread judge was
-trained at that limit, and a seized fastener is one that does not turn at it (docs/safety.md, "Per
-size", says what a per-size torque cap would need). The controller holds these at every control
-step (``RobotBackend.set_protective_limits``): its drives push with half the force limit, and near
-the work it also keeps the speed below what a rigid contact would turn into more than the limit.
+and why. The spindle torque is the mounted tool's rated limit for every size (:data:`TOOL_TORQUE`,
+one row per tool of the rack, keyed by the PDDL tool constants): a seized fastener is one that
+does not turn at it (docs/safety.md, "Per size", says what a per-size torque cap would need). The
+controller holds these at every control step (``RobotBackend.set_protective_limits``): its drives
+push with half the force limit, and near the work it also keeps the speed below what a rigid
+contact would turn into more than the limit.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from types import MappingProxyType
 
 from domain.executor import SafetyLimits
 from domain.protective_stop import ProtectiveLimits
+from domain.tool_rack import TOOL_RACK
 
 
 @dataclass(frozen=True)
@@ -68,16 +70,26 @@ SKILL_LIMITS: Mapping[str, SkillLimit] = MappingProxyType({
     "hand-over": FREE,
 })
 
+#: The spindle torque (N·m) each tool of the rack may apply: its rated torque (domain/tool_rack.py);
+#: the gripper has no spindle (its limit is the grip force, ``SafetyLimits.grip_force``).
+TOOL_TORQUE: Mapping[str, float] = MappingProxyType(
+    {name: tool.torque if tool.spindle else 0.0 for name, tool in TOOL_RACK.items()}
+)
 
 
-def protective_limits(skill: str, cell: SafetyLimits) -> ProtectiveLimits:
-    """Return the limits ``skill`` runs under in a cell with limits ``cell``.
+def protective_limits(skill: str, cell: SafetyLimits, tool: str | None = None) -> ProtectiveLimits:
+    """Return the limits ``skill`` runs under in a cell with limits ``cell``, ``tool`` mounted.
 
-    A skill outside the table (a test's, an extension's) runs under the cell's own limits.
+    The spindle torque is the lower of the tool's row and the cell's limit for that tool (the
+    nut-runner's when ``tool`` is not given). A skill outside the table (a test's, an
+    extension's) runs under the cell's own limits.
     """
     row = SKILL_LIMITS.get(skill, FREE)
     force = min(row.force, cell.contact_force)
+    torque = cell.tool_torque
+    if tool is not None and TOOL_TORQUE.get(str(tool), 0.0) > 0.0:
+        torque = min(TOOL_TORQUE[str(tool)], cell.torque_of(tool))
     return ProtectiveLimits(
-        force=force, sleeve=cell.contact_force, torque=cell.tool_torque, speed=row.speed, skill=skill,
+        force=force, sleeve=cell.contact_force, torque=torque, speed=row.speed, skill=skill,
         touch_speed=row.touch_speed or row.speed,
     )

@@ -18,6 +18,7 @@ from domain.errors import ProtectiveStopError, SafetyLimitError
 from domain.observation import FastenerKind, FastenerReading, Observation
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import RobotBackend, ToolName
+from domain.tool_rack import is_spindle
 from primitives.cell_config import CellConfig
 from primitives.limit_table import protective_limits
 from primitives.motion.transit import back_off
@@ -50,8 +51,14 @@ class Context:
             return known
         for prior in self.backend.priors():
             if prior.fastener_id == fastener_id:
-                return FastenerReading(fastener_id, FastenerKind(prior.kind), prior.size)
+                return FastenerReading(
+                    fastener_id, FastenerKind(prior.kind), prior.size, expected_torque=prior.expected_torque
+                )
         return FastenerReading(fastener_id, FastenerKind.SCREW, "M10")
+
+    def tool_torque(self) -> float:
+        """Return the spindle torque limit (N·m) of the mounted tool (its rated torque)."""
+        return self.config.limits.torque_of(self.backend.mounted_tool())
 
     def sample_forces(self) -> None:
         """Record the wrist force, the sleeve force and the spindle state at this instant."""
@@ -72,7 +79,8 @@ class Primitive(ABC):
     """A robot skill registered under a PDDL action name."""
 
     name: ClassVar[str]
-    tool: ClassVar[ToolName | None] = None  # the end effector the skill needs mounted
+    # the end effector the skill needs mounted; ``NUT_RUNNER`` stands for any spindle tool of the rack
+    tool: ClassVar[ToolName | None] = None
     arity: ClassVar[int] = 1
 
     def __init__(
@@ -94,12 +102,12 @@ class Primitive(ABC):
             return Outcome(
                 OutcomeStatus.FAILED, reason=f"{self.name} takes {self.arity} argument(s), got {args}"
             )
-        if self.tool is not None and self.backend.mounted_tool() is not self.tool:
+        if self.tool is not None and not _fits(self.tool, self.backend.mounted_tool()):
             mounted = self.backend.mounted_tool()
             return Outcome(
                 OutcomeStatus.FAILED, reason=f"{self.name} needs the {self.tool}, {mounted} is mounted"
             )
-        active = protective_limits(self.name, self.config.limits)
+        active = protective_limits(self.name, self.config.limits, self.backend.mounted_tool())
         guard = SafetyGuard(self.backend, self.config.limits, active)
         recorder = Recorder()
         # the limits this run was held to, so that a plot of its forces can draw them
@@ -122,8 +130,8 @@ class Primitive(ABC):
 
     def _make_safe(self, guard: SafetyGuard) -> None:
         """After a limit stop: stop the spindle and back the tool off the contact along its axis."""
-        if self.backend.mounted_tool() is ToolName.NUT_RUNNER:
-            self.backend.set_spindle(0.0, self.config.limits.tool_torque)
+        if is_spindle(self.backend.mounted_tool()):
+            self.backend.set_spindle(0.0, self.config.limits.torque_of(self.backend.mounted_tool()))
         guard.phase("recovery")
         for _ in range(RECOVERY_TRIES):
             try:
@@ -151,6 +159,13 @@ class Primitive(ABC):
     @abstractmethod
     def _run(self, ctx: Context) -> Outcome:
         """Do the skill; return its outcome with readings (telemetry is added by :meth:`run`)."""
+
+
+def _fits(needed: ToolName, mounted: ToolName) -> bool:
+    """Return whether ``mounted`` serves a skill that declares ``needed`` (any nut-runner for one)."""
+    if needed is ToolName.NUT_RUNNER:
+        return is_spindle(mounted)
+    return mounted is needed
 
 
 def record_stop(recorder: Recorder, exc: ProtectiveStopError) -> None:

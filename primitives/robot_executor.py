@@ -12,9 +12,10 @@ from collections.abc import Mapping, Set
 from types import MappingProxyType
 
 from domain.errors import lookup
-from domain.observation import FastenerKind, FastenerReading, Observation, ToolReading
+from domain.observation import FastenerKind, FastenerReading, Fault, Observation, ToolReading
 from domain.outcome import Outcome, OutcomeStatus
-from domain.robot_backend import RobotBackend
+from domain.robot_backend import FastenerPrior, RobotBackend
+from domain.tool_rack import beyond_every_tool, tools_for
 from primitives.cell_config import CellConfig
 from primitives.primitive import Primitive
 from primitives.skill_memory import SkillMemory
@@ -85,11 +86,12 @@ class RobotExecutor:
         return frozenset(self.skills)
 
     def initial_observation(self) -> Observation:
-        """Return the pack drawing's fasteners (nothing located yet) and the mounted tool."""
-        readings = {
-            p.fastener_id: FastenerReading(p.fastener_id, FastenerKind(p.kind), p.size)
-            for p in self.backend.priors()
-        }
+        """Return the pack drawing's fasteners (nothing located yet) and the mounted tool.
+
+        A fastener whose expected torque no tool of the rack gives needs a person from the start:
+        it is handed over before anything is tried on it (domain/tool_rack.py).
+        """
+        readings = {p.fastener_id: drawing_reading(p) for p in self.backend.priors()}
         return Observation(readings, self._tool(), self.obstacles, self.backend.time())
 
     def execute(self, action: str, args: tuple[str, ...], observation: Observation) -> Outcome:
@@ -154,3 +156,15 @@ class RobotExecutor:
 
     def _tool(self) -> ToolReading:
         return ToolReading(self.backend.mounted_tool(), self.holding, 1.0, self.committed)
+
+
+def drawing_reading(prior: FastenerPrior) -> FastenerReading:
+    """Return what the drawing tells of a fastener, with the hand-over reason if no tool turns it."""
+    reading = FastenerReading(
+        prior.fastener_id, FastenerKind(prior.kind), prior.size, expected_torque=prior.expected_torque
+    )
+    torque = prior.expected_torque
+    if torque is not None and not tools_for(prior.kind, prior.size, torque):
+        why = beyond_every_tool(prior.kind, prior.size, torque)
+        return reading.updated(fault=Fault.BEYOND_TOOLS, fault_reason=why)
+    return reading

@@ -70,11 +70,15 @@ class SafetyGuard:
         self.check()
         return result
 
-    def touch(self, target: Pose, force_limit: float, *, speed: float = 0.005) -> tuple[MotionResult, Wrench]:
+    def touch(
+        self, target: Pose, force_limit: float, *, speed: float = 0.005, retreat_speed: float | None = None
+    ) -> tuple[MotionResult, Wrench]:
         """Move until contact (force above ``force_limit``); on contact retreat to the start before checking.
 
         Returns the motion result and the wrench measured at the moment the guard stopped the move,
-        so a designed contact (probe, bump) does not leave the tool pressing into the part.
+        so a designed contact (probe, bump) does not leave the tool pressing into the part. The
+        retreat goes at ``retreat_speed`` (default: the touch's own speed); it moves away from the
+        contact, so it may be faster than the touch.
         """
         start = self.backend.tool_pose()
         self.phase("touch")
@@ -84,14 +88,14 @@ class SafetyGuard:
         wrench = self.backend.wrench()
         if result.stopped_by_force:
             self.phase("retreat")
-            self.backend.move_tool(start, speed=speed, force_limit=1e4)
+            self.backend.move_tool(start, speed=retreat_speed or speed, force_limit=1e4)
             self.backend.wait(TOUCH_SETTLE)  # the 100 Hz wrist filter lags the released contact
         self.check()
         return result, wrench
 
     def spindle(self, velocity: float, torque_limit: float) -> float:
-        """Drive the spindle with its torque limit clamped to the tool-torque limit; return the limit used."""
-        limit = min(torque_limit, self.active.torque, self.limits.tool_torque)
+        """Drive the spindle, its torque limit clamped to the mounted tool's; return the limit used."""
+        limit = min(torque_limit, self.active.torque, self.limits.torque_of(self.backend.mounted_tool()))
         if velocity != 0.0:
             self.phase("turn")
         self.backend.set_spindle(velocity, limit)

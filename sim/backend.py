@@ -5,8 +5,10 @@ what is particular to this PyBullet cell (a Cartesian stage or a KUKA iiwa, SI u
 
 * ``move_tool`` turns the wrist at ≤ 2 rad/s. Stretches where the tool stays > 3 mm from
   everything are fast-forwarded (no physics, same sim time; measured by closest points,
-  re-checked every 25 steps near things). The socket changer fits the socket of the drawing
-  fastener within 4 cm of the target, and not while the socket touches anything.
+  re-checked every 25 steps near things). The socket changer fits the mounted nut-runner's
+  socket for the drawing fastener within 4 cm of the target, and not while the socket touches
+  anything. Each nut-runner of the rack (domain/tool_rack.py) has its own socket bodies and its
+  rated torque.
 * ``wait`` and ``step`` advance physics at the scenario's fixed step with all commands held.
 * ``wrench()`` is low-passed at 100 Hz. Contact is stiff: a guard at 15 N may stop at a few hundred.
 * Seating: search for the 12-point entry angle with a slow spindle (≈1 rad/s) at a low torque
@@ -40,6 +42,7 @@ from domain.frames import Transform
 from domain.geometry import CameraFrame, Pose, Wrench
 from domain.protective_stop import ProtectiveLimits, ProtectiveStop
 from domain.robot_backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
+from domain.tool_rack import is_spindle
 from sim.activation import Activation
 from sim.camera import EyeInHandCamera
 from sim.force_sensor import ForceSensor, axial_torque, contact_wrench
@@ -61,7 +64,8 @@ CLEARANCE_QUERY = 0.05  # m: how far fast-forward looks for obstacles around the
 CLEARANCE_MARGIN = 0.003  # m kept between the tool and anything when fast-forwarding
 MIN_SKIP = 10  # steps: shorter free stretches are simulated
 RECHECK_STEPS = 25  # physics steps between clearance checks near things
-TOOL_REACH = {ToolName.NUT_RUNNER: 0.035, ToolName.GRIPPER: 0.06}
+TOOL_REACH = {ToolName.NUT_RUNNER: 0.035, ToolName.HIGH_TORQUE_RUNNER: 0.035,
+              ToolName.DEEP_SOCKET_RUNNER: 0.035, ToolName.GRIPPER: 0.06}
 FREE_SPEED = 0.25  # m/s of trips to the bin
 SAFE_HEIGHT = 0.35
 _THREADED = (ThreadState.FASTENED, ThreadState.TURNING)
@@ -84,14 +88,15 @@ class PyBulletBackend:
         self._steps = 0
         self._extra = 0.0
         self._tool = ToolName(world.scenario.tool.start)
-        self._runner: NutRunner = next(iter(world.runners.values()))
+        spindle = self._tool if is_spindle(self._tool) else ToolName.NUT_RUNNER
+        self._runner: NutRunner = next(iter(world.rack[spindle].values()))
         self._holding: str | None = None
         self._touched: set[int] = set()
         self._by_body = {f.body: f for f in world.fasteners.values() if f.body >= 0}
         self._anchors = [(f, f.frame[0]) for f in self._by_body.values()]
         self._coupling = SocketCoupling(self._p)
         self._activation = Activation(self._p)
-        self._tools: list[NutRunner | Gripper] = [*world.runners.values(), world.gripper]
+        self._tools: list[NutRunner | Gripper] = list(world.tool_bodies())
         # guarded: the protective monitor stops motions, the drives are force-limited, speeds near the
         # work clamped; unguarded keeps only the skills' own checks (the baseline of bench safety)
         self.guarded = guarded
@@ -119,7 +124,7 @@ class PyBulletBackend:
         return self._tool
 
     def _body(self) -> NutRunner | Gripper:
-        return self._runner if self._tool is ToolName.NUT_RUNNER else self.world.gripper
+        return self._runner if is_spindle(self._tool) else self.world.gripper
 
     def change_tool(self, tool: ToolName) -> None:
         """Swap end effectors at the rack; the new tool comes back to the home pose."""
@@ -129,6 +134,9 @@ class PyBulletBackend:
             raise BackendError(f"cannot change tool while holding {self._holding!r}; deposit it first")
         self._park(self._body())
         self._tool = ToolName(tool)
+        if is_spindle(self._tool):  # the new tool's socket of the size last used, else its first
+            sockets = self.world.rack[self._tool]
+            self._runner = sockets.get(self._runner.size.name) or next(iter(sockets.values()))
         self._apply_drives()
         self._body().carrier.teleport((self.world.scenario.tool.start_position, frames.IDENTITY))
         self._activation.forget(self._body().body)
@@ -153,8 +161,8 @@ class PyBulletBackend:
         near = min(self.world.priors, key=lambda f: _dist(f.nominal_pose.position, target[0]), default=None)
         if near is None or _dist(near.nominal_pose.position, target[0]) > 0.04:
             return
-        runner = self.world.runners[near.size]
-        if runner is self._runner or self._p.getContactPoints(bodyA=self._runner.body):
+        runner = self.world.rack[self._tool].get(near.size)
+        if runner is None or runner is self._runner or self._p.getContactPoints(bodyA=self._runner.body):
             return
         old, pose = self._runner, self._runner.carrier.pose()
         angle = old.spindle_state()[0]
@@ -239,7 +247,7 @@ class PyBulletBackend:
     def move_tool(self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0) -> MotionResult:
         """Guarded straight-line move to ``target``; stops when |wrist force| exceeds ``force_limit``."""
         goal: Transform = (tuple(target.position), _unit(target.orientation))  # type: ignore[assignment]
-        if self._tool is ToolName.NUT_RUNNER:
+        if is_spindle(self._tool):
             self._fit_socket(goal)
         carrier = self._body().carrier
         start = carrier.target
@@ -275,7 +283,7 @@ class PyBulletBackend:
         rigidly, so only that part is held to the impact-safe speed. The fingers are rigid every way.
         """
         safe = self._monitor.safe_speed(self._body().carrier.impact)
-        if self._tool is ToolName.NUT_RUNNER:
+        if is_spindle(self._tool):
             axis = frames.rotate(start[1], (0.0, 0.0, 1.0))
             step = [g - a for g, a in zip(goal[0], start[0], strict=True)]
             length = math.sqrt(sum(c * c for c in step))
@@ -439,7 +447,7 @@ class PyBulletBackend:
 
     def sleeve_force(self) -> float:
         """Return the sleeve's axial force k·x (0 with the gripper mounted)."""
-        if self._tool is not ToolName.NUT_RUNNER:
+        if not is_spindle(self._tool):
             return 0.0
         return self._runner.k * max(self._runner.sleeve_x(), 0.0)
 
@@ -504,7 +512,8 @@ class PyBulletBackend:
             "sensor": self._sensor.state(),
             "monitor": self._monitor.state(),
             "rngs": [g.bit_generator.state for g in w.streams.all()],
-            "runners": {k: (r.velocity, r.torque_limit, r.carrier.target) for k, r in w.runners.items()},
+            "runners": {(t, k): (r.velocity, r.torque_limit, r.carrier.target)
+                        for t, sockets in w.rack.items() for k, r in sockets.items()},
             "gripper": (w.gripper.width_cmd, w.gripper.force_cmd, w.gripper.carrier.target),
         }
 
@@ -524,9 +533,9 @@ class PyBulletBackend:
         self._apply_drives()
         for gen, st in zip(w.streams.all(), memo["rngs"], strict=True):
             gen.bit_generator.state = st
-        for key, (vel, lim, target) in memo["runners"].items():
-            w.runners[key].drive(vel, lim)
-            w.runners[key].carrier.command(target)
+        for (tool, key), (vel, lim, target) in memo["runners"].items():
+            w.rack[tool][key].drive(vel, lim)
+            w.rack[tool][key].carrier.command(target)
         width, force, target = memo["gripper"]
         w.gripper.command(width, force)
         w.gripper.carrier.command(target)

@@ -2,8 +2,12 @@
 
 Sleeve: prismatic joint under torque control, F = −k·x − c·ẋ − preload, read as k·x (the joint
 force sensor shows 100–200 N lateral artefacts there). Spindle: revolute joint under velocity
-control with force = the commanded torque limit; its applied motor torque is the torque reading.
-One body per socket size; the tool fits the socket for the fastener it is sent to.
+control with force = the commanded torque limit, never more than the tool's rated torque (its row
+of the tool rack, domain/tool_rack.py: 60 N·m for the nut-runner, 300 N·m for the high-torque
+runner); its applied motor torque is the torque reading. One body per tool and socket size; the
+tool fits the socket for the fastener it is sent to. A deep socket takes the whole height of a
+nut (the stud passes up its bore; the sim's stud has no collision shape), a standard one a screw
+head's.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import pybullet as p
 
 from domain.frames import Transform
 from domain.iso_hex import HexSize
+from domain.tool_rack import TOOL_RACK, RackTool
 from sim.carrier import make_carrier, make_chain
 from sim.scenario import ToolSpec
 from sim.shape_cache import ShapeCache
@@ -24,15 +29,17 @@ STALL_RAMP = 1000.0  # N·m/s: how fast the motor builds torque against a stalle
 
 
 class NutRunner:
-    """A nut-runner body carrying the socket for one ISO size."""
+    """A nut-runner body of one tool of the rack, carrying its socket for one ISO size."""
 
     def __init__(self, client: Any, shapes: ShapeCache, size: HexSize, spec: ToolSpec,
-                 pose: Transform, carrier: str = "stage") -> None:
+                 pose: Transform, carrier: str = "stage", tool: RackTool = TOOL_RACK["nut-runner"]) -> None:
         self._p = client
         self.size = size
+        self.tool = tool
+        self.rated = tool.torque  # N·m the motor can give
         self.k, self.c, self.preload = spec.sleeve_stiffness, spec.sleeve_damping, spec.sleeve_preload
         # The end plate seats on the head top before the mouth meets the cover.
-        self.depth = depth = size.k - 0.001
+        self.depth = depth = (size.m if tool.deep else size.k) - 0.001
         links = make_chain(carrier)
         self.sleeve = links.add(0.1, -1, p.JOINT_PRISMATIC, [0, 0, 1])
         self.spindle = links.add(0.1, shapes.socket_collision(size, depth), p.JOINT_REVOLUTE, [0, 0, 1],
@@ -51,10 +58,10 @@ class NutRunner:
         self.drive(0.0, 0.0)
 
     def drive(self, velocity: float, torque_limit: float) -> None:
-        """Spindle velocity command (rad/s about tool +z) with the torque limit as motor force."""
-        self.velocity, self.torque_limit = velocity, torque_limit
+        """Spindle velocity command (rad/s about tool +z), the torque limit (≤ rated) as motor force."""
+        self.velocity, self.torque_limit = velocity, min(torque_limit, self.rated)
         self._p.setJointMotorControl2(self.body, self.spindle, p.VELOCITY_CONTROL, targetVelocity=velocity,
-                                      force=max(torque_limit, 0.0))
+                                      force=max(self.torque_limit, 0.0))
 
     def pre_step(self) -> tuple[float, float, float]:
         """Apply the sleeve spring; return (sleeve x, spindle angle, spindle applied torque)."""

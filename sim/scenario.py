@@ -29,8 +29,12 @@ MAX_TILT_DEG = 30.0  # beyond this a fastener is not in its hole (and no tool co
 # (sim.shape_cache.socket_collision), rounded up
 SOCKET_WALL = 0.003
 
-#: Default breakaway torque (N·m) of a tightened fastener, by size; running torque is 8% of it.
+#: Default breakaway torque (N·m) of a torqued fastener, by size; running torque is 8% of it.
 DEFAULT_BREAKAWAY = {"M5": 4.0, "M6": 7.0, "M8": 15.0, "M10": 30.0, "M12": 50.0, "M16": 110.0, "M20": 200.0}
+#: Default breakaway torque (N·m) of a hand-tight fastener (run down by hand, never torqued: the
+#: library's hand-tight M8 nut), within the fingers' 0.3 N·m (domain/tool_rack.py); running a fifth.
+HAND_TIGHT_BREAKAWAY = 0.15
+HAND_TIGHT_RUNNING_SHARE = 0.2
 
 
 class Strict(BaseModel):
@@ -88,6 +92,9 @@ class FastenerSpec(Strict):
     hand: Literal["right", "left"] = "right"
     engaged_length_mm: Positive = 10.0
     initial_travel_mm: NonNegative = 0.0
+    # how it was tightened, which gives its default torques: None is a screw's "torqued" and a
+    # nut's "hand-tight" (a nut on a stud is run down by hand unless the drawing says torqued)
+    tightening: Literal["torqued", "hand-tight"] | None = None
     breakaway_torque: Positive | None = None
     running_torque: Positive | None = None
     fault: FaultKind = FaultKind.NONE
@@ -107,15 +114,33 @@ class FastenerSpec(Strict):
             raise ValueError(f"tilt {list(value)}° is beyond {limit}: such a fastener is not in its hole")
         return value
 
+    def torqued(self) -> bool:
+        """Return whether the fastener was torqued (not hand-tight): the kind's default if not said."""
+        return (self.tightening or ("hand-tight" if self.kind == "nut" else "torqued")) == "torqued"
+
+    def nominal_breakaway(self) -> float:
+        """Return the breakaway torque (N·m) the drawing expects, whatever the fault."""
+        if self.breakaway_torque is not None:
+            return self.breakaway_torque
+        return DEFAULT_BREAKAWAY[self.size] if self.torqued() else HAND_TIGHT_BREAKAWAY
+
     def breakaway(self) -> float:
         """Breakaway torque (N·m); infinite when seized."""
         if self.fault is FaultKind.SEIZED:
             return float("inf")
-        return self.breakaway_torque if self.breakaway_torque is not None else DEFAULT_BREAKAWAY[self.size]
+        return self.nominal_breakaway()
+
+    def nominal_running(self) -> float:
+        """Return the running torque (N·m) of a sound thread: given, or the tightening's default."""
+        if self.running_torque is not None:
+            return self.running_torque
+        if self.torqued():
+            return 0.08 * DEFAULT_BREAKAWAY[self.size]
+        return HAND_TIGHT_RUNNING_SHARE * self.nominal_breakaway()
 
     def running(self) -> float:
         """Return the running (thread friction) torque in N·m; cross-threading multiplies it by 6."""
-        base = self.running_torque if self.running_torque is not None else 0.08 * DEFAULT_BREAKAWAY[self.size]
+        base = self.nominal_running()
         return base * 6.0 if self.fault is FaultKind.CROSS_THREADED else base
 
 
@@ -142,9 +167,9 @@ class ObstacleSpec(Strict):
 
 
 class ToolSpec(Strict):
-    """Tools: starting end effector and the nut-runner sleeve spring."""
+    """Tools: starting end effector (a tool of the rack, domain/tool_rack.py) and the sleeve spring."""
 
-    start: Literal["nut-runner", "gripper"] = "nut-runner"
+    start: Literal["nut-runner", "high-torque-runner", "deep-socket-runner", "gripper"] = "nut-runner"
     sleeve_stiffness: Positive = 2000.0  # N/m
     sleeve_damping: NonNegative = 20.0  # N·s/m
     sleeve_preload: NonNegative = 3.0  # N
@@ -275,7 +300,7 @@ def _physical_problems(scenario: Scenario) -> list[tuple[tuple[Any, ...], str]]:
             problems.append(((("fasteners", i, "initial_travel_mm")), (
                 f"initial travel {f.initial_travel_mm:g} mm is not less than the engaged length "
                 f"{f.engaged_length_mm:g} mm: {f.id} would already be off its thread")))
-        running = f.running_torque if f.running_torque is not None else 0.08 * DEFAULT_BREAKAWAY[f.size]
+        running = f.nominal_running()
         if f.fault is not FaultKind.SEIZED and running >= f.breakaway():
             field = "running_torque" if f.running_torque is not None else "breakaway_torque"
             problems.append(((("fasteners", i, field)), (

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -13,6 +13,7 @@ from domain import frames
 from domain.geometry import Pose
 from domain.iso_hex import hex_size
 from domain.robot_backend import FastenerPrior
+from domain.tool_rack import TOOL_RACK
 from sim.gripper import Gripper
 from sim.nut_runner import NutRunner
 from sim.pack import build_obstacle, build_static
@@ -60,9 +61,16 @@ class World:
     covers: dict[str, int]
     fasteners: dict[str, ThreadedFastener]
     obstacles: dict[str, int]
-    runners: dict[str, NutRunner]
+    runners: dict[str, NutRunner]  # the nut-runner's sockets, by size
     gripper: Gripper
     priors: tuple[FastenerPrior, ...]
+    # every spindle tool of the rack (the nut-runner's ``runners`` too), by tool, then socket size
+    rack: dict[str, dict[str, NutRunner]] = field(default_factory=dict)
+
+    def tool_bodies(self) -> tuple[NutRunner | Gripper, ...]:
+        """Every tool body: the nut-runner's sockets, the gripper, the other tools' sockets."""
+        others = [r for name, sockets in self.rack.items() if name != "nut-runner" for r in sockets.values()]
+        return (*self.runners.values(), self.gripper, *others)
 
 
 def park_pose(index: int) -> frames.Transform:
@@ -97,12 +105,20 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
     kind = scenario.carrier
     runners = {size: NutRunner(client, shapes, hex_size(size), scenario.tool, home, kind) for size in sizes}
     gripper = Gripper(client, shapes, home, kind)
-    tools: tuple[NutRunner | Gripper, ...] = (*runners.values(), gripper)
-    for i, tool in enumerate(tools):
-        tool.carrier.park(park_pose(i))
+    rack = {"nut-runner": runners}
+    for name, tool in TOOL_RACK.items():
+        if tool.spindle and name != "nut-runner":
+            fitting = {f.size for f in scenario.fasteners if f.kind in tool.kinds and f.size in tool.sizes}
+            if not fitting and scenario.tool.start == name:
+                fitting = {tool.sizes[0]}
+            rack[name] = {size: NutRunner(client, shapes, hex_size(size), scenario.tool, home, kind, tool)
+                          for size in sorted(fitting, key=lambda s: hex_size(s).s)}
     world = World(client, scenario, seed, streams, shapes, tray, covers, fasteners, obstacles, runners,
-                  gripper, _priors(scenario, fasteners, streams.priors))
-    first = gripper.carrier if scenario.tool.start == "gripper" else runners[sizes[0]].carrier
+                  gripper, _priors(scenario, fasteners, streams.priors), rack)
+    for i, tool_body in enumerate(world.tool_bodies()):
+        tool_body.carrier.park(park_pose(i))
+    start = scenario.tool.start
+    first = gripper.carrier if start == "gripper" else next(iter(rack[start].values())).carrier
     first.teleport(home)
     for _ in range(round(SETTLE_SECONDS / scenario.physics.time_step)) if obstacles else ():
         client.stepSimulation()
@@ -125,7 +141,8 @@ def _priors(scenario: Scenario, fasteners: dict[str, ThreadedFastener],
         pos = tuple(t + du * a + dv * b for t, a, b in zip(top, u, v, strict=True))
         del n
         orn = frames.cover_quat(scenario.cover(spec.cover).normal)
-        out.append(FastenerPrior(spec.id, spec.kind, spec.size, Pose((pos[0], pos[1], pos[2]), orn)))
+        out.append(FastenerPrior(spec.id, spec.kind, spec.size, Pose((pos[0], pos[1], pos[2]), orn),
+                                 spec.nominal_breakaway()))
     return tuple(out)
 
 

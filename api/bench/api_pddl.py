@@ -22,7 +22,8 @@ ROOT = Path(__file__).parents[2]
 DATA = ROOT / "tests" / "api" / "data"
 SMALL_PROBLEM = (
     "(define (problem one) (:domain unfasten-disassembly) (:objects s1 - fastener)"
-    " (:init (is-screw s1) (mounted nut-runner) (hand-empty) (tool-idle)) (:goal (done s1)))"
+    " (:init (is-screw s1) (turns nut-runner s1) (mounted nut-runner) (hand-empty) (tool-idle))"
+    " (:goal (done s1)))"
 )
 SMALL_CASE = "small PDDL (fast-downward) · 8 clients"
 BOMB_CASE = "small PDDL (fast-downward) · 2 clients, bomb in flight"

@@ -1,7 +1,9 @@
 """The pack bench: every library scenario through the planner loop; outcomes per fault kind.
 
 A removed fastener is wrongly reported when it is not in the bin or was seized or stripped; a
-hand-over is wrongly reported when its reason is false (see :func:`wrong_reason`).
+hand-over is wrongly reported when its reason is false (see :func:`wrong_reason`). Each scenario
+also gets a row of its tool changes, against the fewest its drawing allows (the smallest set of
+rack tools that turns every fastener, domain/tool_rack.py).
 """
 
 from __future__ import annotations
@@ -13,9 +15,11 @@ from dataclasses import dataclass, field
 from api.bench.bench_row import BenchRow
 from api.bench.report import BenchReport, Progress
 from api.run_program import run_scenario
-from planner.trace import FastenerOutcome
+from domain.tool_rack import tools_for
+from planner.tool_groups import fewest_tool_changes
+from planner.trace import FastenerOutcome, Trace
 from predicates.grounding import DEFAULT_MODE
-from sim.scenario import FaultKind, library, load_scenario
+from sim.scenario import FaultKind, Scenario, library, load_scenario
 
 TARGETS = (
     "targets: removable removed, seized/stripped handed over, none wrongly reported, "
@@ -49,12 +53,14 @@ def run_pack_bench(
     rows: list[BenchRow] = []
     for grounding in groundings:
         tallies: dict[str, _KindTally] = {}
+        changes: list[BenchRow] = []
         for name in names:
             if progress is not None:
                 progress(f"{name} · {grounding}")
-            _pack_scenario(name, tallies, grounding)
+            changes.append(_pack_scenario(name, tallies, grounding, len(groundings) > 1))
         for kind, tally in tallies.items():
             rows += _kind_rows(kind if len(groundings) == 1 else f"{kind} · {grounding}", tally)
+        rows += changes
     modes = ", ".join(groundings)
     title = f"bench pack · {len(names)} library scenarios through the planner loop · {modes} groundings"
     return BenchReport("pack", title, tuple(rows), TARGETS, trials=len(names) * len(groundings))
@@ -73,8 +79,13 @@ def _kind_rows(kind: str, t: _KindTally) -> list[BenchRow]:
     ]
 
 
-def _pack_scenario(name: str, tallies: dict[str, _KindTally], grounding: str = DEFAULT_MODE) -> None:
-    """Run one scenario with the groundings of ``grounding`` and add its fasteners to the tallies."""
+def _pack_scenario(
+    name: str, tallies: dict[str, _KindTally], grounding: str = DEFAULT_MODE, named: bool = False
+) -> BenchRow:
+    """Run one scenario with the groundings of ``grounding``, add its fasteners to the tallies.
+
+    Returns the scenario's tool-change row (its case names the mode when ``named``).
+    """
     scenario = load_scenario(name)
     start = time.perf_counter()
     result = run_scenario(scenario, grounding=grounding)
@@ -98,6 +109,21 @@ def _pack_scenario(name: str, tallies: dict[str, _KindTally], grounding: str = D
             tally.wrong += wrong_reason(spec.fault, fastener.reason)
         else:
             tally.pending += 1
+    return _tool_change_row(name if not named else f"{name} · {grounding}", scenario, trace)
+
+
+def _tool_change_row(case: str, scenario: Scenario, trace: Trace) -> BenchRow:
+    """Return the run's tool changes against the fewest that the drawing allows."""
+    turns = {
+        f.id: set(tools_for(f.kind, f.size, f.nominal_breakaway()))
+        for f in scenario.fasteners
+        if f.fault is not FaultKind.MISSING
+    }
+    fewest = fewest_tool_changes(turns, scenario.tool.start)
+    done = [s.action for s in trace.steps if s.action and s.action.startswith("(change-tool ")]
+    used = sorted({a.strip("()").split()[-1] for a in done})
+    detail = f"fewest {fewest}; to {', '.join(used)}" if used else f"fewest {fewest}"
+    return BenchRow("tool changes", case, len(done), "changes", float(fewest), detail=detail)
 
 
 def wrong_reason(fault: FaultKind, reason: str) -> bool:

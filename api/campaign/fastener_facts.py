@@ -2,8 +2,8 @@
 
 A *false removal* is a fastener reported removed while the simulator says it is not in the bin: the
 one error a disassembly cell must never make (docs/campaigns.md). "Sound and reachable" is a
-fastener without a fault whose breakaway torque the nut-runner can reach; every other one should
-be handed over with a true reason.
+fastener without a fault whose breakaway torque some tool of the rack gives (domain/tool_rack.py);
+every other one should be handed over with a true reason.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from domain.executor import SafetyLimits
+from domain.tool_rack import capable_tools
 from planner.trace import FastenerOutcome, FastenerResult, Trace, TraceStep
 from sim.scenario import FaultKind, Scenario
 
@@ -89,7 +89,8 @@ def _fact(
         true_state=truth.state.value,
         truly_removed=truth.removed,
         in_bin=in_bin,
-        sound_reachable=spec.fault is FaultKind.NONE and spec.breakaway() <= SafetyLimits().tool_torque,
+        sound_reachable=spec.fault is FaultKind.NONE
+        and bool(capable_tools(spec.kind, spec.size, spec.breakaway())),
         outcome=reported.outcome.value,
         reason=reported.reason,
         steps=reported.steps,

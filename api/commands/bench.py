@@ -124,9 +124,22 @@ def bench_pack(
     print_report(run_pack_bench(names, progress_printer(not as_json), modes), as_json)
 
 
+def bench_explore(
+    trials: Annotated[int, typer.Option(help="nuts per size", min=1)] = 10,
+    seed: Annotated[int, typer.Option(help="seed of the nuts' places, yaws and torques")] = 0,
+    as_json: JsonOption = False,
+) -> None:
+    """Tactile paper Table 2: M10–M20 hand-tight nuts explored, unfastened, sized, timed per phase."""
+    from api.bench.explore import run_explore_bench
+    from api.bench.report import print_report, progress_printer
+
+    print_report(run_explore_bench(trials, seed, progress=progress_printer(not as_json)), as_json)
+
+
 SKILL_BENCHES: dict[str, Callable[..., None]] = {
     "locate": bench_locate,
     "insert": bench_insert,
+    "explore": bench_explore,
     "pack": bench_pack,
 }
 

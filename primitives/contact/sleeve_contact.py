@@ -63,6 +63,14 @@ class Geometry:
     head_radius: float  # mean of apothem and corner radius (r_B of eq. 12)
 
 
+def _deep(ctx: Context) -> bool:
+    """Return whether the mounted tool's sockets are deep ones (domain/tool_rack.py)."""
+    from domain.tool_rack import TOOL_RACK
+
+    tool = TOOL_RACK.get(ctx.backend.mounted_tool().value)
+    return tool is not None and tool.deep
+
+
 def geometry(ctx: Context, reading: FastenerReading, target: Pose | None = None) -> Geometry:
     """Return the contact geometry of a fastener from its located (or re-estimated) pose."""
     from domain.iso_hex import hex_size
@@ -81,8 +89,9 @@ def geometry(ctx: Context, reading: FastenerReading, target: Pose | None = None)
         normal=np.asarray(rot[:, 2], dtype=np.float64),
         yaw=yaw,
         dims=dims,
-        protrusion=notes.protrusion if notes.protrusion is not None else dims.k,
-        socket_depth=dims.k - cfg.socket_inset,
+        protrusion=notes.protrusion if notes.protrusion is not None else dims.height(reading.kind.value),
+        # a deep socket takes the nut's whole height, a standard one a screw head's (sim/nut_runner.py)
+        socket_depth=(dims.m if _deep(ctx) else dims.k) - cfg.socket_inset,
         socket_radius=ring + cfg.rib_radius,
         head_radius=0.5 * (dims.s / 2 + dims.corner_radius),
     )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from domain.observation import Fault
 from domain.outcome import Outcome, OutcomeStatus
-from domain.robot_backend import ToolName
+from domain.tool_rack import is_spindle
 from primitives.primitive import Context, Primitive
 
 
@@ -15,8 +15,8 @@ class Deposit(Primitive):
 
     def _run(self, ctx: Context) -> Outcome:
         reading = ctx.reading(ctx.args[0])
-        if ctx.backend.mounted_tool() is ToolName.NUT_RUNNER:
-            ctx.guard.spindle(0.0, ctx.config.limits.tool_torque)
+        if is_spindle(ctx.backend.mounted_tool()):
+            ctx.guard.spindle(0.0, ctx.tool_torque())
         arrived = ctx.backend.deposit()
         ctx.sample_forces()
         cleared = reading.updated(

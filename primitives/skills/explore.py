@@ -10,14 +10,23 @@ Pratt circle and scaled ICP on the hypotrochoid, Algorithm 2 steps 1–4, refine
 on the finger's contact model) gives centre, flat direction and size; the fit's
 covariance grounds explored.
 
+No size prior: the drawing's size is only checked against at the end. The first
+touch starts outside the corner circle of the largest ISO nut; a stop at d from
+the located centre bounds the nut's corner circle by (d − r)·2/√3 (the flank lies
+between the apothem and the corner from the centre), so every later touch starts
+just outside that bound. Between touches the fingers go out, round the nut just
+above its top face and back in, unless a neighbour is in the way; then they lift
+and come down again from a transit.
+
 How the fingers meet the nut follows from the simulated contact (the top of
 sim/backend.py: "contact is stiff"): with the fingers side by side across the
 probing direction both touch the flank at once and the first contact step
 peaked above 100 N at 10 mm/s, over the skill's 80 N limit (docs/safety.md);
 one leading finger meeting the flank 2.5 mm below the top face (below the
-hull's 1 mm rounded edge and the located height's error) at 3 mm/s stayed
-under 35 N. Directions whose fingers would come down on or sweep into a
-neighbouring fastener are left out.
+hull's 1 mm rounded edge and the located height's error) at the explore limit's
+5 mm/s touch speed stays under it (5 N per mm/s, primitives/limit_table.py).
+Directions whose fingers would come down on or sweep into a neighbouring
+fastener are left out.
 """
 
 from __future__ import annotations
@@ -30,30 +39,36 @@ from numpy.typing import NDArray
 
 from domain.frames import frame_from_normal, pose_at, rotation_matrix
 from domain.geometry import Pose
-from domain.iso_hex import hex_size
+from domain.iso_hex import ISO_SIZES, hex_size
 from domain.observation import FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 from primitives.motion.approach import coaxial
 from primitives.motion.transit import transit
-from primitives.perception.nut_contour import ContourFit, fit_hex_contour
+from primitives.perception.nut_contour import ContourFit, fit_hex_contour, identify_nut
 from primitives.primitive import Context, Primitive
 
 FloatArray = NDArray[np.float64]
 FINGER_RADIUS = 0.005  # m, the gripper's round fingers
-CANDIDATES = 18  # probe directions considered, 20° apart
-PROBES = 9  # directions probed, 40° apart where free (30° apart would alias the hexagon's 60° phase)
+CANDIDATES = 21  # probe directions considered, 360°/21 ≈ 17° apart
+PROBES = 7  # directions probed, 360°/7 ≈ 51° apart where free: seven different phases of the 60° hexagon
 MIN_CONTACTS = 6  # the fit has four parameters; two more to check it
 CONTACT_N = 4.0  # N, the force guard of every probe move
 PROBE_DEPTH = 0.0025  # m below the located top face (at most half the nut's height)
-TOUCH_SPEED = 0.003  # m/s over the last millimetres before the nut
-GAP = 0.0015  # m between the leading finger and the nut's corner circle where the slow touch starts
-DESCENT = 0.003  # m further out where the fingers come down beside the nut
+TOUCH_SPEED = 0.005  # m/s over the last millimetres before the nut: the explore limit's touch speed
+RETREAT_SPEED = 0.02  # m/s back off a contact (away from it: the near-work speed, not the touch's)
+GAP = 0.0008  # m between the leading finger and the corner circle's bound where the slow touch starts
+CENTRE_SLACK = 0.0003  # m of the located centre's error allowed for at least (else 3 σ of it)
+DESCENT = 0.006  # m further out where the fingers come down and go round: > the 3 mm the backend keeps
+ROUND_STEP = math.radians(26.0)  # rad of the way round per straight move (its chord stays clear)
+ROUND_HEIGHT = 0.004  # m above the top face where the fingertips go round the nut
+ROUND_SPEED = 0.1  # m/s round the nut (the backend holds moves near the work to the limit's speed)
 NEIGHBOUR_MARGIN = 0.001  # m kept from a neighbour's corner circle beyond its position's 1-σ
 NEIGHBOUR_DEPTH = 0.02  # m along the normal within which another fastener can be in the fingers' way
 CLOSED = 0.0005  # m of finger opening that counts as closed
 CLOSE_WAITS = 10  # 0.1 s waits for the fingers to close
-MAX_SIZE_ERROR = 0.001  # m of width across flats between the fit and the drawing's size
+MAX_SIZE_ERROR = 0.001  # m of width across flats between the fit and the nearest ISO size
+LARGEST_CORNER = max(size.corner_radius for size in ISO_SIZES.values())  # m: no size prior
 
 
 @dataclass(frozen=True)
@@ -74,32 +89,47 @@ class Explore(Primitive):
         reading = ctx.reading(ctx.args[0])
         if reading.pose is None:
             return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
-        dims = hex_size(reading.size)
         top = np.asarray(reading.pose.position, dtype=np.float64)
         normal = rotation_matrix(reading.pose.orientation)[:, 2]
         base = frame_from_normal(normal)
-        offset = _close_fingers(ctx, reading.size)
-        depth = min(PROBE_DEPTH, 0.5 * dims.m)
-        probe = _Probe(ctx, top, normal, base, dims.corner_radius, _gap(reading), offset, depth)
-        # the finger centres sweep from the leading finger on the nut (never nearer than its corner
-        # circle) out to the trailing finger where the fingers come down
-        outer = probe.reach() + probe.offset
-        angles = probe_directions(dims.corner_radius, outer, keepouts(ctx, reading, top, normal, base))
-        points = [p for a in angles if (p := probe.touch(a)) is not None]
+        ctx.guard.grip(0.0, ctx.config.min_nut_grip)  # the fingers close on the way (no size prior)
+        slack = max(CENTRE_SLACK, 3.0 * (reading.pose_std_mm or 0.0) * 1e-3)
+        probe = _Probe(ctx, top, normal, base, LARGEST_CORNER, _gap(reading), slack, 0.0, PROBE_DEPTH)
+        around = keepouts(ctx, reading, top, normal, base)
+        first = first_direction(probe, around, ctx.memory.of(reading.fastener_id).yaw)
+        if first is None:
+            return Outcome(OutcomeStatus.FAILED, reason="no free direction to touch the nut from")
+        transit(ctx.guard, probe.at(first, probe.reach(), 0.01), approach=0.03)
+        probe.offset = _wait_closed(ctx)
+        points = [p for p in (probe.touch(first, around),) if p is not None]
+        if not points:
+            probe.lift()
+            return Outcome(OutcomeStatus.FAILED, reason="the first touch found no nut")
+        angles = probe_directions(probe.corner, probe.outer(), around, first)
+        spare = [a for a in free_directions(probe.corner, probe.outer(), around, first) if a not in angles]
+        for angle in angles[1:]:
+            if (point := probe.touch(angle, around)) is not None:
+                points.append(point)
+        for angle in spare:
+            if len(points) >= MIN_CONTACTS:
+                break
+            if (point := probe.touch(angle, around)) is not None:
+                points.append(point)
+        probe.lift()
+        tried = len(angles) + len(spare)
         if len(points) < MIN_CONTACTS:
-            why = f"only {len(points)} contacts with the nut from {len(angles)} free directions"
+            why = f"only {len(points)} contacts with the nut from {tried} free directions"
             return Outcome(OutcomeStatus.FAILED, reason=why)
-        fit = fit_hex_contour(np.asarray(points), FINGER_RADIUS, dims.apothem)
+        fit = fit_hex_contour(np.asarray(points), FINGER_RADIUS)
         return _report(ctx, reading, fit, top, normal, base)
 
 
-def _close_fingers(ctx: Context, size: str) -> float:
-    """Close the fingers and wait until they are closed; return each finger centre's offset (m)."""
-    ctx.guard.grip(0.0, ctx.config.nut_grip_force(size))
+def _wait_closed(ctx: Context) -> float:
+    """Wait until the fingers are closed; return each finger centre's offset from the tool point (m)."""
     for _ in range(CLOSE_WAITS):
-        ctx.backend.wait(0.1)
         if ctx.backend.gripper().width < CLOSED:
             break
+        ctx.backend.wait(0.1)
     return FINGER_RADIUS + ctx.backend.gripper().width / 2
 
 
@@ -107,6 +137,10 @@ def _gap(reading: FastenerReading) -> float:
     """Return the slow-touch gap: the nominal one, or three of the located pose's σ if larger."""
     std = (reading.pose_std_mm or 0.0) * 1e-3
     return max(GAP, 3.0 * std)
+
+
+def _direction(angle: float) -> FloatArray:
+    return np.array([math.cos(angle), math.sin(angle)])
 
 
 @dataclass
@@ -117,45 +151,99 @@ class _Probe:
     top: FloatArray
     normal: FloatArray
     base: FloatArray
-    corner_radius: float
+    corner: float  # m, bound on the nut's corner circle about the located centre (shrinks on contact)
     gap: float
+    slack: float  # m, the located centre's error allowed for
     offset: float  # m, each closed finger's centre from the tool point
     depth: float  # m below the top face where the fingers touch the flank
+    down_at: float | None = None  # the direction whose slow-touch start the fingers are down at
 
     def slow_start(self) -> float:
         """Return the tool point's distance from the centre where the slow touch starts."""
-        return self.corner_radius + FINGER_RADIUS + self.gap + self.offset
+        return self.corner + FINGER_RADIUS + self.gap + self.offset
 
     def reach(self) -> float:
         """Return the tool point's distance from the centre where the fingers come down."""
         return self.slow_start() + DESCENT
 
-    def touch(self, angle: float) -> FloatArray | None:
+    def outer(self) -> float:
+        """Return the outermost finger centre's distance from the centre while probing."""
+        return self.reach() + self.offset
+
+    def at(self, angle: float, distance: float, height: float) -> Pose:
+        """Return the tool pose ``distance`` out along ``angle``, the fingers along it (the inner leads)."""
+        out = math.cos(angle) * self.base[:, 0] + math.sin(angle) * self.base[:, 1]
+        return coaxial(self.top + distance * out, self.normal, angle, height)
+
+    def touch(self, angle: float, around: list[Keepout]) -> FloatArray | None:
         """Probe along ``angle`` (from the centre outward); return the leading finger's centre at contact."""
         guard = self.ctx.guard
-        out = math.cos(angle) * self.base[:, 0] + math.sin(angle) * self.base[:, 1]
-        offset = self.offset
-
-        def at(distance: float, height: float) -> Pose:
-            # tool x along the probe: the fingers lie one behind the other, the inner one leads
-            return coaxial(self.top + distance * out, self.normal, angle, height)
-
-        transit(guard, at(self.reach(), 0.01), approach=0.03)
-        down = guard.move(at(self.reach(), -self.depth), speed=0.03, force_limit=CONTACT_N)
-        point = None
-        if not down.stopped_by_force:  # else it came down on something: no probe from here
-            early = guard.move(at(self.slow_start(), -self.depth), speed=0.02, force_limit=CONTACT_N)
-            result = early
-            if not early.stopped_by_force:
-                end = offset  # the leading finger's centre on the nut's axis: never reached
-                result, _ = guard.touch(at(end, -self.depth), CONTACT_N, speed=TOUCH_SPEED)
-            self.ctx.sample_forces()
-            if result.stopped_by_force:
-                lead = np.asarray(result.pose.position, dtype=np.float64) - offset * out - self.top
-                point = np.array([float(lead @ self.base[:, 0]), float(lead @ self.base[:, 1])])
-            guard.move(at(self.reach(), -self.depth), speed=0.03, force_limit=1e4)
-        guard.move(at(self.reach(), 0.01), speed=0.05, force_limit=1e4)
+        if not self._go_round(angle, around):
+            self.lift()
+            transit(guard, self.at(angle, self.reach(), 0.01), approach=0.03)
+            down = guard.move(self.at(angle, self.reach(), -self.depth), speed=0.05, force_limit=CONTACT_N)
+            if down.stopped_by_force:  # it came down on something: no probe from here
+                self.lift()
+                return None
+            start = self.at(angle, self.slow_start(), -self.depth)
+            early = guard.move(start, speed=0.02, force_limit=CONTACT_N)
+            if early.stopped_by_force:  # something nearer than the slow start: not the nut's flank
+                self.lift()
+                return None
+        self.down_at = angle
+        end = self.at(angle, self.offset, -self.depth)  # the leading finger on the axis: never reached
+        result, _ = guard.touch(end, CONTACT_N, speed=TOUCH_SPEED, retreat_speed=RETREAT_SPEED)
+        self.ctx.sample_forces()
+        if not result.stopped_by_force:
+            self.lift()
+            return None
+        lead = np.asarray(result.pose.position, dtype=np.float64) - self.top
+        lead = np.array([float(lead @ self.base[:, 0]), float(lead @ self.base[:, 1])])
+        point = lead - self.offset * _direction(angle)
+        # the flank lies between the apothem and the corner from the centre: the corner circle is
+        # at most (d − r)·2/√3 from the true centre, which is within the slack of the located one
+        bound = (float(np.linalg.norm(point)) + self.slack - FINGER_RADIUS) * 2.0 / math.sqrt(3.0)
+        self.corner = min(self.corner, bound + self.slack)
         return point
+
+    def _go_round(self, angle: float, around: list[Keepout]) -> bool:
+        """Go round the nut, over its top face, to ``angle``'s slow start if the way is clear; say if done."""
+        if self.down_at is None:
+            return False
+        here = np.asarray(self.ctx.backend.tool_pose().position, dtype=np.float64) - self.top
+        radius0 = float(np.hypot(here @ self.base[:, 0], here @ self.base[:, 1]))
+        turn = (angle - self.down_at + math.pi) % (2 * math.pi) - math.pi
+        steps = max(1, math.ceil(abs(turn) / ROUND_STEP))
+        # out to where the fingers came down (clear of the nut by more than the backend's 3 mm),
+        # up over the top face's height (clear of the cover too: else the move is held to the
+        # near-work speed), round, down and in to the slow start
+        way = [(self.down_at, radius0, -self.depth), (self.down_at, self.reach(), -self.depth)]
+        way += [(self.down_at + turn * k / steps, self.reach(), ROUND_HEIGHT) for k in range(steps + 1)]
+        way += [(angle, self.reach(), -self.depth), (angle, self.slow_start(), -self.depth)]
+        fingers = [
+            [(r + sign * self.offset) * _direction(a) for a, r, _ in way] for sign in (-1.0, 1.0)
+        ]
+        for path in fingers:
+            for p, q in zip(path, path[1:], strict=False):
+                if any(clearance((p, q), k) < 0.0 for k in around):
+                    return False
+        for direction, radius, height in way[1:]:
+            target = self.at(direction, radius, height)
+            moved = self.ctx.guard.move(target, speed=ROUND_SPEED, force_limit=CONTACT_N)
+            if moved.stopped_by_force:
+                return False
+        return True
+
+    def lift(self) -> None:
+        """Lift the fingers clear of the nut's top, straight up from where they are."""
+        if self.down_at is None:
+            return
+        here = np.asarray(self.ctx.backend.tool_pose().position, dtype=np.float64)
+        up = here + (self.depth + 0.01) * self.normal
+        pose = self.ctx.backend.tool_pose()
+        self.ctx.guard.move(Pose((float(up[0]), float(up[1]), float(up[2])), pose.orientation), speed=0.05,
+                            force_limit=1e4)
+        self.down_at = None
 
 
 def keepouts(
@@ -184,20 +272,53 @@ def keepouts(
     return found
 
 
-def probe_directions(inner: float, outer: float, around: list[Keepout]) -> list[float]:
+def _candidates(start: float) -> list[float]:
+    """Return the :data:`CANDIDATES` directions round the nut, from ``start`` on."""
+    return [start + 2 * math.pi * k / CANDIDATES for k in range(CANDIDATES)]
+
+
+def _free(inner: float, outer: float, angle: float, around: list[Keepout]) -> bool:
+    """Return whether fingers sweeping ``inner``–``outer`` (m from the centre) along ``angle`` stay clear."""
+    out = _direction(angle)
+    return all(clear_of((inner * out, outer * out), k) for k in around)
+
+
+def first_direction(probe: _Probe, around: list[Keepout], side_yaw: float | None) -> float | None:
+    """Return the free direction farthest from every neighbour for the first touch (None: none free).
+
+    With the hex yaw the camera saw (``side_yaw``, a side's direction), the six flat normals are
+    the candidates: a touch square on a flat stops at the apothem, so it bounds the corner circle
+    tightly for the touches after it.
+    """
+    inner, outer = probe.corner, probe.reach() + FINGER_RADIUS + 0.001  # the closed fingers' offset
+    if side_yaw is not None:
+        flats = [side_yaw + math.pi / 2 + k * math.pi / 3 for k in range(6)]
+        free = [a for a in flats if _free(inner, outer, a, around)]
+    if side_yaw is None or not free:
+        free = [a for a in _candidates(0.0) if _free(inner, outer, a, around)]
+
+    def margin(angle: float) -> float:
+        out = _direction(angle)
+        return min((clearance((inner * out, outer * out), k) for k in around), default=math.inf)
+
+    return max(free, key=margin) if free else None
+
+
+def free_directions(inner: float, outer: float, around: list[Keepout], start: float = 0.0) -> list[float]:
+    """Return every candidate direction from ``start`` on whose fingers keep out of ``around``."""
+    return [a for a in _candidates(start) if _free(inner, outer, a, around)]
+
+
+def probe_directions(inner: float, outer: float, around: list[Keepout], start: float = 0.0) -> list[float]:
     """Return up to :data:`PROBES` directions spread round the nut whose fingers keep out of ``around``.
 
     Along a direction the finger centres sweep the segment from ``inner`` to ``outer`` (m from
-    the nut's centre). Every second candidate is taken where free; a blocked one is replaced by a
-    free neighbouring candidate 20° to either side.
+    the nut's centre). Every third candidate from ``start`` on is taken where free; a blocked one
+    is replaced by a free neighbouring candidate 17° to either side. The directions come in order
+    round the nut from ``start``.
     """
-    candidates = [2 * math.pi * k / CANDIDATES for k in range(CANDIDATES)]
-
-    def sweep(angle: float) -> tuple[FloatArray, FloatArray]:
-        out = np.array([math.cos(angle), math.sin(angle)])
-        return inner * out, outer * out
-
-    free = [all(clear_of(sweep(a), k) for k in around) for a in candidates]
+    candidates = _candidates(start)
+    free = [_free(inner, outer, a, around) for a in candidates]
     chosen: list[float] = []
     for k in range(0, CANDIDATES, CANDIDATES // PROBES):
         for j in (k, k + 1, k - 1):
@@ -205,7 +326,7 @@ def probe_directions(inner: float, outer: float, around: list[Keepout]) -> list[
             if free[j] and candidates[j] not in chosen:
                 chosen.append(candidates[j])
                 break
-    return sorted(chosen)
+    return sorted(chosen, key=lambda a: (a - start) % (2 * math.pi))
 
 
 def clear_of(segment: tuple[FloatArray, FloatArray], keepout: Keepout) -> bool:
@@ -226,16 +347,22 @@ def _report(
     ctx: Context, reading: FastenerReading, fit: ContourFit, top: FloatArray, normal: FloatArray,
     base: FloatArray,
 ) -> Outcome:
-    """Turn the contour fit into a reading; a contour that is no hexagon of the drawing's size fails."""
-    dims = hex_size(reading.size)
+    """Turn the contour fit into a reading; a contour that is no ISO nut, or not the drawing's, fails.
+
+    The size is the ISO size nearest the fitted width across flats (no size prior); the drawing's
+    size is only checked against it.
+    """
     width = 2 * fit.apothem
     ctx.recorder.sample(explore_rms_mm=fit.rms * 1000, explore_width_mm=width * 1000)
     summary = (
         f"{fit.inliers}/{fit.contacts} contacts on a {width * 1000:.1f} mm hexagon"
         f" (rms {fit.rms * 1000:.2f} mm)"
     )
-    if abs(width - dims.s) > MAX_SIZE_ERROR or not math.isfinite(fit.centre_std):
-        why = f"{summary}: not the {dims.s * 1000:.0f} mm flats of an {reading.size} nut"
+    found = identify_nut(width, MAX_SIZE_ERROR)
+    if found is None or not math.isfinite(fit.centre_std):
+        return Outcome(OutcomeStatus.FAILED, reason=f"{summary}: the flats of no ISO nut")
+    if found.name != reading.size:
+        why = f"{summary}: an {found.name} nut's flats, not the drawing's {reading.size}"
         return Outcome(OutcomeStatus.FAILED, reason=why)
     world = top + fit.centre[0] * base[:, 0] + fit.centre[1] * base[:, 1]
     # the skills' yaw (locate's) is a side's direction: 90° from the flat's normal the fit gives
@@ -244,5 +371,5 @@ def _report(
     std_mm = fit.centre_std * 1000
     updated = reading.updated(pose=pose_at(world, frame_from_normal(normal, side)), explored_std_mm=std_mm)
     shift = float(np.linalg.norm(fit.centre)) * 1000
-    reason = f"{summary}; centre moved {shift:.2f} mm; σ={std_mm:.2f} mm"
+    reason = f"{summary}, an {found.name} nut; centre moved {shift:.2f} mm; σ={std_mm:.2f} mm"
     return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(updated,))

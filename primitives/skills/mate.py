@@ -1,4 +1,7 @@
-"""mate: bring the nut-runner coaxial above a located screw, socket ribs between its corners.
+"""mate: bring a nut-runner coaxial above a located fastener, socket ribs between its corners.
+
+The planner chooses which nut-runner of the rack (args: tool, fastener; the tool is mounted);
+``mate`` with the fastener alone aims the mounted one (benches and tests drive it so).
 
 The aim is then checked from the eye-in-hand camera (target_aim of the
 neurosymbolic paper): the head's measured centre is compared with the tool axis,
@@ -10,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from domain.iso_hex import hex_size
+from domain.observation import Observation
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 from primitives.contact.sleeve_contact import aligned_pose, geometry
@@ -25,13 +29,23 @@ AIM_LIMIT_MM = 1.5
 
 
 class Mate(Primitive):
-    """Aim the nut-runner at the screw and check the aim with the camera."""
+    """Aim the chosen nut-runner at the fastener and check the aim with the camera."""
 
     name = "mate"
     tool = ToolName.NUT_RUNNER
+    arity = 2
+
+    def run(self, args: tuple[str, ...], observation: Observation) -> Outcome:
+        """Run with (tool, fastener); a lone fastener is aimed at with the mounted tool."""
+        if len(args) == 1:
+            args = (self.backend.mounted_tool().value, args[0])
+        return super().run(args, observation)
 
     def _run(self, ctx: Context) -> Outcome:
-        reading = ctx.reading(ctx.args[0])
+        mounted = ctx.backend.mounted_tool()
+        if ctx.args[0] != mounted.value:
+            return Outcome(OutcomeStatus.FAILED, reason=f"mate {ctx.args[0]}: the {mounted} is mounted")
+        reading = ctx.reading(ctx.args[1])
         if reading.pose is None:
             return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
         geo = geometry(ctx, reading)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from domain.outcome import Outcome, OutcomeStatus
-from domain.robot_backend import ToolName
+from domain.tool_rack import is_spindle
 from primitives.motion.transit import back_off
 from primitives.primitive import Context, Primitive
 
@@ -18,8 +18,8 @@ class Retract(Primitive):
     def _run(self, ctx: Context) -> Outcome:
         reading = ctx.reading(ctx.args[0])
         backend = ctx.backend
-        if backend.mounted_tool() is ToolName.NUT_RUNNER:
-            ctx.guard.spindle(0.0, ctx.config.limits.tool_torque)
+        if is_spindle(backend.mounted_tool()):
+            ctx.guard.spindle(0.0, ctx.tool_torque())
         else:
             ctx.guard.grip(ctx.config.gripper_open, ctx.config.grip_force)
         back_off(ctx.guard, CLEARANCE)

@@ -11,8 +11,11 @@ turning without travel → stripped; travelling at a running torque far above no
 cross-threaded. Which of these holds is the cell's thread judge's call
 (``ctx.models.thread``, :class:`~domain.thread.ThreadJudge`: the rule of
 :mod:`primitives.skills.thread_rule` or a trained model), consulted every control cycle; a verdict
-below :data:`DECLARE_CONFIDENCE` keeps the spindle turning within the hard limits. Nuts use the
-gripper's rotate–release cycles (tactile paper, Algorithm 2) in :mod:`primitives.skills.nut_turning`.
+below :data:`DECLARE_CONFIDENCE` keeps the spindle turning within the hard limits. Nuts in the
+fingers use the gripper's rotate–release cycles (tactile paper, Algorithm 2) in
+:mod:`primitives.skills.nut_turning`; a torqued nut in a deep socket turns off its stud like a
+screw, by the cooperated motion. The spindle's torque limit is the mounted tool's rated torque
+(domain/tool_rack.py).
 """
 
 from __future__ import annotations
@@ -28,8 +31,8 @@ from domain.evidence import ThreadEvidence
 from domain.iso_hex import hex_size
 from domain.observation import FastenerKind, FastenerReading, Fault
 from domain.outcome import Outcome, OutcomeStatus
-from domain.robot_backend import ToolName
 from domain.thread import ThreadState
+from domain.tool_rack import is_spindle
 from primitives.contact.sleeve_contact import slide
 from primitives.motion.approach import axis_of
 from primitives.motion.transit import back_off
@@ -56,17 +59,17 @@ class TurnLog:
 
 
 class Unfasten(Primitive):
-    """Remove the secured fastener from its thread (nut-runner for screws, gripper for nuts)."""
+    """Remove the secured fastener from its thread: a nut-runner's socket, or the fingers on a nut."""
 
     name = "unfasten"
 
     def _run(self, ctx: Context) -> Outcome:
         reading = ctx.reading(ctx.args[0])
+        if is_spindle(ctx.backend.mounted_tool()):
+            return cooperated_motion(ctx, reading)
         if reading.kind is FastenerKind.NUT:
             return turn_nut(ctx, reading)
-        if ctx.backend.mounted_tool() is not ToolName.NUT_RUNNER:
-            return Outcome(OutcomeStatus.FAILED, reason="screws need the nut-runner")
-        return cooperated_motion(ctx, reading)
+        return Outcome(OutcomeStatus.FAILED, reason="screws need a nut-runner")
 
 
 def theta_total(engaged_length: float, pitch: float, theta_safety_deg: float) -> float:
@@ -95,8 +98,8 @@ def cooperated_motion(ctx: Context, reading: FastenerReading) -> Outcome:
             return left
         verdict = left.reason[left.reason.rfind("(") + 1 : -1] if left.reason.endswith(")") else ""
         why = (
-            f"seized: no rotation at the {ctx.config.limits.tool_torque:.0f} N·m tool limit either way"
-            f" (seized, or tighter than the tool may turn; {verdict})"
+            f"seized: no rotation at the {ctx.tool_torque():.0f} N·m tool limit either way"
+            f" (seized, or tighter than the {ctx.backend.mounted_tool()} may turn; {verdict})"
         )
         return Outcome(
             OutcomeStatus.FAULT, reason=why, readings=(left.readings[0].updated(fault_reason=why),)
@@ -155,7 +158,7 @@ class _Turning:
         dims = hex_size(reading.size)
         length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
         theta_t = math.radians(theta_total(length, dims.pitch, ctx.config.theta_safety_deg))
-        limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.config.limits.tool_torque)
+        limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.tool_torque())
         ctx.recorder.sample(
             theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), dims.pitch)
         )
@@ -254,7 +257,7 @@ class _Turning:
 
 def _free(ctx: Context, reading: FastenerReading, log: TurnLog, note: str = "") -> Outcome:
     """Stop turning, back off with the fastener in the socket and report the travel."""
-    ctx.guard.spindle(0.0, ctx.config.limits.tool_torque)
+    ctx.guard.spindle(0.0, ctx.tool_torque())
     back_off(ctx.guard, 0.02)
     travel_mm = log.travel * 1000
     done = reading.updated(
@@ -272,6 +275,6 @@ def _free(ctx: Context, reading: FastenerReading, log: TurnLog, note: str = "") 
 
 def _fault(ctx: Context, reading: FastenerReading, log: TurnLog, fault: Fault, why: str) -> Outcome:
     """Stop turning and report the fault with its reason."""
-    ctx.guard.spindle(0.0, ctx.config.limits.tool_torque)
+    ctx.guard.spindle(0.0, ctx.tool_torque())
     faulty = reading.updated(travel_mm=log.travel * 1000, fault=fault, fault_reason=why)
     return Outcome(OutcomeStatus.FAULT, reason=why, readings=(faulty,))

@@ -249,10 +249,11 @@ class ScriptedCell:
         )
 
     def _mate(self, args: tuple[str, ...]) -> Outcome:
-        if self.cell.truths[args[0]].obstacle:
+        fid = args[-1]  # (tool, fastener)
+        if self.cell.truths[fid].obstacle:
             return self._fail("obstacle over the screw")
-        self.cell.committed = args[0]
-        return self._update(args[0], aim_error_mm=0.4)
+        self.cell.committed = fid
+        return self._update(fid, aim_error_mm=0.4)
 
     def _insert(self, args: tuple[str, ...]) -> Outcome:
         sure = self.rng.random() >= self.rates.unsure_probe

@@ -16,7 +16,8 @@ from planner.engines import SolveResult, solve
 DOMAIN = (Path(__file__).parents[2] / "domain" / "disassembly.pddl").read_text()
 PROBLEM = (
     "(define (problem one) (:domain unfasten-disassembly) (:objects s1 - fastener)"
-    " (:init (is-screw s1) (mounted nut-runner) (hand-empty) (tool-idle)) (:goal (done s1)))"
+    " (:init (is-screw s1) (turns nut-runner s1) (mounted nut-runner) (hand-empty) (tool-idle))"
+    " (:goal (done s1)))"
 )
 
 

@@ -10,12 +10,14 @@ import pytest
 
 from domain.ground_action import GroundAction
 from domain.state import Fact
+from domain.tool_rack import DEFAULT_TOOL
 from planner.problem_builder import DomainModel
 
 DOMAIN_TEXT = (Path(__file__).parents[2] / "domain" / "disassembly.pddl").read_text()
 ONE_SCREW = (
     "(define (problem one) (:domain unfasten-disassembly) (:objects s1 - fastener)"
-    " (:init (is-screw s1) (mounted nut-runner) (hand-empty) (tool-idle)) (:goal (done s1)))"
+    " (:init (is-screw s1) (turns nut-runner s1) (mounted nut-runner) (hand-empty) (tool-idle))"
+    " (:goal (done s1)))"
 )
 TOY_DOMAIN = """(define (domain toy) (:requirements :strips :typing :negative-preconditions :equality
   :conditional-effects :disjunctive-preconditions :universal-preconditions)
@@ -54,6 +56,8 @@ def test_state_plan_is_validated_and_explained(client: httpx.Client) -> None:
     facts = frozenset(Fact.parse(f) for f in STATE_TOOL_FACTS) | {
         Fact(f"is-{kind}", (fid,)) for fid, kind in fasteners.items()
     }
+    # a state without turns facts: the service gives each fastener its kind's standard tool
+    facts |= {Fact("turns", (DEFAULT_TOOL[kind], fid)) for fid, kind in fasteners.items()}
     goal = [Fact("done", (f,)) for f in fasteners]
     model.strips.check(facts, [GroundAction.parse(a) for a in body["plan"]], goal)  # independent re-check
     explanation = body["explanation"]

@@ -23,7 +23,7 @@ from domain.ground_action import GroundAction
 from planner.engines import validate
 from planner.pddl_text import read_pddl
 
-PLAN = ["(locate s1)", "(mate s1)", "(insert s1)", "(unfasten s1)", "(deposit s1)"]
+PLAN = ["(locate s1)", "(mate nut-runner s1)", "(insert s1)", "(unfasten s1)", "(deposit s1)"]
 
 
 def assert_limit(response: httpx.Response, phase: str) -> None:

@@ -74,7 +74,7 @@ def test_force_and_torque_angle_plots_render_with_axes_and_limits(trace_page, ar
         assert "through (unfasten s1) → (deposit s1)" in why and "why this fastener now" in why
         assert "its preconditions were achieved by" in why and "(aimed s1) (step" in why
         page.locator("#why a[data-step]").first.click()  # a causal link opens the step that made the fact
-        assert page.locator("#step-title").inner_text().startswith("Step 1: (mate s1)")
+        assert page.locator("#step-title").inner_text().startswith("Step 1: (mate nut-runner s1)")
         page.goto(f"{page_path.as_uri()}#step={insert}")
         page.reload()
         page.wait_for_selector("#plots .js-plotly-plot")

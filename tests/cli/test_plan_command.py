@@ -13,7 +13,7 @@ from api.cli import app
 runner = CliRunner()
 PROBLEM = """(define (problem one) (:domain unfasten-disassembly)
   (:objects s1 - fastener)
-  (:init (is-screw s1) (mounted nut-runner) (hand-empty) (tool-idle))
+  (:init (is-screw s1) (turns nut-runner s1) (mounted nut-runner) (hand-empty) (tool-idle))
   (:goal (done s1)))
 """
 
@@ -32,7 +32,8 @@ def test_plan_json_prints_status_plan_engine_seconds(files):
     assert result.exit_code == 0, result.output
     payload = json.loads(result.output)
     assert payload["status"] == "solved_satisficing"
-    assert payload["plan"] == ["(locate s1)", "(mate s1)", "(insert s1)", "(unfasten s1)", "(deposit s1)"]
+    plan = ["(locate s1)", "(mate nut-runner s1)", "(insert s1)", "(unfasten s1)", "(deposit s1)"]
+    assert payload["plan"] == plan
     assert payload["engine"] == "pyperplan" and payload["seconds"] > 0
 
 
@@ -109,7 +110,10 @@ def test_four_fast_downward_plans_at_once_in_one_folder(files, tmp_path):
     ]
     results = _plan_processes(args, folder, ["0"] * 4)
     assert [r.returncode for r in results] == [0] * 4, [r.stderr[-500:] for r in results]
-    expected = "(locate s1)\n(mate s1)\n(insert s1)\n(unfasten s1)\n(deposit s1)\n; cost = 5 (unit cost)\n"
+    expected = (
+        "(locate s1)\n(mate nut-runner s1)\n(insert s1)\n(unfasten s1)\n(deposit s1)\n"
+        "; cost = 5 (unit cost)\n"
+    )
     assert [(folder / f"plan{i}.txt").read_text() for i in range(4)] == [expected] * 4
     assert sorted(p.name for p in folder.iterdir()) == [f"plan{i}.txt" for i in range(4)]
 

@@ -19,6 +19,8 @@ def screw_and_nut(model):
     facts = TOOLS + [
         Fact("is-screw", ("s1",)),
         Fact("is-nut", ("n1",)),
+        Fact("turns", ("nut-runner", "s1")),
+        Fact("turns", ("gripper", "n1")),
         Fact("obstructs", ("o1", "s1")),
         Fact("located", ("s1",)),
     ]
@@ -47,7 +49,8 @@ def test_unsolvable_goal_is_an_outcome_with_a_reason(model):
 
 
 def test_time_limit_on_an_engine_without_native_timeout(model):
-    facts = TOOLS + [Fact("is-screw", (f"s{i}",)) for i in range(40)]
+    drawing = (("is-screw", ()), ("turns", ("nut-runner",)))
+    facts = TOOLS + [Fact(p, (*t, f"s{i}")) for i in range(40) for p, t in drawing]
     problem = model.build(
         facts, {f"s{i}": "fastener" for i in range(40)}, [Fact("done", (f"s{i}",)) for i in range(40)]
     )
@@ -62,5 +65,5 @@ def test_unknown_engine_name_suggests(model):
 
 
 def test_invalid_plan_is_reported_by_the_validator(model):
-    verdict = validate(screw_and_nut(model), [GroundAction("mate", ("s1",))])
+    verdict = validate(screw_and_nut(model), [GroundAction("mate", ("nut-runner", "s1"))])
     assert verdict

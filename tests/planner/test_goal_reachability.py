@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from domain.state import Fact
+from domain.tool_rack import DEFAULT_TOOL
 from planner.goal_reachability import RelaxedReachability
 from planner.problem_builder import DomainModel
 
@@ -26,7 +27,9 @@ def analysis(
 
 
 def kinds(fasteners: dict[str, str]) -> set[Fact]:
-    return {Fact(f"is-{kind}", (f,)) for f, kind in fasteners.items()}
+    """The drawing's static facts: the kind, and the kind's standard tool turns it."""
+    tools = {Fact("turns", (DEFAULT_TOOL[kind], f)) for f, kind in fasteners.items()}
+    return {Fact(f"is-{kind}", (f,)) for f, kind in fasteners.items()} | tools
 
 
 def done(*fasteners: str) -> list[Fact]:

@@ -1,6 +1,7 @@
 import pytest
 
 from domain.state import Belief, Fact, State, state_from_facts
+from domain.tool_rack import DEFAULT_TOOL
 from planner.engines import validate
 from planner.pack_planner import PackPlanner, signature_of
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
@@ -17,6 +18,7 @@ def model():
 def pack(n, extra=()):
     kinds = {f"f{i}": ("nut" if i % 3 == 2 else "screw") for i in range(n)}
     facts = TOOLS + [f"(is-{k} {f})" for f, k in kinds.items()] + list(extra)
+    facts += [f"(turns {DEFAULT_TOOL[k]} {f})" for f, k in kinds.items()]
     obstacles = sorted({Fact.parse(x).args[0] for x in extra if x.startswith("(obstructs")})
     return state_from_facts(kinds, facts, obstacles)
 
@@ -93,7 +95,7 @@ def test_needs_person_plans_retract_and_hand_over(model):
 
 def test_unreachable_fastener_is_reported_not_planned(model):
     # a nut with the gripper unavailable: the tool is busy holding another fastener forever
-    state = state_from_facts({"f0": "screw"}, ["(is-screw f0)", "(mounted gripper)"])
+    state = state_from_facts({"f0": "screw"}, ["(is-screw f0)", "(turns nut-runner f0)", "(mounted gripper)"])
     result = PackPlanner(model, SENSED_BY).plan(state)
     assert not result.solved and "f0" in result.unsolvable
 

@@ -10,7 +10,8 @@ from planner.engines import SOLVED, solve
 from planner.pddl_text import ParsedDomains, read_pddl
 
 PROBLEM = """(define (problem one) (:domain unfasten-disassembly) (:objects {f} - fastener)
- (:init (is-screw {f}) (mounted nut-runner) (hand-empty) (tool-idle)) (:goal (done {f})))"""
+ (:init (is-screw {f}) (turns nut-runner {f}) (mounted nut-runner) (hand-empty) (tool-idle))
+ (:goal (done {f})))"""
 
 
 def test_a_repeated_domain_is_parsed_once_and_each_problem_is_its_own() -> None:

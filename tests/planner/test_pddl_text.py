@@ -95,7 +95,8 @@ def test_the_project_domain_reads(tmp_path: Path) -> None:
     problem_file = tmp_path / "p.pddl"
     problem_file.write_text(
         "(define (problem one) (:domain unfasten-disassembly) (:objects s1 - fastener)"
-        " (:init (is-screw s1) (mounted nut-runner) (hand-empty) (tool-idle)) (:goal (done s1)))"
+        " (:init (is-screw s1) (turns nut-runner s1) (mounted nut-runner) (hand-empty) (tool-idle))"
+        " (:goal (done s1)))"
     )
     problem = read_pddl_files(domain, problem_file)
     assert "unfasten" in {a.name for a in problem.actions}

@@ -143,3 +143,19 @@ def test_heads_too_close_for_the_socket_and_stray_obstacles_are_named() -> None:
 def test_a_number_where_a_name_is_meant_gets_a_hint() -> None:
     with pytest.raises(ScenarioError, match="as a number: quote it, '12'"):
         parse_scenario(GOOD.replace("id: s1", "id: 12"))
+
+
+def test_a_nuts_default_torques_are_its_own_hand_tight_or_torqued() -> None:
+    text = (
+        "name: nuts\ncovers: [{id: top, center: [0.0, 0.0, 0.1]}]\nfasteners:\n"
+        "  - {id: n1, kind: nut, size: M12, cover: top, at: [-0.05, 0.0]}\n"
+        "  - {id: n2, kind: nut, size: M12, cover: top, at: [0.05, 0.0], tightening: torqued}\n"
+        "  - {id: s1, size: M12, cover: top, at: [0.0, 0.05]}\n"
+        "  - {id: s2, size: M12, cover: top, at: [0.0, -0.05], tightening: hand-tight}\n"
+    )
+    scenario = parse_scenario(text)
+    loose, torqued, screw, hand_screw = (scenario.fastener(f) for f in ("n1", "n2", "s1", "s2"))
+    assert (loose.breakaway(), loose.running()) == pytest.approx((0.15, 0.03))
+    assert (torqued.breakaway(), torqued.running()) == pytest.approx((50.0, 4.0))
+    assert (screw.breakaway(), screw.running()) == pytest.approx((50.0, 4.0))
+    assert hand_screw.breakaway() == pytest.approx(0.15)

@@ -202,3 +202,30 @@ def test_a_light_side_touch_does_not_break_a_nut_away() -> None:
         assert touch.stopped_by_force
         backend.move_tool(Pose((x + dx, y + dy, z + 0.01)), speed=0.03, force_limit=1e4)
     assert backend.truth().fasteners["n1"].state is ThreadState.FASTENED
+
+
+def test_each_nut_runner_of_the_rack_gives_its_rated_torque_and_no_more() -> None:
+    backend = build_backend(load_scenario("m16_m20_row"), guarded=False)
+    try:
+        rack = backend.world.rack
+        assert set(rack) == {"nut-runner", "high-torque-runner", "deep-socket-runner"}
+        assert set(rack["high-torque-runner"]) == {"M16", "M20"} and rack["deep-socket-runner"] == {}
+        backend.set_spindle(1.0, 500.0)
+        assert backend.world.runners[backend.truth().socket_size].torque_limit == 60.0
+        backend.change_tool(ToolName.HIGH_TORQUE_RUNNER)
+        assert backend.mounted_tool() is ToolName.HIGH_TORQUE_RUNNER
+        backend.set_spindle(1.0, 500.0)
+        assert backend.truth().socket_size == "M16"
+        assert rack["high-torque-runner"]["M16"].torque_limit == 300.0
+    finally:
+        backend.close()
+
+
+def test_a_deep_socket_takes_the_whole_nut() -> None:
+    backend = build_backend(load_scenario("nut_m12_torqued"))
+    try:
+        deep = backend.world.rack["deep-socket-runner"]["M12"]
+        standard = backend.world.runners["M12"]
+        assert deep.depth == pytest.approx(deep.size.m - 0.001) and deep.depth > standard.depth
+    finally:
+        backend.close()

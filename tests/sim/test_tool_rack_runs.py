@@ -1,0 +1,39 @@
+"""The tool rack on the simulator: sound M16/M20 screws and a torqued nut come off by the right tool."""
+
+import pytest
+
+from api.run_program import run_scenario
+from planner.trace import FastenerOutcome, Trace
+from sim.scenario import load_scenario
+
+pytestmark = pytest.mark.slow
+
+
+def tools_used(trace: Trace, fastener: str) -> list[str]:
+    """Return the tools of the fastener's mate steps (the tool each socket path was planned with)."""
+    return [s.action.split()[1] for s in trace.steps if s.action and s.action.startswith("(mate ") and
+            s.fastener == fastener]
+
+
+def test_sound_m16_and_m20_screws_end_in_the_bin_with_the_high_torque_runner() -> None:
+    result = run_scenario(load_scenario("m16_m20_row"), grounding="geometric")
+    trace, truth = result.trace, result.world_truth()
+    assert all(f.outcome is FastenerOutcome.REMOVED for f in trace.fasteners), [
+        (f.id, f.outcome, f.reason) for f in trace.fasteners
+    ]
+    assert sorted(truth.in_bin) == ["s1", "s2", "s3"]
+    assert tools_used(trace, "s1") == tools_used(trace, "s3") == ["high-torque-runner"]
+    assert tools_used(trace, "s2") == ["nut-runner"]
+    changes = [s.action for s in trace.steps if s.action and s.action.startswith("(change-tool")]
+    assert changes == ["(change-tool nut-runner high-torque-runner)"]
+    m20 = [s for s in trace.steps if s.fastener == "s3" and s.action == "(unfasten s3)"]
+    assert m20 and "peak 200" in m20[-1].outcome_reason  # turned at its 200 N·m breakaway, not 60
+
+
+def test_a_torqued_m12_nut_comes_off_by_the_deep_socket_path() -> None:
+    result = run_scenario(load_scenario("nut_m12_torqued"), grounding="geometric")
+    trace, truth = result.trace, result.world_truth()
+    (nut,) = trace.fasteners
+    assert nut.outcome is FastenerOutcome.REMOVED and truth.in_bin == ("n1",)
+    assert tools_used(trace, "n1") == ["deep-socket-runner"]
+    assert not [s for s in trace.steps if s.action and s.action.startswith(("(explore", "(grasp"))]
