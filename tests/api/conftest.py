@@ -5,7 +5,6 @@ from __future__ import annotations
 import socket
 import threading
 import time
-import uuid
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
@@ -14,8 +13,7 @@ import httpx
 import pytest
 import uvicorn
 from fastapi import FastAPI
-from sqlalchemy import Engine, create_engine, text
-from sqlalchemy.exc import OperationalError
+from sqlalchemy import Engine
 
 from api.bench.bench_database import bench_database
 from api.main import create_app
@@ -26,7 +24,6 @@ from api.storage.database import make_engine, upgrade
 from api.storage.run_store import RunStore
 from domain.errors import BenchError
 
-POSTGRES_ADMIN_URL = "postgresql+psycopg://postgres@127.0.0.1:5432/test"
 POOL_SETTINGS = frozenset(
     {"planner_workers", "planner_queue", "planner_memory_mb", "planner_deadline_margin"}
 )
@@ -39,23 +36,12 @@ def sqlite_url(directory: Path) -> str:
 @pytest.fixture
 def postgres_url() -> Iterator[str]:
     """Create a throw-away PostgreSQL database and drop it after the test."""
-    name = f"unfasten_{uuid.uuid4().hex[:12]}"
-    admin = create_engine(
-        POSTGRES_ADMIN_URL, isolation_level="AUTOCOMMIT", connect_args={"connect_timeout": 3}
-    )
-    try:
-        with admin.connect() as connection:
-            connection.execute(text(f'CREATE DATABASE "{name}"'))
-    except OperationalError as exc:
-        admin.dispose()
-        reason = str(exc.orig).strip().splitlines()[0] if exc.orig else str(exc)
-        pytest.skip(f"no PostgreSQL answers at {POSTGRES_ADMIN_URL} ({reason}); `make services` starts it")
-    try:
-        yield POSTGRES_ADMIN_URL.rsplit("/", 1)[0] + f"/{name}"
-    finally:
-        with admin.connect() as connection:
-            connection.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
-        admin.dispose()
+    with ExitStack() as stack:
+        try:
+            url = stack.enter_context(bench_database("postgres"))
+        except BenchError as error:
+            pytest.skip(f"{error}")
+        yield url
 
 
 @pytest.fixture(params=["sqlite", pytest.param("postgres", marks=pytest.mark.postgres)])
