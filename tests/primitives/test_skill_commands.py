@@ -48,8 +48,8 @@ LOCATE_CONFIGS = {"detector only", "detector + Kalman", "detector + RANSAC", "de
          LOCATE_CONFIGS),
         (["bench", "insert", "--n", "1", "--json"], {"succeeded", "probe decisions", "probe accuracy"},
          None),
-        (["bench", "pack", "--scenarios", "m10_seized", "--json"], {"fasteners", "wrongly reported"},
-         {"seized"}),
+        (["bench", "pack", "--scenarios", "m10_seized", "--json"],
+         {"fasteners", "wrongly reported", "tool changes"}, {"seized", "m10_seized"}),
     ],
 )
 def test_bench_smoke(args: list[str], metrics: set[str], cases: set[str] | None) -> None:
@@ -59,6 +59,7 @@ def test_bench_smoke(args: list[str], metrics: set[str], cases: set[str] | None)
     assert set(report) == {"bench", "status", "seed", "trials", "rows"}
     assert report["bench"] == args[1] and report["trials"] == 1 and report["status"] in ("ok", "miss")
     assert metrics <= {r["metric"] for r in report["rows"]}
-    if cases is not None:  # locate: every configuration; pack: every fault kind of the scenario
+    # locate: every configuration; pack: every fault kind, and each scenario's tool changes
+    if cases is not None:
         assert {r["case"] for r in report["rows"]} == cases
     assert all(r["status"] in ("ok", "miss", "info") for r in report["rows"])
