@@ -20,6 +20,11 @@ class LocateConfig:
     max_views: int = 6
     tilt_std: float = 0.05  # rad, prior std of a screw tilt relative to its cover
     standoff_dither: float = 0.0015  # m
+    # a nut's top face is the ring between its stud and its flats (0.31–0.5 of the width across
+    # flats); below about 20 px across flats that ring is a pixel or two wide and the stud's edge
+    # fills it, so a small nut is viewed from nearer, no nearer than the depth camera's range allows
+    nut_flats_px: float = 20.0
+    min_standoff: float = 0.085  # m: a stud's top 4 mm nearer still lies beyond the 70 mm range
     pixel_std: float = 0.35  # px, centre measurement noise
     use_kalman: bool = True
     use_ransac: bool = True

@@ -31,6 +31,7 @@ class SkillMemory:
 
     notes: defaultdict[str, FastenerNotes] = field(default_factory=lambda: defaultdict(FastenerNotes))
     obstacles: dict[str, str] = field(default_factory=dict)  # obstacle name -> fastener it lies over
+    focal_px: float | None = None  # the eye-in-hand camera's focal length, from its first frame
 
     def of(self, fastener_id: str) -> FastenerNotes:
         """Return the notes of one fastener (created empty on first use)."""

@@ -1,7 +1,8 @@
 """``unfasten bench explore``: the tactile paper's nut path measured, beside its Table 2.
 
-Hand-tight nuts on studs (M10, M12, M16, M20; the pack generator's breakaway and engaged
-length), one per world at a random place on the cover with a random hex yaw, each taken through
+Hand-tight nuts on studs (M5–M20: the paper's M10, M12, M16 and M20 and the small sizes packs
+carry; the pack generator's breakaway and engaged length), one per world at a random place on
+the cover with a random hex yaw, each taken through
 locate → explore → grasp → unfasten → deposit by the cell's skills. What counts comes from the
 simulator's truth, never from what the skills report:
 
@@ -39,7 +40,7 @@ from sim.scenario import Cover, FastenerSpec, Scenario, ToolSpec
 from sim.thread_model import ThreadState
 from sim.world import build_backend
 
-SIZES = ("M10", "M12", "M16", "M20")
+SIZES = ("M5", "M6", "M8", "M10", "M12", "M16", "M20")  # the paper measured M10–M20
 OFFSET = 0.03  # m: the nut anywhere within ±30 mm of the cover's centre
 CENTRE_TOLERANCE = 1.0  # mm of explored centre from the truth that still grasps two flats
 YAW_TOLERANCE = math.radians(5.0)  # of the explored flats from the truth's, mod 60°

@@ -127,13 +127,16 @@ def bench_pack(
 def bench_explore(
     trials: Annotated[int, typer.Option(help="nuts per size", min=1)] = 10,
     seed: Annotated[int, typer.Option(help="seed of the nuts' places, yaws and torques")] = 0,
+    sizes: Annotated[str, typer.Option(help="comma-separated ISO sizes")] = "M5,M6,M8,M10,M12,M16,M20",
     as_json: JsonOption = False,
 ) -> None:
-    """Tactile paper Table 2: M10–M20 hand-tight nuts explored, unfastened, sized, timed per phase."""
+    """Tactile paper Table 2: M5–M20 hand-tight nuts explored, unfastened, sized, timed per phase."""
     from api.bench.explore import run_explore_bench
     from api.bench.report import print_report, progress_printer
+    from domain.iso_hex import hex_size
 
-    print_report(run_explore_bench(trials, seed, progress=progress_printer(not as_json)), as_json)
+    names = [hex_size(s).name for s in sizes.split(",") if s]
+    print_report(run_explore_bench(trials, seed, names, progress=progress_printer(not as_json)), as_json)
 
 
 SKILL_BENCHES: dict[str, Callable[..., None]] = {

@@ -39,6 +39,9 @@ OBSTACLE_MARGIN = 0.003  # m above the head top that counts as something lying o
 # so it is left out with a pixel to spare (0.36·s left M20 studs' rims in the footprint: 9 % of it)
 STUD_SPREAD_PX = 4.0
 NUT_RING_BAND = 0.0015  # m about the ring's median depth that belongs to a nut's top face
+# px across flats below which a nut's top-face ring (0.40–0.47 of the flats) lies inside the stud's
+# drawn edge: its depth is the stud's, a few mm proud, and no protrusion is read from that view
+NUT_RING_MIN_PX = 16.0
 
 
 @dataclass(frozen=True)
@@ -91,6 +94,8 @@ class HeadMeasurer:
         depth_only = self._depth_only(frame, u, v, f * self.dims.s / d0)
         depth_point = pixel_ray(frame.intrinsics, u, v) * (depth_only if depth_only > 0 else z)
         cover_cam, protrusion = self._cover(frame, detection, depth_point, rng)
+        if self.kind == "nut" and f * self.dims.s / d0 < NUT_RING_MIN_PX:
+            protrusion = None  # the ring is the stud's edge at this size (locate views nearer)
         head_cam, normal_std = self._head_normal(frame, u, v, f * self.dims.s / z, point_cam)
         normal = direction_to_world(frame, head_cam)
         cover = None if cover_cam is None else direction_to_world(frame, cover_cam)
@@ -160,12 +165,21 @@ class HeadMeasurer:
     def _top_face(
         self, frame: CameraFrame, u: float, v: float, flats_px: float, outer: float = 0.3
     ) -> NDArray[np.bool_]:
-        """Return the pixels of the head's top face: a disk, or for a nut the ring around its stud."""
+        """Return the pixels of the head's top face: a disk, or for a nut the ring around its stud.
+
+        On a small nut the ring is a pixel or two wide and the stud's edge, proud of the nut by a
+        few millimetres, fills part or all of it: the nut's top face is then the ring's far level
+        (its 90th depth percentile, within :data:`NUT_RING_BAND`), never the stud's near one.
+        """
         h, w = frame.depth.shape
         vs, us = np.mgrid[0:h, 0:w]
         r2 = (us - u) ** 2 + (vs - v) ** 2
         if self.kind == "nut":
-            return np.asarray((r2 >= (0.36 * flats_px) ** 2) & (r2 <= (0.45 * flats_px) ** 2))
+            ring = (r2 >= (0.40 * flats_px) ** 2) & (r2 <= (0.47 * flats_px) ** 2) & (frame.depth > 0)
+            if not ring.any():
+                return np.asarray(ring)
+            far = float(np.percentile(frame.depth[ring], 90))
+            return np.asarray(ring & (frame.depth >= far - NUT_RING_BAND))
         return np.asarray(r2 <= max(1.5, outer * flats_px) ** 2)
 
     def _cover(

@@ -13,6 +13,14 @@ the hexagon's centre, flat direction and width across flats are fitted to the
 points by least squares. The fit starts from Pratt's circle, not from the drawing's
 width, and :func:`identify_nut` names the ISO size of the width it finds: the size is
 identified from the touches alone, without a size prior.
+
+A nut's corners are not sharp: ISO 4032 lets the width across corners e lie anywhere from its
+e_min to the sharp hexagon's s·2/√3 (M6: 11.05 to 11.55 mm). A corner rounded with radius ρ
+sits ρ·(2/√3 − 1) inside the sharp one, and a round finger of radius r touching such a hexagon
+stays on the outline of the sharp hexagon of apothem a − ρ grown by r + ρ. With the rounding
+left out, the touches near corners come in short by up to that 0.155·ρ and, on a small nut
+(where the corners fill more of the outline), the fit turns the hexagon by several degrees to
+absorb them; the fit therefore models the rounding (:data:`CORNER_ROUNDING`).
 """
 
 from __future__ import annotations
@@ -31,6 +39,10 @@ SECTOR = math.pi / 3  # the hexagon's symmetry
 OUTLIER = 0.0005  # m off the fitted contour: a point that touched something else (a neighbour, a burr)
 STD_FLOOR = 0.00005  # m, the stage's repeatability: no fit is better than the points it is made of
 PARAMETERS = 4  # centre (2), flat direction, apothem
+# m, the corners' rounding radius: 1 mm takes 0.31 mm off e, inside ISO 4032's e_min–s·2/√3 band
+# for every size from M5 on (M5: e 8.93 mm against 8.79–9.24); the simulated nut's hull is
+# rounded the same way (sim/shape_cache.py, HULL_MARGIN)
+CORNER_ROUNDING = 0.001
 # the finger centres of touches spread round a regular hexagon lie between a + r and a·2/√3 + r from
 # its centre: their mean radius is about a·(1 + 2/√3)/2 + r
 MEAN_RADIUS_PER_APOTHEM = (1.0 + 2.0 / math.sqrt(3.0)) / 2.0
@@ -130,7 +142,10 @@ def hex_distance(points: FloatArray, apothem: float, yaw: float) -> FloatArray:
     return np.asarray(np.where(over > 0.0, np.hypot(dx, over), dx), dtype=np.float64)
 
 
-def fit_hex_contour(centres: FloatArray, finger_radius: float, apothem: float | None = None) -> ContourFit:
+def fit_hex_contour(
+    centres: FloatArray, finger_radius: float, apothem: float | None = None,
+    rounding: float = CORNER_ROUNDING,
+) -> ContourFit:
     """Fit a hexagon to the (N, 2) centres of a round finger of ``finger_radius`` stopped on its flanks.
 
     Pratt's circle and the scaled ICP (Algorithm 2, steps 1–4) start the fit; least squares on the
@@ -138,11 +153,14 @@ def fit_hex_contour(centres: FloatArray, finger_radius: float, apothem: float | 
     direction and apothem, from several starting directions (the cost has a minimum every 60°
     only at the truth, but shallow ones between). Contacts more than :data:`OUTLIER` off the
     first fit are dropped once, while enough remain. The apothem starts from Pratt's radius
-    unless ``apothem`` is given (no size prior is needed).
+    unless ``apothem`` is given (no size prior is needed). ``rounding`` is the corners' radius:
+    the fit runs on the sharp hexagon ``rounding`` smaller, touched by a finger ``rounding`` larger.
     """
     centre0, radius0 = pratt_circle(centres)
+    finger_radius += rounding
     if apothem is None:
-        apothem = max(radius0 - finger_radius, 1e-4) / MEAN_RADIUS_PER_APOTHEM
+        apothem = max(radius0 - finger_radius, 1e-4) / MEAN_RADIUS_PER_APOTHEM + rounding
+    apothem -= rounding
     corner, _, _ = scaled_icp(centres - centre0, hypotrochoid(72))
     starts = [corner + SECTOR / 2, *np.linspace(0.0, SECTOR, 6, endpoint=False)]
     keep = np.ones(len(centres), dtype=bool)
@@ -158,7 +176,7 @@ def fit_hex_contour(centres: FloatArray, finger_radius: float, apothem: float | 
         if len(centres) - int(outliers.sum()) >= PARAMETERS + 2:
             keep = ~outliers
             params = _best_fit(centres[keep], finger_radius, params[:2], params[3], [params[2]])
-    return _contour(params, centres[keep], finger_radius, len(centres))
+    return _contour(params, centres[keep], finger_radius, len(centres), rounding)
 
 
 def _without_worst(
@@ -204,8 +222,13 @@ def _best_fit(
     return best[1]
 
 
-def _contour(params: FloatArray, centres: FloatArray, finger_radius: float, contacts: int) -> ContourFit:
-    """Return the fit with its residual and the centre's 1-σ from the Gauss–Newton covariance."""
+def _contour(
+    params: FloatArray, centres: FloatArray, finger_radius: float, contacts: int, rounding: float
+) -> ContourFit:
+    """Return the fit with its residual and the centre's 1-σ from the Gauss–Newton covariance.
+
+    The fit ran on the sharp hexagon inside the rounded one: the nut's apothem is ``rounding`` more.
+    """
     residual = _residual(params, centres, finger_radius)
     n = len(centres)
     rms = float(np.sqrt(np.mean(residual**2)))
@@ -219,7 +242,8 @@ def _contour(params: FloatArray, centres: FloatArray, finger_radius: float, cont
         except np.linalg.LinAlgError:
             std = math.inf
     yaw = (float(params[2]) + SECTOR / 2) % SECTOR - SECTOR / 2
-    return ContourFit(np.asarray(params[:2], dtype=np.float64), yaw, float(params[3]), rms, std, n, contacts)
+    apothem = float(params[3]) + rounding
+    return ContourFit(np.asarray(params[:2], dtype=np.float64), yaw, apothem, rms, std, n, contacts)
 
 
 def _jacobian(

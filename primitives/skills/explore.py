@@ -27,6 +27,13 @@ hull's 1 mm rounded edge and the located height's error) at the explore limit's
 5 mm/s touch speed stays under it (5 N per mm/s, primitives/limit_table.py).
 Directions whose fingers would come down on or sweep into a neighbouring
 fastener are left out.
+
+Eight directions 45° apart, not seven: the outline's radius as seen from the centre varies with
+the hexagon's sixfold symmetry, and sampled at N equally spaced directions that sixth harmonic
+shows up as harmonic 6 mod N. At N = 7 it is harmonic −1, exactly what a shift of the centre
+does, so turning the hexagon and moving its centre fit seven touches alike: on an M6 (whose
+outline grown by the 5 mm finger is nearly round, all sixth harmonic) the flats came out 6–13°
+off. At N = 8 it is harmonic 2, which neither the centre nor the size can mimic.
 """
 
 from __future__ import annotations
@@ -50,8 +57,8 @@ from primitives.primitive import Context, Primitive
 
 FloatArray = NDArray[np.float64]
 FINGER_RADIUS = 0.005  # m, the gripper's round fingers
-CANDIDATES = 21  # probe directions considered, 360°/21 ≈ 17° apart
-PROBES = 7  # directions probed, 360°/7 ≈ 51° apart where free: seven different phases of the 60° hexagon
+CANDIDATES = 24  # probe directions considered, 15° apart
+PROBES = 8  # directions probed, 45° apart where free (see below: not 7)
 MIN_CONTACTS = 6  # the fit has four parameters; two more to check it
 CONTACT_N = 4.0  # N, the force guard of every probe move
 PROBE_DEPTH = 0.0025  # m below the located top face (at most half the nut's height)
@@ -314,7 +321,7 @@ def probe_directions(inner: float, outer: float, around: list[Keepout], start: f
 
     Along a direction the finger centres sweep the segment from ``inner`` to ``outer`` (m from
     the nut's centre). Every third candidate from ``start`` on is taken where free; a blocked one
-    is replaced by a free neighbouring candidate 17° to either side. The directions come in order
+    is replaced by a free neighbouring candidate 15° to either side. The directions come in order
     round the nut from ``start``.
     """
     candidates = _candidates(start)

@@ -18,12 +18,12 @@ from domain.evidence import ClearanceEvidence
 from domain.frames import frame_from_normal, pose_at, rotation_matrix
 from domain.geometry import Pose
 from domain.iso_hex import hex_size
-from domain.observation import FastenerReading, Fault
+from domain.observation import FastenerKind, FastenerReading, Fault
 from domain.outcome import Outcome, OutcomeStatus
 from primitives.cell_config import LocateConfig
 from primitives.motion.approach import measured_camera_mount, viewing_pose
 from primitives.motion.transit import transit
-from primitives.perception.camera_model import calibrated
+from primitives.perception.camera_model import calibrated, focal
 from primitives.perception.detection_telemetry import record_detection
 from primitives.perception.head_measurement import HeadMeasurer, HeadView
 from primitives.perception.hex_pose import periodic_mean
@@ -32,6 +32,7 @@ from primitives.primitive import Context, Primitive
 
 FloatArray = NDArray[np.float64]
 DRAWING_HEIGHT_STD = 0.0003  # m, the cover plane's height in the pack drawing
+DEPTH_SCALE_ERROR = 0.01  # of distance: the depth camera's systematic error, the same in every view
 OBSTRUCTED = 0.12  # fraction of the tool footprint above the head that means "something lies over it"
 # loose cables and foam rest only on covers facing up (the scenario schema puts obstacles on horizontal
 # covers only): over a fastener on a wall nothing can be pushed off, so no push is planned there
@@ -59,6 +60,18 @@ class LocateResult:
         """Return the crop of the most obstructed view, the evidence target-clear is grounded from."""
         worst = max(self.views, key=lambda v: v.obstruction, default=None)
         return None if worst is None else worst.clearance
+
+
+def viewing_distance(cfg: LocateConfig, reading: FastenerReading, focal_px: float | None) -> float:
+    """Return the camera's distance from the head: the configured one, nearer for a small nut.
+
+    A nut is seen with at least :attr:`LocateConfig.nut_flats_px` pixels across its flats once
+    the camera's focal length is known (from the first frame the skills took).
+    """
+    if reading.kind is not FastenerKind.NUT or focal_px is None:
+        return cfg.standoff
+    near = focal_px * hex_size(reading.size).s / cfg.nut_flats_px
+    return float(min(cfg.standoff, max(cfg.min_standoff, near)))
 
 
 class Locate(Primitive):
@@ -90,9 +103,11 @@ class Locate(Primitive):
             if mount is None:
                 mount = measured_camera_mount(ctx.backend)
             # a small stand-off dither per view decorrelates the depth quantisation between views
-            standoff = cfg.standoff + cfg.standoff_dither * ((k % 3) - 1)
+            dither = cfg.standoff_dither * ((k % 3) - 1)
+            standoff = viewing_distance(cfg, reading, ctx.memory.focal_px) + dither
             transit(ctx.guard, viewing_pose(target, kalman.normal, standoff, mount), approach=0.03)
             frame = calibrated(ctx.backend.camera_frame(*cfg.frame_size), cfg.pixel_offset)
+            ctx.memory.focal_px = focal(frame.intrinsics)
             ctx.recorder.image("locate", frame)
             view = measurer.measure(frame, kalman.position, rng)
             record_detection(ctx.recorder, view, frame, measurer.dims)
@@ -115,19 +130,22 @@ class Locate(Primitive):
             if kalman.converged(cfg.stop_std) and len(views) >= 2:
                 break
         if cfg.use_ransac:
-            self._fuse_drawing_height(ctx, reading, kalman, views)
+            distance = viewing_distance(cfg, reading, ctx.memory.focal_px)
+            self._fuse_drawing_height(ctx, reading, kalman, views, distance)
         yaw = periodic_mean(np.array(yaws)) if yaws else None
         return LocateResult(kalman, views, yaw)
 
     @staticmethod
     def _fuse_drawing_height(
-        ctx: Context, reading: FastenerReading, kalman: PoseKalman, views: list[HeadView]
+        ctx: Context, reading: FastenerReading, kalman: PoseKalman, views: list[HeadView], distance: float
     ) -> None:
         """Fuse the head height from the drawing's cover plane plus the measured protrusion.
 
         The depth camera's scale error (about 1 % of distance) shifts a head's absolute depth by
         over a millimetre, but only scales its few-millimetre protrusion above the RANSAC cover
-        plane; the drawing gives where that cover plane lies along the normal.
+        plane; the drawing gives where that cover plane lies along the normal. The error is the
+        same in every view, so the views' fused covariance, made of independent per-view noise,
+        lacks it: it is added along the normal (``distance`` is the camera's) before the fusion.
         """
         protrusions = [v.protrusion for v in views if v.found and v.protrusion is not None]
         prior = next((p for p in ctx.backend.priors() if p.fastener_id == reading.fastener_id), None)
@@ -138,6 +156,7 @@ class Locate(Primitive):
         cover = float(nominal @ normal) - hex_size(reading.size).height(reading.kind.value)
         height = cover + float(np.median(protrusions))
         position = kalman.position + (height - float(kalman.position @ normal)) * normal
+        kalman.covariance[:3, :3] += (DEPTH_SCALE_ERROR * distance) ** 2 * np.outer(normal, normal)
         noise = measurement_noise(1.0, DRAWING_HEIGHT_STD, 1.0, normal)
         kalman.update(np.concatenate([position, normal]), noise)
 
