@@ -24,7 +24,7 @@ class LocateConfig:
     # flats); below about 20 px across flats that ring is a pixel or two wide and the stud's edge
     # fills it, so a small nut is viewed from nearer, no nearer than the depth camera's range allows
     nut_flats_px: float = 20.0
-    min_standoff: float = 0.085  # m: a stud's top 4 mm nearer still lies beyond the 70 mm range
+    min_standoff: float = 0.078  # m: a stud's top 4 mm nearer still lies beyond the 70 mm range
     pixel_std: float = 0.35  # px, centre measurement noise
     use_kalman: bool = True
     use_ransac: bool = True

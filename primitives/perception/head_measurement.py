@@ -39,9 +39,17 @@ OBSTACLE_MARGIN = 0.003  # m above the head top that counts as something lying o
 # so it is left out with a pixel to spare (0.36·s left M20 studs' rims in the footprint: 9 % of it)
 STUD_SPREAD_PX = 4.0
 NUT_RING_BAND = 0.0015  # m about the ring's median depth that belongs to a nut's top face
-# px across flats below which a nut's top-face ring (0.40–0.47 of the flats) lies inside the stud's
-# drawn edge: its depth is the stud's, a few mm proud, and no protrusion is read from that view
-NUT_RING_MIN_PX = 16.0
+# px of ring width below which a nut's top face cannot be told from the stud's drawn edge and the
+# flats' (a far view of a small nut): its depth is the stud's or the cover's, and no protrusion
+# nor depth is read from that view
+NUT_RING_MIN_WIDTH_PX = 0.5
+UNREADABLE_DEPTH_STD = 0.005  # m: such a view's depth is the stud's or the cover's, not the nut's top
+STUD_EDGE_PX = 1.5  # px a stud's drawn edge spreads beyond its radius (edge pixels, blur)
+COVER_HALF_WIDTH = 0.022  # m of cover about the head at least, for its RANSAC plane
+# rad: a nut's top-face ring is a millimetre or two wide (M5: 1.5 mm between stud and flats), and a
+# plane through it on 1 mm depth steps tilts by degrees (3° on an M5, 23° on a far view's stud);
+# a nut's bearing face sits on its cover, so a nut's axis is measured as the cover's RANSAC normal
+NUT_AXIS_STD = 0.01
 
 
 @dataclass(frozen=True)
@@ -86,7 +94,7 @@ class HeadMeasurer:
                 clearance=self._clearance(frame, (u0, v0, d0), blocked, None),
             )
         u, v, yaw_img, z_hex = self._refine(frame, detection, f)
-        z = self._fuse_depth(frame, u, v, z_hex, f * self.dims.s / d0)
+        z = self._fuse_depth(frame, u, v, z_hex, f * self.dims.s / d0) or d0
         point_cam = pixel_ray(frame.intrinsics, u, v) * z
         position = to_world(frame, point_cam)
         obstruction = self._obstruction(frame, u, v, float(point_cam[2]))
@@ -94,9 +102,13 @@ class HeadMeasurer:
         depth_only = self._depth_only(frame, u, v, f * self.dims.s / d0)
         depth_point = pixel_ray(frame.intrinsics, u, v) * (depth_only if depth_only > 0 else z)
         cover_cam, protrusion = self._cover(frame, detection, depth_point, rng)
-        if self.kind == "nut" and f * self.dims.s / d0 < NUT_RING_MIN_PX:
+        inner, outer = self._ring(f * self.dims.s / d0)
+        readable = self.kind != "nut" or outer - inner >= NUT_RING_MIN_WIDTH_PX
+        if not readable:
             protrusion = None  # the ring is the stud's edge at this size (locate views nearer)
         head_cam, normal_std = self._head_normal(frame, u, v, f * self.dims.s / z, point_cam)
+        if self.kind == "nut" and cover_cam is not None:
+            head_cam, normal_std = cover_cam, NUT_AXIS_STD
         normal = direction_to_world(frame, head_cam)
         cover = None if cover_cam is None else direction_to_world(frame, cover_cam)
         reference = cover if cover is not None else normal
@@ -112,7 +124,7 @@ class HeadMeasurer:
             cover_normal=cover,
             yaw=yaw,
             planar_std=self.pixel_std * z / f,
-            depth_std=max(0.0003, 0.004 * z),
+            depth_std=max(0.0003, 0.004 * z) if readable else UNREADABLE_DEPTH_STD,
             normal_std=normal_std,
             protrusion=protrusion,
             detection=detection,
@@ -175,12 +187,20 @@ class HeadMeasurer:
         vs, us = np.mgrid[0:h, 0:w]
         r2 = (us - u) ** 2 + (vs - v) ** 2
         if self.kind == "nut":
-            ring = (r2 >= (0.40 * flats_px) ** 2) & (r2 <= (0.47 * flats_px) ** 2) & (frame.depth > 0)
+            inner, outer = self._ring(flats_px)
+            if outer <= inner:  # no ring between the stud's edge and the flats: the nominal one
+                inner, outer = 0.40 * flats_px, 0.47 * flats_px
+            ring = (r2 >= inner**2) & (r2 <= outer**2) & (frame.depth > 0)
             if not ring.any():
                 return np.asarray(ring)
             far = float(np.percentile(frame.depth[ring], 90))
             return np.asarray(ring & (frame.depth >= far - NUT_RING_BAND))
         return np.asarray(r2 <= max(1.5, outer * flats_px) ** 2)
+
+    def _ring(self, flats_px: float) -> tuple[float, float]:
+        """Return a nut's top-face ring (px): out of the stud's drawn edge, in of the flats by a pixel."""
+        stud = flats_px * self.dims.shank_radius / self.dims.s + STUD_EDGE_PX
+        return max(0.40 * flats_px, stud), min(0.47 * flats_px, 0.5 * flats_px - 1.0)
 
     def _cover(
         self, frame: CameraFrame, det: Detection, head_cam: FloatArray, rng: np.random.Generator
@@ -189,7 +209,11 @@ class HeadMeasurer:
         if not self.use_ransac:
             return None, None
         h, w = frame.depth.shape
-        box = expand_box(det.box, 3.0, w, h)
+        # three head widths, and at least ±COVER_HALF_WIDTH of cover: over a small head's patch the
+        # 1 mm depth steps tilt the plane by degrees (an M5's ±12 mm: up to 3°)
+        x0, y0, x1, y1 = det.box
+        least = 2.0 * focal(frame.intrinsics) * COVER_HALF_WIDTH / max(float(head_cam[2]), 1e-3)
+        box = expand_box(det.box, max(3.0, least / max(x1 - x0, y1 - y0, 1)), w, h)
         points, valid = deproject(frame.depth, frame.intrinsics, box)
         cover = segment_cover(points[..., 2], valid, self.dims.height(self.kind))
         cloud = points[cover]
@@ -206,7 +230,7 @@ class HeadMeasurer:
         """Return the head top's normal (camera frame) and its std: a plane fit, or 3 points (ablation)."""
         inside_face = self._top_face(frame, u, v, flats_px, outer=0.4)
         h, w = frame.depth.shape
-        radius = max(2.0, 0.45 * flats_px)
+        radius = max(2.0, 0.5 * flats_px)
         box = (
             max(0, int(u - radius)),
             max(0, int(v - radius)),

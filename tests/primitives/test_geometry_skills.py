@@ -66,3 +66,19 @@ def test_three_bumps_locate_the_head_by_its_support_function() -> None:
         bumps.append(Bump(sleeve, t, sleeve - (geo.socket_radius + geo.head_radius) * t))
     assert combine(bumps, geo) == pytest.approx(head, abs=1e-6)
     assert frame_from_normal(geo.normal)[:, 2] == pytest.approx([0, 0, 1])
+
+
+def test_a_small_nut_is_viewed_from_nearer_and_a_screw_from_the_standoff() -> None:
+    from domain.observation import FastenerKind, FastenerReading
+    from primitives.cell_config import LocateConfig
+    from primitives.skills.locate import viewing_distance
+
+    cfg = LocateConfig()
+    nut = FastenerReading("n1", FastenerKind.NUT, "M5")
+    screw = FastenerReading("s1", FastenerKind.SCREW, "M5")
+    focal = 207.8  # px, 320×240 at 60° vertical field of view
+    assert viewing_distance(cfg, nut, None) == cfg.standoff  # before the first frame
+    assert viewing_distance(cfg, screw, focal) == cfg.standoff
+    near = viewing_distance(cfg, nut, focal)
+    assert cfg.min_standoff <= near < cfg.standoff
+    assert viewing_distance(cfg, FastenerReading("n2", FastenerKind.NUT, "M12"), focal) == cfg.standoff
