@@ -71,6 +71,7 @@ class FastenerReading:
     fault_reason: str = ""
     handed_over: bool = False
     expected_torque: float | None = None  # N·m breakaway the drawing expects (None: not given)
+    pitch_mm: float | None = None  # the drawing's thread pitch (None: the size's coarse pitch)
 
     def updated(self, **changes: object) -> FastenerReading:
         """Return a copy with ``changes`` applied."""

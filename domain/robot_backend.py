@@ -84,6 +84,7 @@ class FastenerPrior:
     size: str  # ISO size, e.g. "M10"
     nominal_pose: Pose
     expected_torque: float | None = None
+    pitch_mm: float | None = None  # the thread's pitch if the drawing gives a fine one (None: coarse)
 
 
 @runtime_checkable

@@ -5,7 +5,7 @@ One table, :data:`TOOL_RACK`, keyed by the PDDL tool constants of ``domain/disas
 the drawing's expected torque (:func:`tools_for`); the simulator gives each spindle its rated
 torque and the safety limits cap each spindle at it (``primitives/limit_table.py``). The figures
 are of the order tool makers rate fixtured electric nutrunners at (torque classes of about 60,
-120 and 300 N·m for the M8–M12, M12–M16 and M16–M24 joints of a vehicle line) and of the
+120 and 500 N·m for the M8–M12, M12–M16 and M16–M24 joints of a vehicle line) and of the
 parallel gripper's finger grip model (docs/robot-backend.md, "The tool rack").
 """
 
@@ -71,16 +71,16 @@ class RackTool:
         return self.torque if self.spindle else FINGERS.torque(size)
 
 
-_STANDARD = ("M5", "M6", "M8", "M10", "M12", "M16", "M20")
+_STANDARD = ("M4", "M5", "M6", "M8", "M10", "M12", "M14", "M16", "M20", "M24")
 TOOL_RACK: Mapping[str, RackTool] = MappingProxyType({
     "nut-runner": RackTool(
         "nut-runner", 60.0, _STANDARD, ("screw",),
         source="the cell's 60 N·m spindle (neurosymbolic §III.A) with a 12-point socket per size",
     ),
     "high-torque-runner": RackTool(
-        "high-torque-runner", 300.0, ("M16", "M20", "M24"), ("screw",),
-        source="a 300 N·m class fixtured nutrunner, the class rated for M16–M24 joints: 1.5× the "
-               "200 N·m breakaway of a torqued M20",
+        "high-torque-runner", 500.0, ("M16", "M20", "M24"), ("screw",),
+        source="a 500 N·m class fixtured nutrunner, the class rated for M16–M24 joints: 1.5× the "
+               "340 N·m breakaway of a torqued M24",
     ),
     "deep-socket-runner": RackTool(
         "deep-socket-runner", 120.0, _STANDARD, ("nut",), deep=True,

@@ -52,7 +52,8 @@ class Context:
         for prior in self.backend.priors():
             if prior.fastener_id == fastener_id:
                 return FastenerReading(
-                    fastener_id, FastenerKind(prior.kind), prior.size, expected_torque=prior.expected_torque
+                    fastener_id, FastenerKind(prior.kind), prior.size, expected_torque=prior.expected_torque,
+                    pitch_mm=prior.pitch_mm,
                 )
         return FastenerReading(fastener_id, FastenerKind.SCREW, "M10")
 

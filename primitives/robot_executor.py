@@ -161,7 +161,8 @@ class RobotExecutor:
 def drawing_reading(prior: FastenerPrior) -> FastenerReading:
     """Return what the drawing tells of a fastener, with the hand-over reason if no tool turns it."""
     reading = FastenerReading(
-        prior.fastener_id, FastenerKind(prior.kind), prior.size, expected_torque=prior.expected_torque
+        prior.fastener_id, FastenerKind(prior.kind), prior.size, expected_torque=prior.expected_torque,
+        pitch_mm=prior.pitch_mm,
     )
     torque = prior.expected_torque
     if torque is not None and not tools_for(prior.kind, prior.size, torque):

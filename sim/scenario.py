@@ -18,7 +18,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator
 
 from domain.errors import ScenarioError, lookup, scenario_problem
-from domain.iso_hex import ISO_SIZES, hex_size
+from domain.iso_hex import ISO_SIZES, hex_size, pitch_problem
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -30,7 +30,10 @@ MAX_TILT_DEG = 30.0  # beyond this a fastener is not in its hole (and no tool co
 SOCKET_WALL = 0.003
 
 #: Default breakaway torque (N·m) of a torqued fastener, by size; running torque is 8% of it.
-DEFAULT_BREAKAWAY = {"M5": 4.0, "M6": 7.0, "M8": 15.0, "M10": 30.0, "M12": 50.0, "M16": 110.0, "M20": 200.0}
+DEFAULT_BREAKAWAY = {
+    "M4": 2.0, "M5": 4.0, "M6": 7.0, "M8": 15.0, "M10": 30.0, "M12": 50.0, "M14": 80.0, "M16": 110.0,
+    "M20": 200.0, "M24": 340.0,
+}
 #: Default breakaway torque (N·m) of a hand-tight fastener (run down by hand, never torqued: the
 #: library's hand-tight M8 nut), within the fingers' 0.3 N·m (domain/tool_rack.py); running a fifth.
 HAND_TIGHT_BREAKAWAY = 0.15
@@ -85,6 +88,7 @@ class FastenerSpec(Strict):
     id: str
     kind: Literal["screw", "nut"] = "screw"
     size: str = "M10"
+    pitch_mm: Positive | None = None  # a fine pitch of ISO 261 (None: the size's coarse pitch)
     cover: str
     at: Vec2 = (0.0, 0.0)
     tilt_deg: Vec2 = (0.0, 0.0)
@@ -104,6 +108,14 @@ class FastenerSpec(Strict):
     def _known_size(cls, value: str) -> str:
         if value not in ISO_SIZES:
             raise ValueError(_unknown("ISO size", value, dict(ISO_SIZES)))
+        return value
+
+    @field_validator("pitch_mm")
+    @classmethod
+    def _iso_pitch(cls, value: float | None, info: ValidationInfo) -> float | None:
+        size = str(info.data.get("size"))
+        if value is not None and size in ISO_SIZES and (problem := pitch_problem(size, value)):
+            raise ValueError(problem)
         return value
 
     @field_validator("tilt_deg")

@@ -20,7 +20,7 @@ import pybullet as p
 
 from domain import frames
 from domain.frames import Quat, Transform, Vec3
-from domain.iso_hex import HexSize, hex_size
+from domain.iso_hex import HexSize, hex_size, thread_pitch
 from sim.scenario import Cover, FastenerSpec, FaultKind
 from sim.shape_cache import ShapeCache
 
@@ -72,13 +72,14 @@ class ThreadedFastener:
         self.spec = spec
         self.size: HexSize = hex_size(spec.size)
         self.height = self.size.height(spec.kind)
+        self.pitch = thread_pitch(spec.size, spec.pitch_mm)  # m: the drawing's, or the coarse one
         self.hand = 1.0 if spec.hand == "right" else -1.0
         self.frame = fastener_frame(spec, cover)
         self.breakaway = spec.breakaway()
         self.running = spec.running()
         self.engaged = spec.engaged_length_mm * 1e-3
         travel = spec.initial_travel_mm * 1e-3
-        angle = yaw + self.hand * travel * 2 * math.pi / self.size.pitch
+        angle = yaw + self.hand * travel * 2 * math.pi / self.pitch
         missing = spec.fault is FaultKind.MISSING
         self.mem = ThreadMemory(ThreadState.MISSING if missing else ThreadState.FASTENED, (travel, angle))
         self.body = -1 if missing else self._build(shapes)
@@ -122,7 +123,7 @@ class ThreadedFastener:
             return
         c, b, state = self._p, self.body, self.mem.state
         threaded = state in (ThreadState.FASTENED, ThreadState.TURNING) and not self._stripped_turning()
-        ratio = -self.hand * 2 * math.pi / self.size.pitch
+        ratio = -self.hand * 2 * math.pi / self.pitch
         c.changeConstraint(self.gear, gearRatio=ratio, maxForce=1e4 if threaded else 0.0,
                            relativePositionTarget=self.mem.hold[1] + ratio * self.mem.hold[0], erp=0.2)
         out = state in (ThreadState.FREE, ThreadState.HELD, ThreadState.IN_BIN)
@@ -149,7 +150,7 @@ class ThreadedFastener:
     def realign(self, angle: float, velocity: float) -> None:
         """Put a turning head at ``angle`` and ``velocity`` on its thread law (removes coupling drift)."""
         (z, _, _, _), (theta, _, _, _) = self._p.getJointStates(self.body, (PRISMATIC, REVOLUTE))
-        lead = 0.0 if self._stripped_turning() else self.hand * self.size.pitch / (2 * math.pi)
+        lead = 0.0 if self._stripped_turning() else self.hand * self.pitch / (2 * math.pi)
         self._p.resetJointState(self.body, PRISMATIC, z + (angle - theta) * lead, velocity * lead)
         self._p.resetJointState(self.body, REVOLUTE, angle, velocity)
 

@@ -142,7 +142,7 @@ def _priors(scenario: Scenario, fasteners: dict[str, ThreadedFastener],
         del n
         orn = frames.cover_quat(scenario.cover(spec.cover).normal)
         out.append(FastenerPrior(spec.id, spec.kind, spec.size, Pose((pos[0], pos[1], pos[2]), orn),
-                                 spec.nominal_breakaway()))
+                                 spec.nominal_breakaway(), spec.pitch_mm))
     return tuple(out)
 
 

@@ -41,7 +41,7 @@ from api.bench.skill_trials import random_world
 from domain.errors import SafetyLimitError
 from domain.evidence import ThreadEvidence
 from domain.executor import SafetyLimits
-from domain.iso_hex import hex_size
+from domain.iso_hex import thread_pitch
 from domain.observation import Observation
 from domain.robot_backend import SpindleState
 from domain.thread import ThreadState
@@ -318,7 +318,7 @@ def _variant(
     drawn = {"fault": fault, "breakaway_torque": breakaway, "running_torque": running}
     f.spec = spec.model_copy(update=drawn)
     f.breakaway, f.running = f.spec.breakaway(), f.spec.running()
-    pitch = hex_size(spec.size).pitch
+    pitch = thread_pitch(spec.size, spec.pitch_mm)
     f.engaged = f.travel() + float(rng.uniform(*r.engaged_turns)) * pitch
     f.apply_memory()
     needed = max(breakaway, f.running)

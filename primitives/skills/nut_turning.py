@@ -34,7 +34,7 @@ import numpy as np
 
 from domain.frames import compose_poses
 from domain.geometry import Pose
-from domain.iso_hex import hex_size
+from domain.iso_hex import hex_size, thread_pitch
 from domain.observation import FastenerReading, Fault
 from domain.outcome import Outcome, OutcomeStatus
 from primitives.motion.approach import axis_of
@@ -105,10 +105,10 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
 
 def _unscrew(ctx: Context, reading: FastenerReading, hand: float) -> _Attempt:
     """Run rotate–release cycles in ``hand`` until the lift test passes, or a fault is seen."""
-    dims = hex_size(reading.size)
     length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
-    cycles = math.ceil(length / dims.pitch * 6) + 6
-    rise = dims.pitch / 6
+    pitch = thread_pitch(reading.size, reading.pitch_mm)
+    cycles = math.ceil(length / pitch * 6) + 6
+    rise = pitch / 6
     travel = 0.0
     stuck = 0
     turned = 0

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from domain.errors import SafetyLimitError
 from domain.evidence import ThreadEvidence
-from domain.iso_hex import hex_size
+from domain.iso_hex import thread_pitch
 from domain.observation import FastenerKind, FastenerReading, Fault
 from domain.outcome import Outcome, OutcomeStatus
 from domain.thread import ThreadState
@@ -155,19 +155,19 @@ class _Turning:
     def start(cls, ctx: Context, reading: FastenerReading, hand: float) -> _Turning:
         """Start the spindle and record the starting pose, angle and sleeve compression."""
         cfg = ctx.config.nut_runner
-        dims = hex_size(reading.size)
         length = (reading.engaged_length_mm or MAX_LENGTH_DIAMETERS * float(reading.size[1:])) * 1e-3
-        theta_t = math.radians(theta_total(length, dims.pitch, ctx.config.theta_safety_deg))
+        pitch = thread_pitch(reading.size, reading.pitch_mm)
+        theta_t = math.radians(theta_total(length, pitch, ctx.config.theta_safety_deg))
         limit = ctx.guard.spindle(hand * cfg.spin_speed, ctx.tool_torque())
         ctx.recorder.sample(
-            theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), dims.pitch)
+            theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), pitch)
         )
         start_pose = ctx.backend.tool_pose()
         origin = np.asarray(start_pose.position, dtype=np.float64)
         angle0 = ctx.backend.spindle().angle
         x0 = ctx.backend.sleeve_force() / cfg.sleeve_stiffness
         axis = axis_of(start_pose)
-        return cls(ctx, reading, hand, limit, theta_t, dims.pitch, length, origin, axis, angle0, x0,
+        return cls(ctx, reading, hand, limit, theta_t, pitch, length, origin, axis, angle0, x0,
                    ctx.backend.time())
 
     def tick(self) -> Outcome | None:

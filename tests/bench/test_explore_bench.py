@@ -44,6 +44,6 @@ def test_nut_worlds_are_seeded_hand_tight_nuts() -> None:
 def test_identify_nut_names_the_nearest_iso_width_or_none() -> None:
     found = identify_nut(0.0301, 0.001)
     assert found is not None and found.name == "M20"
-    assert identify_nut(0.021, 0.001) is None  # between M12's 18 mm and M16's 24 mm
+    assert identify_nut(0.0225, 0.001) is None  # between M14's 21 mm and M16's 24 mm
     exact = identify_nut(0.016, 0.0)
     assert exact is not None and math.isclose(exact.s, 0.016)

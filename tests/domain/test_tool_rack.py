@@ -38,7 +38,8 @@ def test_every_tool_says_where_its_figures_come_from() -> None:
         ("nut", "M10", 0.15, ("gripper",)),  # hand-tight: the fingers only
         ("nut", "M10", 30.0, ("deep-socket-runner",)),  # torqued nuts: a deep socket
         ("nut", "M12", 50.0, ("deep-socket-runner",)),
-        ("screw", "M20", 500.0, ()),  # beyond every tool: handed over before any attempt
+        ("screw", "M20", 800.0, ()),  # beyond every tool: handed over before any attempt
+        ("screw", "M24", 340.0, ("high-torque-runner",)),  # a torqued M24: the 500 N·m class
         ("nut", "M20", 200.0, ()),
         ("screw", "M10", None, ("nut-runner",)),  # no torque on the drawing: the kind's tool
         ("nut", "M10", None, ("gripper",)),
@@ -52,8 +53,13 @@ def test_turns_facts_follow_the_expected_torque(
 
 def test_a_torqued_nut_is_within_no_finger_capacity_and_a_hand_tight_one_within_all() -> None:
     for size in ISO_SIZES:
-        assert FINGERS.torque(size) == pytest.approx(0.3), size
-        assert "gripper" in capable_tools("nut", size, 0.3)
+        if size == "M4":  # 7 mm flats: the gripper's most squeeze gives 0.28 N·m with the margin kept
+            assert FINGERS.force(size) == FINGERS.max_force and FINGERS.torque(size) < 0.3
+            assert capable_tools("nut", size, 0.3) == ("deep-socket-runner",)
+        else:
+            assert FINGERS.torque(size) >= 0.3 - 1e-9, size  # M24: the 15 N floor gives more
+            assert "gripper" in capable_tools("nut", size, 0.3)
+        assert "gripper" in capable_tools("nut", size, 0.15)  # the library's hand-tight nut
         assert "gripper" not in capable_tools("nut", size, 4.0)
 
 
@@ -64,5 +70,5 @@ def test_the_fingers_grip_model_is_the_cells() -> None:
 
 
 def test_the_hand_over_reason_names_the_torque_and_the_strongest_tool() -> None:
-    why = beyond_every_tool("screw", "M20", 500.0)
-    assert "500 N·m" in why and "300 N·m" in why and "high-torque-runner" in why
+    why = beyond_every_tool("screw", "M20", 800.0)
+    assert "800 N·m" in why and "500 N·m" in why and "high-torque-runner" in why

@@ -75,7 +75,7 @@ def test_a_fastener_no_tool_turns_is_handed_over_first_without_a_tool(model) -> 
 
 def test_an_over_torque_fastener_is_handed_over_before_any_attempt() -> None:
     drawing = (
-        FastenerPrior("s1", "screw", "M20", Pose((0.0, 0.0, 0.1)), expected_torque=500.0),
+        FastenerPrior("s1", "screw", "M20", Pose((0.0, 0.0, 0.1)), expected_torque=800.0),
         FastenerPrior("n1", "nut", "M20", Pose((0.1, 0.0, 0.1)), expected_torque=200.0),
     )
     executor = RobotExecutor(FakeBackend(drawing))
@@ -87,4 +87,4 @@ def test_an_over_torque_fastener_is_handed_over_before_any_attempt() -> None:
         assert result.outcome is FastenerOutcome.HANDED_OVER
         assert "beyond every tool" in result.reason
     screw = next(r for r in trace.fasteners if r.id == "s1")
-    assert "500 N·m" in screw.reason and "300 N·m, the high-torque-runner" in screw.reason
+    assert "800 N·m" in screw.reason and "500 N·m, the high-torque-runner" in screw.reason

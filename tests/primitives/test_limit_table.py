@@ -46,5 +46,5 @@ def test_each_spindle_runs_at_its_rated_torque_and_no_more() -> None:
             assert limits.torque == torque == TOOL_RACK[tool].torque == cell.torque_of(tool)
         else:
             assert torque == 0.0 and limits.torque == cell.tool_torque
-    assert protective_limits("unfasten", cell, "high-torque-runner").torque == 300.0
+    assert protective_limits("unfasten", cell, "high-torque-runner").torque == 500.0
     assert protective_limits("unfasten", SafetyLimits(tool_torques={}), "high-torque-runner").torque == 60.0

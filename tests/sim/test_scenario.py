@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 
 from domain.errors import ScenarioError, UnknownNameError
-from sim.scenario import FaultKind, library, load_scenario, parse_scenario
+from sim.scenario import DEFAULT_BREAKAWAY, FaultKind, library, load_scenario, parse_scenario
 
 GOOD = """\
 name: tiny
@@ -45,7 +45,7 @@ def test_bad_value_points_at_its_line() -> None:
 
 def test_unknown_size_and_reference_suggest_names() -> None:
     with pytest.raises(ScenarioError, match="did you mean .*'M10'"):
-        parse_scenario(GOOD.replace("size: M10", "size: M11"))
+        parse_scenario(GOOD.replace("size: M10", "size: m10"))
     with pytest.raises(ScenarioError) as info:
         parse_scenario(GOOD.replace("cover: top", "cover: tpo"))
     assert info.value.field == "fasteners[0].cover"
@@ -159,3 +159,17 @@ def test_a_nuts_default_torques_are_its_own_hand_tight_or_torqued() -> None:
     assert (torqued.breakaway(), torqued.running()) == pytest.approx((50.0, 4.0))
     assert (screw.breakaway(), screw.running()) == pytest.approx((50.0, 4.0))
     assert hand_screw.breakaway() == pytest.approx(0.15)
+
+
+def test_a_fine_pitch_is_taken_and_a_pitch_no_iso_thread_has_is_refused() -> None:
+    fine = parse_scenario(GOOD.replace("size: M10", "size: M10\n    pitch_mm: 1.25"))
+    assert fine.fasteners[0].pitch_mm == 1.25
+    refused = r"pitch 1.1 mm is no ISO 261 pitch of M10 \(coarse or common fine: 1.5, 1.25, 1 mm\)"
+    with pytest.raises(ScenarioError, match=refused):
+        parse_scenario(GOOD.replace("size: M10", "size: M10\n    pitch_mm: 1.1"))
+
+
+def test_m4_to_m24_are_iso_sizes_with_their_own_default_torques() -> None:
+    for size in ("M4", "M14", "M24"):
+        spec = parse_scenario(GOOD.replace("size: M10", f"size: {size}")).fasteners[0]
+        assert spec.nominal_breakaway() == DEFAULT_BREAKAWAY[size]

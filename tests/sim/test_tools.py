@@ -216,7 +216,7 @@ def test_each_nut_runner_of_the_rack_gives_its_rated_torque_and_no_more() -> Non
         assert backend.mounted_tool() is ToolName.HIGH_TORQUE_RUNNER
         backend.set_spindle(1.0, 500.0)
         assert backend.truth().socket_size == "M16"
-        assert rack["high-torque-runner"]["M16"].torque_limit == 300.0
+        assert rack["high-torque-runner"]["M16"].torque_limit == 500.0
     finally:
         backend.close()
 
