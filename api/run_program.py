@@ -112,10 +112,14 @@ def pack_drawing(scenario: Scenario) -> dict[str, object]:
     """Return what the viewer's pack map draws: the covers (m, world frame) and the obstacles."""
     return {
         "covers": [
-            {"id": c.id, "center": list(c.center), "normal": c.normal, "size": list(c.size)}
+            {"id": c.id, "center": list(c.center), "size": list(c.size),
+             "normal": c.normal if isinstance(c.normal, str) else list(c.normal)}
             for c in scenario.covers
         ],
-        "obstacles": [{"id": o.id, "kind": o.kind, "over": o.over} for o in scenario.obstacles],
+        "obstacles": [
+            {"id": o.id, "kind": o.kind, "over": o.over if isinstance(o.over, str) else list(o.over)}
+            for o in scenario.obstacles
+        ],
     }
 
 

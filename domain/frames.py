@@ -115,9 +115,26 @@ def slerp(a: Quat, b: Quat, t: float) -> Quat:
     return (q[0] / n, q[1] / n, q[2] / n, q[3] / n)
 
 
-def cover_quat(normal: str) -> Quat:
+#: A cover's outward normal: one of :data:`COVER_AXES`' names, or any direction (a tilted plane).
+CoverNormal = str | tuple[float, float, float]
+
+
+def cover_axes(normal: CoverNormal) -> tuple[Vec3, Vec3, Vec3]:
+    """Return a cover's in-plane axes (u, v) and its unit outward normal n, u × v = n.
+
+    A named normal has the axes of :data:`COVER_AXES`; a direction has u along the frame of
+    :func:`frame_from_normal` (world x on the plane, world z for planes facing ±x), v = n × u.
+    """
+    if isinstance(normal, str):
+        return COVER_AXES[normal]
+    rot = frame_from_normal(np.asarray(normal, dtype=np.float64))
+    u, v, n = (tuple(float(c) for c in rot[:, k]) for k in range(3))
+    return (u[0], u[1], u[2]), (v[0], v[1], v[2]), (n[0], n[1], n[2])
+
+
+def cover_quat(normal: CoverNormal) -> Quat:
     """Return the orientation whose x, y, z axes are a cover's u, v and outward normal."""
-    return quaternion(np.column_stack(COVER_AXES[normal]))
+    return quaternion(np.column_stack(cover_axes(normal)))
 
 
 # --- transforms and poses ----------------------------------------------------------------------

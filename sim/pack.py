@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 from domain import frames
@@ -27,7 +28,7 @@ def build_static(client: Any, shapes: ShapeCache, scenario: Scenario) -> tuple[i
     covers: dict[str, int] = {}
     for cover in scenario.covers:
         ch = (cover.size[0] / 2, cover.size[1] / 2, cover.thickness / 2)
-        n = frames.COVER_AXES[cover.normal][2]
+        n = frames.cover_axes(cover.normal)[2]
         center = tuple(c - k * cover.thickness / 2 for c, k in zip(cover.center, n, strict=True))
         covers[cover.id] = int(client.createMultiBody(
             baseMass=0.0, baseCollisionShapeIndex=shapes.box_collision(ch),
@@ -40,10 +41,20 @@ def build_static(client: Any, shapes: ShapeCache, scenario: Scenario) -> tuple[i
     return tray_id, covers
 
 
-def build_obstacle(client: Any, shapes: ShapeCache, spec: ObstacleSpec, under: ThreadedFastener) -> int:
-    """Create a pushable foam block or cable resting on the head of ``under`` (horizontal cover)."""
-    (hx, hy, hz), _ = under.head_pose() if under.body >= 0 else (under.frame[0], under.frame[1])
-    yaw = frames.quat_axis_angle((0.0, 0.0, 1.0), math.radians(spec.yaw_deg))
+def build_obstacle(
+    client: Any, shapes: ShapeCache, spec: ObstacleSpec, under: Sequence[ThreadedFastener]
+) -> int:
+    """Create a pushable foam block or cable resting on the heads of ``under`` (at their mean)."""
+    tops = [f.head_pose()[0] if f.body >= 0 else f.frame[0] for f in under]
+    hx, hy = (sum(t[k] for t in tops) / len(tops) for k in (0, 1))
+    hz = max(t[2] for t in tops)
+    if spec.yaw_deg is not None:
+        angle = math.radians(spec.yaw_deg)
+    elif spec.kind == "cable" and len(tops) > 1:  # along the line through the first and last head
+        angle = math.atan2(tops[-1][1] - tops[0][1], tops[-1][0] - tops[0][0])
+    else:
+        angle = 0.0
+    yaw = frames.quat_axis_angle((0.0, 0.0, 1.0), angle)
     if spec.kind == "foam":
         half = (spec.size[0] / 2, spec.size[1] / 2, spec.size[2] / 2)
         collision, visual, lift = shapes.box_collision(half), shapes.box_visual(half, FOAM_COLOR), half[2]

@@ -17,6 +17,7 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator
 
+from domain import frames
 from domain.errors import ScenarioError, lookup, scenario_problem
 from domain.iso_hex import ISO_SIZES, hex_size, pitch_problem
 
@@ -28,6 +29,7 @@ MAX_TILT_DEG = 30.0  # beyond this a fastener is not in its hole (and no tool co
 # the 12-point socket's outer radius beyond half the head's corners: its rib ring and 3 rib radii
 # (sim.shape_cache.socket_collision), rounded up
 SOCKET_WALL = 0.003
+RESTING_LEVEL = math.cos(math.radians(30.0))  # the steepest cover a cable or foam block stays on (μ 0.6)
 
 #: Default breakaway torque (N·m) of a torqued fastener, by size; running torque is 8% of it.
 DEFAULT_BREAKAWAY = {
@@ -72,14 +74,36 @@ class Tray(Strict):
 
 
 class Cover(Strict):
-    """A module cover plate; ``normal`` is its outward face (``+z`` horizontal, others vertical)."""
+    """A module cover plate; ``normal`` is its outward face.
+
+    ``+z`` is horizontal, ``±x``/``±y`` vertical, and any direction ``[x, y, z]`` a tilted plane
+    (not facing down).
+    """
 
     id: str
     center: Vec3
-    normal: Literal["+z", "+x", "-x", "+y", "-y"] = "+z"
+    normal: Literal["+z", "+x", "-x", "+y", "-y"] | Vec3 = "+z"
     size: tuple[Positive, Positive] = (0.3, 0.2)
     thickness: Positive = 0.004
     color: tuple[float, float, float, float] = (0.25, 0.35, 0.55, 1.0)
+
+
+    @field_validator("normal")
+    @classmethod
+    def _reachable_normal(cls, value: str | Vec3) -> str | Vec3:
+        if isinstance(value, str):
+            return value
+        length = math.sqrt(sum(c * c for c in value))
+        if length < 1e-9:
+            raise ValueError(f"normal {list(value)} has no direction")
+        unit = (value[0] / length, value[1] / length, value[2] / length)
+        if unit[2] < -1e-9:
+            raise ValueError(f"normal {list(value)} faces down: the cell reaches covers from above and aside")
+        return unit
+
+    def level(self) -> float:
+        """Return the cosine of the cover's tilt from level (1 horizontal, 0 vertical)."""
+        return float(frames.cover_axes(self.normal)[2][2])
 
 
 class FastenerSpec(Strict):
@@ -157,15 +181,36 @@ class FastenerSpec(Strict):
 
 
 class ObstacleSpec(Strict):
-    """A pushable cable or foam block lying over fastener ``over`` (horizontal covers only)."""
+    """A pushable cable or foam block lying over fastener ``over``, or over several (a list).
+
+    It rests on covers within 30° of level. Over several heads it lies at their mean, ``offset``
+    from it, turned by ``yaw_deg``; without a yaw a cable lies along the line through its first
+    and last head.
+    """
 
     id: str
     kind: Literal["cable", "foam"]
-    over: str
+    over: str | tuple[str, ...]
     offset: Vec2 = (0.0, 0.0)
-    yaw_deg: float = 0.0
+    yaw_deg: float | None = None
     size: Vec3 = (0.04, 0.04, 0.02)  # foam: box; cable: (length, radius, unused)
     mass: Positive = 0.05
+
+    @field_validator("over")
+    @classmethod
+    def _some_heads(cls, value: str | tuple[str, ...]) -> str | tuple[str, ...]:
+        if not isinstance(value, str) and not value:
+            raise ValueError("an obstacle lies over at least one fastener")
+        return value
+
+    @property
+    def heads(self) -> tuple[str, ...]:
+        """Return the ids of the fasteners the obstacle lies over."""
+        return (self.over,) if isinstance(self.over, str) else self.over
+
+    def reach(self) -> float:
+        """Return how far (m) from its centre the obstacle reaches in the plane."""
+        return max(self.size[0] / 2, self.size[1] if self.kind == "cable" else self.size[1] / 2)
 
     @field_validator("size")
     @classmethod
@@ -334,12 +379,16 @@ def _physical_problems(scenario: Scenario) -> list[tuple[tuple[Any, ...], str]]:
                     f"would hit the other head (needs {socket * 1000:.1f} mm)")))
     fasteners = {f.id: f for f in scenario.fasteners}
     for i, o in enumerate(scenario.obstacles):
-        target = fasteners.get(o.over)
-        reach = max(o.size[0] / 2, o.size[1] if o.kind == "cable" else o.size[1] / 2)
-        if target is not None and math.hypot(*o.offset) > reach + hex_size(target.size).e / 2:
-            away = math.hypot(*o.offset) * 1000
-            problems.append(((("obstacles", i, "offset")), (
-                f"{o.id} lies {away:.0f} mm from {o.over}: it touches nothing it is said to be over")))
+        under = [fasteners[h] for h in o.heads if h in fasteners]
+        if len(under) != len(o.heads) or len({f.cover for f in under}) != 1:
+            continue  # an unknown id, or heads on several covers: _reference_problems says which
+        centre = [sum(f.at[k] for f in under) / len(under) + o.offset[k] for k in (0, 1)]
+        for f in under:
+            away = math.hypot(f.at[0] - centre[0], f.at[1] - centre[1])
+            if away > o.reach() + hex_size(f.size).e / 2:
+                problems.append(((("obstacles", i, "offset" if len(under) == 1 else "over")), (
+                    f"{o.id} lies {away * 1000:.0f} mm from {f.id}: it touches nothing it is said to be "
+                    f"over (it reaches {o.reach() * 1000:.0f} mm from its centre)")))
     return problems
 
 
@@ -362,10 +411,18 @@ def _reference_problems(scenario: Scenario) -> list[tuple[tuple[Any, ...], str]]
         elif any(abs(a) > s / 2 for a, s in zip(f.at, covers[f.cover].size, strict=True)):
             problems.append((("fasteners", i, "at"), f"{f.at} lies outside cover {f.cover!r}"))
     for i, o in enumerate(scenario.obstacles):
-        if o.over not in fasteners:
-            problems.append((("obstacles", i, "over"), _unknown("fastener", o.over, fasteners)))
-        elif fasteners[o.over].cover in covers and covers[fasteners[o.over].cover].normal != "+z":
-            problems.append((("obstacles", i, "over"), "obstacles can only lie on horizontal covers"))
+        unknown = [h for h in o.heads if h not in fasteners]
+        if unknown:
+            problems.append((("obstacles", i, "over"), _unknown("fastener", unknown[0], fasteners)))
+            continue
+        on = {fasteners[h].cover for h in o.heads}
+        if len(on) > 1:
+            problems.append((("obstacles", i, "over"), (
+                f"{o.id} is said to lie over fasteners on covers {sorted(on)}: an obstacle lies on one")))
+        elif (cover := covers.get(on.pop())) is not None and cover.level() < RESTING_LEVEL:
+            problems.append((("obstacles", i, "over"), (
+                "obstacles can only lie on covers within 30° of level (a cable or foam block at friction "
+                "0.6 slides off a steeper one)")))
     return problems
 
 

@@ -55,7 +55,7 @@ class ThreadMemory:
 
 def fastener_frame(spec: FastenerSpec, cover: Cover) -> Transform:
     """Pose of the hole on the cover's outer face: z along the fastener's outward axis (tilt applied)."""
-    u, v, n = frames.COVER_AXES[cover.normal]
+    u, v, n = frames.cover_axes(cover.normal)
     pos = tuple(c + spec.at[0] * a + spec.at[1] * b for c, a, b in zip(cover.center, u, v, strict=True))
     quat = frames.cover_quat(cover.normal)
     tilt = frames.quat_mul(frames.quat_axis_angle((1.0, 0.0, 0.0), math.radians(spec.tilt_deg[0])),

@@ -9,6 +9,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
+import numpy as np
+
+from domain import frames
 from domain.geometry import Pose
 from domain.robot_backend import ToolName
 from sim.scenario import FaultKind
@@ -78,12 +81,13 @@ def _fastener_truth(world: World, f: ThreadedFastener) -> FastenerTruth:
 
 
 def _lies_on_head(world: World, body: int, f: ThreadedFastener) -> bool:
-    """Within 3 mm of the hex and on its top side, not just beside it (horizontal covers only)."""
+    """Within 3 mm of the hex and on its top side (along the head's axis), not just beside it."""
     if f.body < 0 or f.mem.state in (ThreadState.HELD, ThreadState.IN_BIN):
         return False
-    (_, _, top), _ = f.head_pose()
+    top, orn = f.head_pose()
+    axis = frames.rotation_matrix(orn)[:, 2]
     near = world.client.getClosestPoints(body, f.body, 0.003, -1, 1)
-    return any(point[6][2] > top - 0.0015 for point in near)
+    return any(float((np.asarray(point[6]) - np.asarray(top)) @ axis) > -0.0015 for point in near)
 
 
 def state_hash(world: World, steps: int, extra: float, wrench: Sequence[float]) -> str:

@@ -99,7 +99,9 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
         if fastener.body >= 0:
             for plate in (*covers.values(), tray):
                 client.setCollisionFilterPair(fastener.body, plate, 1, -1, 0)
-    obstacles = {o.id: build_obstacle(client, shapes, o, fasteners[o.over]) for o in scenario.obstacles}
+    obstacles = {
+        o.id: build_obstacle(client, shapes, o, [fasteners[h] for h in o.heads]) for o in scenario.obstacles
+    }
     home = (scenario.tool.start_position, frames.IDENTITY)
     sizes = sorted({f.size for f in scenario.fasteners}, key=lambda s: hex_size(s).s) or ["M10"]
     kind = scenario.carrier
@@ -135,7 +137,7 @@ def _priors(scenario: Scenario, fasteners: dict[str, ThreadedFastener],
     out = []
     for spec in scenario.fasteners:
         f = fasteners[spec.id]
-        u, v, n = frames.COVER_AXES[scenario.cover(spec.cover).normal]
+        u, v, n = frames.cover_axes(scenario.cover(spec.cover).normal)
         du, dv = rng.normal(0.0, std, 2)
         top = frames.compose(f.frame, ((0.0, 0.0, f.height), frames.IDENTITY))[0]
         pos = tuple(t + du * a + dv * b for t, a, b in zip(top, u, v, strict=True))

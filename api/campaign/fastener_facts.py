@@ -27,7 +27,7 @@ class FastenerFact:
     fastener_id: str
     kind: str
     size: str
-    plane: str  # the cover's outward normal: +z horizontal, others vertical
+    plane: str  # the cover's outward normal: +z horizontal, ±x/±y vertical, "tilted" any other
     obstacle: bool  # an obstacle lay over it at the start
     true_fault: str
     true_state: str
@@ -83,8 +83,8 @@ def _fact(
         fastener_id=reported.id,
         kind=spec.kind,
         size=spec.size,
-        plane=scenario.cover(spec.cover).normal,
-        obstacle=any(o.over == spec.id for o in scenario.obstacles),
+        plane=_plane(scenario.cover(spec.cover).normal),
+        obstacle=any(spec.id in o.heads for o in scenario.obstacles),
         true_fault=truth.fault.value,
         true_state=truth.state.value,
         truly_removed=truth.removed,
@@ -106,3 +106,8 @@ def cycle_seconds(steps: list[TraceStep]) -> float:
     if not steps:
         return 0.0
     return steps[-1].sim_time - (steps[0].sim_time - steps[0].sim_seconds)
+
+
+def _plane(normal: str | tuple[float, float, float]) -> str:
+    """Return the report's name of a cover's normal: its own, or "tilted" for a direction."""
+    return normal if isinstance(normal, str) else "tilted"

@@ -261,7 +261,7 @@ class DetectorScenes:
         fastener = world.fasteners[target]
         head = np.asarray(fastener.head_pose()[0], dtype=np.float64)
         u, v, normal = (
-            np.asarray(a) for a in frames.COVER_AXES[world.scenario.cover(fastener.spec.cover).normal]
+            np.asarray(a) for a in frames.cover_axes(world.scenario.cover(fastener.spec.cover).normal)
         )
         du, dv = self.rng.normal(0.0, self.random.aim_std, 2)
         if self.rng.random() < self.random.wander:

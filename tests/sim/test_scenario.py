@@ -173,3 +173,43 @@ def test_m4_to_m24_are_iso_sizes_with_their_own_default_torques() -> None:
     for size in ("M4", "M14", "M24"):
         spec = parse_scenario(GOOD.replace("size: M10", f"size: {size}")).fasteners[0]
         assert spec.nominal_breakaway() == DEFAULT_BREAKAWAY[size]
+
+
+CENTRE = "center: [0.0, 0.0, 0.1]"
+TWO = """\
+name: two
+covers:
+  - id: top
+    center: [0.0, 0.0, 0.1]
+  - id: wall
+    center: [0.2, 0.0, 0.05]
+    normal: "+x"
+    size: [0.2, 0.08]
+fasteners:
+  - {id: s1, cover: top, at: [-0.025, 0.0]}
+  - {id: s2, cover: top, at: [0.025, 0.0]}
+  - {id: w1, cover: wall}
+obstacles:
+  - {id: cable1, kind: cable, over: [s1, s2], size: [0.2, 0.005, 0.0]}
+"""
+
+
+def test_a_tilted_cover_takes_any_upward_normal_and_refuses_one_facing_down() -> None:
+    tilted = parse_scenario(GOOD.replace(CENTRE, f"{CENTRE}\n    normal: [0, -1, 2]"))
+    normal = tilted.covers[0].normal
+    assert not isinstance(normal, str) and sum(c * c for c in normal) == pytest.approx(1.0)
+    assert tilted.covers[0].level() == pytest.approx(2 / 5**0.5)
+    with pytest.raises(ScenarioError, match=r"faces down"):
+        parse_scenario(GOOD.replace(CENTRE, f"{CENTRE}\n    normal: [0, 0.2, -1]"))
+
+
+def test_one_obstacle_lies_over_several_heads_of_one_cover() -> None:
+    scenario = parse_scenario(TWO)
+    assert scenario.obstacles[0].heads == ("s1", "s2")
+    with pytest.raises(ScenarioError, match=r"covers \['top', 'wall'\]: an obstacle lies on one"):
+        parse_scenario(TWO.replace("over: [s1, s2]", "over: [s1, w1]"))
+    short = TWO.replace("at: [0.025, 0.0]", "at: [0.1, 0.0]").replace("[0.2, 0.005", "[0.05, 0.005")
+    with pytest.raises(ScenarioError, match=r"cable1 lies 62 mm from s2: it touches nothing .* 25 mm"):
+        parse_scenario(short)
+    with pytest.raises(ScenarioError, match=r"within 30° of level"):
+        parse_scenario(TWO.replace("over: [s1, s2]", "over: [w1]"))
