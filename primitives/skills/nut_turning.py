@@ -113,9 +113,14 @@ def _unscrew(ctx: Context, reading: FastenerReading, hand: float) -> _Attempt:
     stuck = 0
     turned = 0
     named = "left" if hand == LEFT else "right"
+    # every stroke turns about the nut's axis and starts where the last one was commanded to end:
+    # taken from the measured tool pose, a stroke's few tenths of a millimetre of give under the
+    # fingers' friction add up over the strokes, and the fingers then drag the nut sideways
+    # against its stud (an M5's strokes stalled at the wrist limit after some twenty)
+    grip = ctx.backend.tool_pose()
+    pivot = np.asarray(grip.position, dtype=np.float64)
     for _ in range(cycles):
-        grip = ctx.backend.tool_pose()
-        stroke = _stroke(ctx, reading, grip, hand, rise)
+        stroke = _stroke(ctx, reading, grip, hand, rise, pivot)
         if stroke is Stroke.FREED:
             travel += rise
             return _Attempt(_free(reading, travel, f"free after {turned + 1} strokes {named}-hand"), True)
@@ -132,16 +137,20 @@ def _unscrew(ctx: Context, reading: FastenerReading, hand: float) -> _Attempt:
         stuck = 0
         turned += 1
         travel += rise
+        grip = _turned(grip, hand * THETA, rise, pivot)
+        pivot = pivot + rise * axis_of(grip)
         if _lift_test(ctx):  # still grasped: a nut that left its stud comes along
             return _Attempt(_free(reading, travel, f"free after {turned} strokes {named}-hand"), True)
-        # release and grasp again where the stroke ended (the fingers re-centre the nut); the paper
-        # turns back first because of the arm's wrist limits, the stage has none
-        _regrip(ctx, reading, ctx.backend.tool_pose())
+        # release and grasp again where the stroke ended; the paper turns back first because of
+        # the arm's wrist limits, the stage has none
+        _regrip(ctx, reading, grip)
     why = f"stripped: turned {turned} × 60° {named}-hand without leaving the stud"
     return _Attempt(_fault(reading, 0.0, Fault.STRIPPED, why), turned > 0)
 
 
-def _stroke(ctx: Context, reading: FastenerReading, grip: Pose, hand: float, rise: float) -> Stroke:
+def _stroke(
+    ctx: Context, reading: FastenerReading, grip: Pose, hand: float, rise: float, pivot: np.ndarray
+) -> Stroke:
     """Turn the grasped nut by θ in two halves, reading the finger opening after each.
 
     A stopped stroke is not turned back with the nut still in the fingers (that tightens it
@@ -149,7 +158,7 @@ def _stroke(ctx: Context, reading: FastenerReading, grip: Pose, hand: float, ris
     """
     dims = hex_size(reading.size)
     for share in (0.5, 1.0):
-        target = _turned(grip, share * hand * THETA, share * rise)
+        target = _turned(grip, share * hand * THETA, share * rise, pivot)
         result = ctx.guard.move(target, speed=0.01, force_limit=TURN_FORCE)
         ctx.sample_forces()
         if ctx.backend.part_present():

@@ -32,13 +32,15 @@ def unfasten_in(scenario: str, models: SkillModels | None = None) -> Outcome:
 
 # what the skill decided before its rules became the ThreadRule judge (same scenarios and seeds);
 # the times and the peak torque are those of the guarded cell, whose force-limited drives and
-# near-work speeds follow the screw out a little differently (docs/safety.md)
+# near-work speeds follow the screw out a little differently (docs/safety.md), and of locate's
+# height with the depth camera's shared scale error in its covariance (the socket seats a little
+# differently: a stripped thread is told 0.2 rev sooner)
 BEFORE = {
     "m10_single": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev, 11.9 mm travel, peak 24.0 N·m", 4.442),
     "m10_seized": (OutcomeStatus.FAULT, Fault.SEIZED,
-                   "seized: no rotation at the 60 N·m tool limit either way", 1.475),
+                   "seized: no rotation at the 60 N·m tool limit either way", 1.477),
     "m10_stripped": (OutcomeStatus.FAULT, Fault.STRIPPED,
-                     "stripped: turned 5.6 rev with 0.5 mm travel", 2.808),
+                     "stripped: turned 5.4 rev with 0.5 mm travel", 2.720),
     "m10_cross_threaded": (OutcomeStatus.SUCCEEDED, None, "free after 8.0 rev", 4.440),
 }
 
