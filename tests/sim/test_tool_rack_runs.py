@@ -27,7 +27,8 @@ def test_sound_m16_and_m20_screws_end_in_the_bin_with_the_high_torque_runner() -
     changes = [s.action for s in trace.steps if s.action and s.action.startswith("(change-tool")]
     assert changes == ["(change-tool nut-runner high-torque-runner)"]
     m20 = [s for s in trace.steps if s.fastener == "s3" and s.action == "(unfasten s3)"]
-    assert m20 and "peak 200" in m20[-1].outcome_reason  # turned at its 200 N·m breakaway, not 60
+    peak = float(m20[-1].outcome_reason.split("peak ")[1].split(" N·m")[0]) if m20 else 0.0
+    assert peak == pytest.approx(200.0, abs=1.0)  # turned at its 200 N·m breakaway, not 60
 
 
 def test_a_torqued_m12_nut_comes_off_by_the_deep_socket_path() -> None:
