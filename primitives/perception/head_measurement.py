@@ -45,6 +45,7 @@ NUT_RING_BAND = 0.0015  # m about the ring's median depth that belongs to a nut'
 NUT_RING_MIN_WIDTH_PX = 0.5
 UNREADABLE_DEPTH_STD = 0.005  # m: such a view's depth is the stud's or the cover's, not the nut's top
 STUD_EDGE_PX = 1.5  # px a stud's drawn edge spreads beyond its radius (edge pixels, blur)
+COVER_HALF_WIDTH = 0.022  # m of cover about the head at least, for its RANSAC plane
 # rad: a nut's top-face ring is a millimetre or two wide (M5: 1.5 mm between stud and flats), and a
 # plane through it on 1 mm depth steps tilts by degrees (3° on an M5, 23° on a far view's stud);
 # a nut's bearing face sits on its cover, so a nut's axis is measured as the cover's RANSAC normal
@@ -208,7 +209,11 @@ class HeadMeasurer:
         if not self.use_ransac:
             return None, None
         h, w = frame.depth.shape
-        box = expand_box(det.box, 3.0, w, h)
+        # three head widths, and at least ±COVER_HALF_WIDTH of cover: over a small head's patch the
+        # 1 mm depth steps tilt the plane by degrees (an M5's ±12 mm: up to 3°)
+        x0, y0, x1, y1 = det.box
+        least = 2.0 * focal(frame.intrinsics) * COVER_HALF_WIDTH / max(float(head_cam[2]), 1e-3)
+        box = expand_box(det.box, max(3.0, least / max(x1 - x0, y1 - y0, 1)), w, h)
         points, valid = deproject(frame.depth, frame.intrinsics, box)
         cover = segment_cover(points[..., 2], valid, self.dims.height(self.kind))
         cloud = points[cover]

@@ -15,7 +15,7 @@ from predicates.model_card import WEIGHTS_DIR, ModelCard
 from sim.doubles.scripted_cell import clearance_crop
 
 RULE = ClearanceRule()
-ACCURACY_FLOOR = 0.98  # on the small fresh set below; the bench's 400-crop sets carry the 99.5 % target
+ACCURACY_FLOOR = 0.98  # on the fresh set below; the bench's 400-crop sets carry the 99.5 % target
 FALSELY_CLEAR_CEILING = 0.01
 CLEAR, OBSTRUCTS = Fact("target-clear", ("s1",)), Fact("obstructs", ("o1", "s1"))
 
@@ -110,7 +110,9 @@ def test_model_reaches_its_floor_on_fresh_simulator_crops(net):
     from api.training.clearance_scenes import ClearanceScenes
     from api.training.target_clear import metrics
 
-    samples = ClearanceScenes(4242, "randomised").samples(240)
+    # 480 crops: on 240 one crop is 0.4 % of the accuracy, and which crops a set holds moves with
+    # every change to what the measurement draws from the scene's random stream
+    samples = ClearanceScenes(4242, "randomised").samples(480)
     p = net.clear_probabilities([s.evidence for s in samples])
     scores, _ = metrics(p, [s.obstructed for s in samples], net.clear_threshold)
     assert scores["accuracy"] >= ACCURACY_FLOOR
