@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from types import MappingProxyType
 
 DEFAULT_THRESHOLD = 0.8
@@ -51,6 +52,16 @@ class Fact:
         return cls(parts[0], tuple(parts[1:]))
 
 
+@lru_cache(maxsize=1 << 16)
+def unary(predicate: str, name: str) -> Fact:
+    """Return the fact ``(predicate name)``, one shared object per fact.
+
+    The planner's loops ask for ``(done f)`` of every fastener at every replan, and a fact costs
+    a dataclass to build.
+    """
+    return Fact(predicate, (name,))
+
+
 @dataclass(frozen=True)
 class Belief:
     """A grounded truth value and how sure the grounding is of it (0.5 = no idea)."""
@@ -72,27 +83,35 @@ class State:
 
     A fact is *known* when its belief's confidence reaches the threshold of its
     predicate; otherwise it is unknown and the problem builder hands it to the
-    sensing action that observes it. Facts not listed are known false.
+    sensing action that observes it. Facts not listed are known false. A predicate
+    whose two answers cost differently when wrong has a second threshold for its
+    *false* answers (``false_thresholds``): target-clear's "clear" must be near
+    certain, since a falsely clear head sends the tool into a cable, while its
+    "obstructed" only sends the planner to push, and needs what any fact needs.
     """
 
     fasteners: Mapping[str, str]  # id -> "screw" | "nut"
     obstacles: tuple[str, ...] = ()
     beliefs: Mapping[Fact, Belief] = field(default_factory=dict)
     thresholds: Mapping[str, float] = field(default_factory=dict)
+    false_thresholds: Mapping[str, float] = field(default_factory=dict)  # where a false answer differs
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fasteners", MappingProxyType(dict(self.fasteners)))
         object.__setattr__(self, "beliefs", MappingProxyType(dict(self.beliefs)))
         object.__setattr__(self, "thresholds", MappingProxyType(dict(self.thresholds)))
+        object.__setattr__(self, "false_thresholds", MappingProxyType(dict(self.false_thresholds)))
 
-    def threshold(self, predicate: str) -> float:
-        """Return the confidence a fact of ``predicate`` needs to be known."""
+    def threshold(self, predicate: str, value: bool = True) -> float:
+        """Return the confidence an answer ``value`` for a fact of ``predicate`` needs to be known."""
+        if not value and predicate in self.false_thresholds:
+            return self.false_thresholds[predicate]
         return self.thresholds.get(predicate, DEFAULT_THRESHOLD)
 
     def is_known(self, fact: Fact) -> bool:
         """Return whether the fact's value is known (confident enough, or not grounded = false)."""
         belief = self.beliefs.get(fact)
-        return belief is None or belief.confidence >= self.threshold(fact.predicate)
+        return belief is None or belief.confidence >= self.threshold(fact.predicate, belief.value)
 
     def holds(self, fact: Fact) -> bool:
         """Return whether the fact is known to be true."""
@@ -102,6 +121,23 @@ class State:
     def true_facts(self) -> frozenset[Fact]:
         """Return every fact known to be true."""
         return frozenset(f for f in self.beliefs if self.holds(f))
+
+    def known_and_unknown(self) -> tuple[frozenset[Fact], frozenset[Fact]]:
+        """Return the facts known to be true and the unknown ones, in one pass over the beliefs."""
+        thresholds, false_thresholds = self.thresholds, self.false_thresholds
+        true: list[Fact] = []
+        unknown: list[Fact] = []
+        for fact, belief in self.beliefs.items():
+            predicate = fact.predicate
+            if not belief.value and predicate in false_thresholds:
+                need = false_thresholds[predicate]
+            else:
+                need = thresholds.get(predicate, DEFAULT_THRESHOLD)
+            if belief.confidence < need:
+                unknown.append(fact)
+            elif belief.value:
+                true.append(fact)
+        return frozenset(true), frozenset(unknown)
 
     def unknown_facts(self) -> frozenset[Fact]:
         """Return every fact whose confidence is below its threshold."""

@@ -15,7 +15,7 @@ from unified_planning.model import FNode, Object, Problem
 
 import domain
 from domain.errors import lookup
-from domain.state import Fact, State
+from domain.state import Fact, State, unary
 from planner.strips_model import StripsModel
 
 
@@ -75,12 +75,9 @@ class DomainModel:
 
 def initial_facts(state: State, sensed_by: Mapping[str, str]) -> frozenset[Fact]:
     """Return the facts true in the planning problem: known-true facts minus unknown knowledge."""
-    facts = set(state.true_facts())
-    for unknown in state.unknown_facts():
-        knowledge = sensed_by.get(unknown.predicate)
-        if knowledge is not None:
-            facts.discard(Fact(knowledge, (unknown.args[-1],)))
-    return frozenset(facts)
+    true, unknown = state.known_and_unknown()
+    sensing = [unary(k, f.args[-1]) for f in unknown if (k := sensed_by.get(f.predicate)) is not None]
+    return true.difference(sensing) if sensing else true
 
 
 def pack_objects(state: State) -> dict[str, str]:

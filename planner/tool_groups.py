@@ -14,9 +14,10 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping, Set
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import combinations
 
-from domain.state import Fact
+from domain.state import Fact, unary
 from domain.tool_rack import TOOL_RACK
 
 
@@ -35,9 +36,10 @@ def _rack_order(tool: str) -> tuple[int, str]:
     return (order.index(tool) if tool in order else len(order), tool)
 
 
-def natural_key(name: str) -> list[int | str]:
+@lru_cache(maxsize=1 << 16)
+def natural_key(name: str) -> tuple[int | str, ...]:
     """Return a sort key that puts ``s2`` before ``s10``."""
-    return [int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name)]
+    return tuple(int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name))
 
 
 def mounted_tool(facts: Iterable[Fact]) -> str:
@@ -57,7 +59,7 @@ def tool_groups(facts: frozenset[Fact], targets: Iterable[str]) -> list[Slot]:
     slots = [Slot(f, None, f"the tool is busy with {f}: it is finished first") for f in ordered if f in busy]
     toolless = [
         f for f in ordered
-        if f not in busy and (not turns.get(f) or Fact("needs-person", (f,)) in facts)
+        if f not in busy and (not turns.get(f) or unary("needs-person", f) in facts)
     ]
     slots += [Slot(f, None, f"{f} needs a person, not a tool: it is handed over first") for f in toolless]
     left = [f for f in ordered if f not in busy and f not in toolless]

@@ -20,10 +20,10 @@ def _ints(text: str) -> list[int]:
 
 def bench_planner(
     as_json: JsonOption = False,
-    sizes: Annotated[str, typer.Option(help="comma-separated pack sizes")] = "1,16,64",
+    sizes: Annotated[str, typer.Option(help="comma-separated pack sizes")] = "1,16,64,128,256",
     seed: Annotated[int, typer.Option(help="pack seed")] = 7,
 ) -> None:
-    """Per-replan latency (median, p95) of each engine for packs of 1, 16 and 64 fasteners."""
+    """Per-replan latency (cold and warm median, p95) and memory of each engine, 1 to 256 fasteners."""
     from api.bench.planner import run_planner_bench
     from api.bench.report import print_report, progress_printer
 

@@ -2,7 +2,18 @@
 
 import pytest
 
-from api.bench.planner import BASELINE, LENGTH, MEDIAN, P95, VALID, case, run_planner_bench
+from api.bench.planner import (
+    BASELINE,
+    LENGTH,
+    MEDIAN,
+    MEMORY,
+    P95,
+    VALID,
+    WARM_MEDIAN,
+    WARM_P95,
+    case,
+    run_planner_bench,
+)
 
 
 @pytest.mark.bench
@@ -26,5 +37,8 @@ def test_planner_bench_rows_are_valid_and_no_longer_than_the_baseline():
         assert row[label, LENGTH].value <= baseline_length[n] and row[label, LENGTH].status == "ok"
         median, p95 = row[label, MEDIAN].value, row[label, P95].value
         assert median > 0 and p95 >= median
+        if label != case(n, BASELINE):  # the decomposed engines: warm rows from the stored templates
+            assert 0 < row[label, WARM_MEDIAN].value <= row[label, WARM_P95].value
+            assert row[label, MEMORY].value > 0
     assert report.status == "ok"
     assert (report.bench, report.seed, report.trials) == ("planner", 7, 4)

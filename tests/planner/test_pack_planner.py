@@ -112,3 +112,45 @@ def test_a_timed_out_template_is_not_cached(model):
     first = planner.plan(pack(1))
     assert not first.solved and "time limit" in first.unsolvable["f0"]
     assert planner.templates == {}
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_incremental_composition_matches_the_whole_state_check(model, seed):
+    """At every replan of a scripted rollout the memoised plan is a fresh planner's plan, and the
+    STRIPS model accepts it on the whole grounded state (applicable at every step, goal reached)."""
+    from planner.replan_loop import LoopConfig, ReplanLoop
+    from predicates.grounding import ground
+    from sim.doubles.scripted_cell import ScriptedCell
+
+    states = []
+
+    def recording(obs):
+        states.append(ground(obs))
+        return states[-1]
+
+    loop = ReplanLoop(ScriptedCell.random_pack(12, seed), recording, SENSED_BY, LoopConfig(seed=seed), model)
+    loop.run()
+    warm = loop.planner
+    assert len(states) > 30
+    for state in states:
+        again = warm.plan(state)
+        fresh = PackPlanner(model, SENSED_BY, templates=warm.templates).plan(state)
+        assert names(again.plan) == names(fresh.plan) and again.unsolvable == fresh.unsolvable
+        goal = [Fact("done", (f,)) for f in state.fasteners if f not in again.unsolvable]
+        model.strips.check(initial_facts(state, SENSED_BY), again.plan, goal)
+
+
+def test_one_pass_partition_of_the_beliefs_matches_the_per_fact_tests():
+    beliefs = {
+        Fact("located", ("s1",)): Belief(True, 0.9),
+        Fact("located", ("s2",)): Belief(True, 0.6),
+        Fact("target-clear", ("s1",)): Belief(False, 0.9),
+        Fact("target-clear", ("s2",)): Belief(True, 0.97),
+        Fact("clamped", ("s1",)): Belief(False, 0.7),
+    }
+    state = State({"s1": "screw", "s2": "screw"}, (), beliefs, {"target-clear": 0.99}, {"target-clear": 0.8})
+    true, unknown = state.known_and_unknown()
+    assert true == state.true_facts() == {Fact("located", ("s1",))}
+    assert unknown == state.unknown_facts() == {
+        Fact("located", ("s2",)), Fact("target-clear", ("s2",)), Fact("clamped", ("s1",))
+    }
