@@ -44,7 +44,11 @@ class ReplayResult:
         return self.divergence is None
 
 
-def configuration_changes(header: Mapping[str, Any], thresholds: Mapping[str, float]) -> list[str]:
+def configuration_changes(
+    header: Mapping[str, Any],
+    thresholds: Mapping[str, float],
+    false_thresholds: Mapping[str, float] | None = None,
+) -> list[str]:
     """Return, as sentences, what differs between a record's configuration and the current one."""
     changes = []
     if header.get("domain_sha256") not in (None, domain_hash()):
@@ -54,11 +58,19 @@ def configuration_changes(header: Mapping[str, Any], thresholds: Mapping[str, fl
         for name, version in sorted((header.get("models") or {}).items()):
             if now.get(name) != version:
                 changes.append(f"model {name}: v{version} recorded, v{now.get(name, '(none)')} now")
-    recorded = header.get("thresholds") or {}
-    for name in sorted(recorded.keys() | thresholds.keys()):
-        if recorded.get(name) != thresholds.get(name):
-            changes.append(f"threshold of {name}: {recorded.get(name)} recorded, {thresholds.get(name)} now")
+    changes += _threshold_changes("threshold", header.get("thresholds") or {}, thresholds)
+    if false_thresholds is not None:
+        recorded = header.get("false_thresholds") or {}
+        changes += _threshold_changes("threshold of false answers", recorded, false_thresholds)
     return changes
+
+
+def _threshold_changes(label: str, recorded: Mapping[str, float], now: Mapping[str, float]) -> list[str]:
+    return [
+        f"{label} of {name}: {recorded.get(name)} recorded, {now.get(name)} now"
+        for name in sorted(recorded.keys() | now.keys())
+        if recorded.get(name) != now.get(name)
+    ]
 
 
 class DecisionReplayer:
@@ -99,7 +111,7 @@ class DecisionReplayer:
         )
         trace = loop.run()
         divergence = first_divergence(recorded, trace, (record.header.get("thresholds"), thresholds))
-        changes = configuration_changes(record.header, thresholds)
+        changes = configuration_changes(record.header, thresholds, getattr(chosen, "false_thresholds", None))
         return ReplayResult(trace, divergence, time.perf_counter() - start, changes)
 
 
@@ -120,7 +132,8 @@ def replay_physics(recorded: Trace, record: RunRecord) -> ReplayResult:
         scenario, config.seed, grounding=mode, max_steps=config.max_steps, time_limit=config.time_limit
     )
     seconds = time.perf_counter() - start
-    changes = configuration_changes(record.header, predicate_grounder(mode).thresholds)
+    now_grounder = predicate_grounder(mode)
+    changes = configuration_changes(record.header, now_grounder.thresholds, now_grounder.false_thresholds)
     now = again.record.dispatches if again.record is not None else []
     for k, (old, new) in enumerate(zip(record.dispatches, now, strict=False)):
         if old.state_hash != new.state_hash:

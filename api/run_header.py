@@ -1,8 +1,9 @@
 """The configuration a run records in its header, so that a replay knows what made its decisions.
 
 The domain file's hash, the grounding mode with every shipped model's name and version and every
-predicate's threshold, the loop's engine, step limit and retry budgets, and the scenario itself
-(its validated form, so that a physics replay can rebuild the world).
+predicate's threshold (and its false answers' where it differs), the loop's engine, step limit and
+retry budgets, and the scenario itself (its validated form, so that a physics replay can rebuild
+the world).
 """
 
 from __future__ import annotations
@@ -30,7 +31,11 @@ def shipped_models() -> dict[str, str]:
 
 
 def run_header(
-    scenario: Scenario, grounding: str, thresholds: dict[str, float], config: LoopConfig
+    scenario: Scenario,
+    grounding: str,
+    thresholds: dict[str, float],
+    config: LoopConfig,
+    false_thresholds: dict[str, float] | None = None,
 ) -> dict[str, Any]:
     """Return the header of a run's record."""
     return {
@@ -42,6 +47,7 @@ def run_header(
         "models": shipped_models() if grounding == "neural" else {},
         "model_versions": model_versions() if grounding == "neural" else {},
         "thresholds": dict(thresholds),
+        "false_thresholds": dict(false_thresholds or {}),
         "engine": config.engine,
         "max_steps": config.max_steps,
         "time_limit": config.time_limit,

@@ -186,7 +186,9 @@ def run_scenario(
         pack=pack_drawing(scenario),
     )
     loop_grounder = predicate_grounder(grounding)  # before the world: a bad mode costs no scene
-    header = run_header(scenario, grounding, loop_grounder.thresholds, config)
+    header = run_header(
+        scenario, grounding, loop_grounder.thresholds, config, loop_grounder.false_thresholds
+    )
     with factory(scenario, seed, grounding) as cell:
         if cell.truth is not None:  # a simulator: the viewer draws each head's true place beside the estimate
             start = cell.truth()

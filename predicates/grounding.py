@@ -22,7 +22,7 @@ from itertools import product
 
 from domain.errors import lookup
 from domain.observation import ContactState, FastenerKind, FastenerReading, Observation
-from domain.state import Belief, Fact, State
+from domain.state import DEFAULT_THRESHOLD, Belief, Fact, State
 from domain.tool_rack import TOOL_RACK, tools_for
 from predicates.clearance.clearance_classifier import CachedClearance, ClearanceClassifier
 from predicates.clearance.clearance_rule import ClearanceRule
@@ -41,12 +41,21 @@ UNKNOWN = Belief(False, 0.5)
 
 @dataclass(frozen=True)
 class Grounding:
-    """A grounding function, the types of its arguments, its threshold and sensing action."""
+    """A grounding function, the types of its arguments, its threshold(s) and sensing action.
+
+    ``false_threshold`` is the confidence a false answer needs, where it differs from a true
+    one's (:class:`~domain.state.State`).
+    """
 
     fn: GroundingFn
     signature: tuple[str, ...] = ("fastener",)
-    threshold: float = 0.8
+    threshold: float = DEFAULT_THRESHOLD
     sensed_by: str | None = None
+    false_threshold: float | None = None
+
+    def needs(self, value: bool) -> float:
+        """Return the confidence an answer ``value`` needs to be known."""
+        return self.false_threshold if not value and self.false_threshold is not None else self.threshold
 
 
 def _reading(obs: Observation, args: tuple[str, ...]) -> FastenerReading:
@@ -149,7 +158,8 @@ def groundings(
     """Return the registry with the contact state grounded by ``contact``, target-clear by ``clearance``.
 
     A "clear" answer of ``clearance`` abstains below its ``clear_threshold`` (the predicate's
-    threshold), since a falsely clear head sends the tool into a cable.
+    threshold), since a falsely clear head sends the tool into a cable; an "obstructed" answer
+    needs what any fact needs, since it only sends the planner to push.
     """
     clearance = clearance or CachedClearance(ClearanceRule())
     return {
@@ -165,7 +175,8 @@ def groundings(
             lambda o, a: _flag((s := _reading(o, a).pose_std_mm) is not None and s <= POSE_STD_MM)
         ),
         "target-clear": Grounding(
-            _clear(clearance), threshold=clearance.clear_threshold, sensed_by="located"
+            _clear(clearance), threshold=clearance.clear_threshold, sensed_by="located",
+            false_threshold=DEFAULT_THRESHOLD,
         ),
         "obstructs": Grounding(_obstructs(clearance), ("obstacle", "fastener"), sensed_by="located"),
         "aimed": Grounding(_aimed),
@@ -235,6 +246,9 @@ class Grounder:
     def __init__(self, registry: dict[str, Grounding]) -> None:
         self.registry = registry
         self.thresholds = {name: g.threshold for name, g in registry.items()}
+        self.false_thresholds = {
+            name: g.false_threshold for name, g in registry.items() if g.false_threshold is not None
+        }
 
     def __call__(self, obs: Observation) -> State:
         """Ground every predicate; keep the facts that are true or unknown."""
@@ -242,10 +256,10 @@ class Grounder:
         for name, grounding in self.registry.items():
             for args in _arguments(obs, grounding.signature):
                 belief = grounding.fn(obs, args)
-                if belief.value or belief.confidence < grounding.threshold:
+                if belief.value or belief.confidence < grounding.needs(False):
                     beliefs[Fact(name, args)] = belief
         kinds = {fid: r.kind.value for fid, r in obs.fasteners.items()}
-        return State(fasteners=kinds, obstacles=obs.obstacles, beliefs=beliefs, thresholds=self.thresholds)
+        return State(kinds, obs.obstacles, beliefs, self.thresholds, self.false_thresholds)
 
 
 def grounder(mode: str = DEFAULT_MODE) -> Grounder:

@@ -1,10 +1,14 @@
 """Labelled clearance evidence from the simulator: cables and foam over or near heads, randomised.
 
-Each world is a cover with a few random screws and nuts (ISO M5–M12) and a handful of cables and
-foam blocks of random sizes. For every sample one fastener is the target; obstacles are dropped
-over it, near it or elsewhere and settle under gravity, then the eye-in-hand camera looks at it
-from a jittered viewing pose with the depth-noise model scaled ×0.5–3, and the head measurer of
-the locate skill turns the frame into :class:`~domain.evidence.ClearanceEvidence`. The label is
+Each world is a cover with random screws and nuts of every ISO size the scenario schema knows
+(M4–M24; mostly M5–M12, the sizes of a generated pack), packed as densely as a generated
+pack packs them (``sim/pack_generator.py``: 2.5 head diameters between centres, so a neighbour's
+head shows in the crop), and a handful of cables and foam blocks of random sizes. For every
+sample one fastener is the target; obstacles are dropped over it, near it or elsewhere and settle
+under gravity, then the eye-in-hand camera looks at it from a jittered viewing pose at the
+distance locate views it from (nearer for a small nut), with the depth-noise model scaled
+×0.5–3, and the head measurer of the locate skill turns the frame into
+:class:`~domain.evidence.ClearanceEvidence`. The label is
 the simulator's truth: rays cast down the tool footprint (the stud of a nut left out) say which
 fraction of it an obstacle covers above the head top; at 12 % or more the head is obstructed.
 Covers, heads and obstacles get random colours, and the image random lighting (gain, tint, gamma).
@@ -25,22 +29,29 @@ from domain import frames
 from domain.evidence import ClearanceEvidence
 from domain.geometry import CameraFrame, Pose
 from domain.iso_hex import hex_size
+from domain.observation import FastenerKind, FastenerReading
+from primitives.cell_config import LocateConfig
 from primitives.motion.approach import viewing_pose
-from primitives.perception.camera_model import calibrated
+from primitives.perception.camera_model import calibrated, focal
 from primitives.perception.detector import ClassicalDetector
 from primitives.perception.head_measurement import OBSTACLE_MARGIN, HeadMeasurer
+from primitives.skills.locate import viewing_distance
 from sim.camera import MOUNT, OPTICAL, EyeInHandCamera
 from sim.scenario import Cover, FastenerSpec, NoiseSpec, ObstacleSpec, Scenario
 from sim.world import World, build_world
 
-SIZES = ("M5", "M6", "M8", "M10", "M12")
+SIZES = ("M4", "M5", "M6", "M8", "M10", "M12", "M14", "M16", "M20", "M24")
+SIZE_WEIGHTS = (1.0, 2.0, 2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0)  # a generated pack's M5–M12 twice as often
 PER_WORLD = 60  # samples drawn in one world before the next is built
-FASTENERS = 6
+FASTENERS = 8
+PITCH = (2.5, 4.0)  # head diameters (across corners) between neighbouring centres: a generated pack's
+CLUSTER = (0.3, 0.2)  # m, the part of the cover the heads are placed in
 FOOTPRINT = 0.015  # m, the tool footprint radius of the head measurer
 COVERED = 0.12  # true covered fraction of the footprint at which the head counts as obstructed
 SETTLE_STEPS = 100  # 1 ms physics steps for a dropped obstacle to come to rest
 AWAY = (4.0, 4.0, 0.5)  # where unused obstacles wait, out of every view
 CONDITIONS = ("nominal", "randomised", "training")
+LOCATE = LocateConfig()  # where locate's camera stands
 Progress = Callable[[str], None]
 
 
@@ -74,17 +85,16 @@ class ClearanceSample:
 
 
 def _scenario(rng: np.random.Generator, index: int) -> Scenario:
-    """Return a world of FASTENERS random screws and nuts on one cover, with cables and foam."""
+    """Return a world of FASTENERS random screws and nuts packed on one cover, with cables and foam."""
     r, g, b = (float(c) for c in rng.uniform(0.1, 0.8, 3))
     top = Cover(id="top", center=(0.0, 0.0, 0.1), size=(0.5, 0.34), color=(r, g, b, 1.0))
-    fasteners = []
+    fasteners: list[FastenerSpec] = []
     for k in range(FASTENERS):
-        at = (
-            -0.16 + 0.16 * (k % 3) + rng.uniform(-0.01, 0.01),
-            -0.07 + 0.14 * (k // 3) + rng.uniform(-0.01, 0.01),
-        )
         kind: Literal["screw", "nut"] = "nut" if rng.random() < 0.3 else "screw"
-        fasteners.append(FastenerSpec(id=f"c{k}", kind=kind, size=str(rng.choice(SIZES)), cover="top", at=at))
+        metric = str(rng.choice(SIZES, p=np.asarray(SIZE_WEIGHTS) / sum(SIZE_WEIGHTS)))
+        at = _packed_place(rng, hex_size(metric).e, fasteners)
+        if at is not None:
+            fasteners.append(FastenerSpec(id=f"c{k}", kind=kind, size=metric, cover="top", at=at))
     obstacles = []
     for k in range(4):
         length, radius = rng.uniform(0.06, 0.2), rng.uniform(0.002, 0.007)
@@ -99,6 +109,33 @@ def _scenario(rng: np.random.Generator, index: int) -> Scenario:
         fasteners=tuple(fasteners),
         obstacles=tuple(obstacles),
     )
+
+
+def _packed_place(
+    rng: np.random.Generator, e: float, placed: list[FastenerSpec], tries: int = 200
+) -> tuple[float, float] | None:
+    """Return a place in the cluster PITCH[0]–PITCH[1] head diameters from a placed head, or None.
+
+    The first head goes anywhere in the cluster; each later one beside a random earlier one, at
+    least PITCH[0] diameters (the larger head's) from every head, as a generated pack spaces them.
+    """
+    half = (0.5 * CLUSTER[0], 0.5 * CLUSTER[1])
+    for _ in range(tries):
+        if placed:
+            anchor = placed[int(rng.integers(len(placed)))]
+            gap = float(rng.uniform(*PITCH)) * max(e, hex_size(anchor.size).e)
+            bearing = float(rng.uniform(0.0, 2 * math.pi))
+            at = (anchor.at[0] + gap * math.cos(bearing), anchor.at[1] + gap * math.sin(bearing))
+        else:
+            at = (float(rng.uniform(-half[0], half[0])), float(rng.uniform(-half[1], half[1])))
+        inside = abs(at[0]) <= half[0] and abs(at[1]) <= half[1]
+        apart = all(
+            math.hypot(at[0] - o.at[0], at[1] - o.at[1]) >= PITCH[0] * max(e, hex_size(o.size).e)
+            for o in placed
+        )
+        if inside and apart:
+            return (round(at[0], 4), round(at[1], 4))
+    return None
 
 
 class ClearanceScenes:
@@ -193,16 +230,16 @@ class ClearanceScenes:
         head = np.asarray(fastener.head_pose()[0], dtype=np.float64)
         normal = np.array([0.0, 0.0, 1.0])
         expected = head + np.append(self.rng.normal(0.0, self.random.aim_std, 2), 0.0)
-        standoff = float(self.rng.uniform(*self.random.standoff))
+        scale = float(self.rng.uniform(*self.random.depth_noise))
+        noise = NoiseSpec(depth_subpixel=0.08 * scale, depth_bias=float(self.rng.uniform(0.0, 0.015)))
+        camera = EyeInHandCamera(world.client, self.rng, noise)
+        standoff = self._standoff(fastener.spec, focal(camera.intrinsics(320, 240)))
         tool = viewing_pose(expected, normal, standoff, Pose(MOUNT, OPTICAL))
         tilt = self.rng.normal(0.0, math.radians(self.random.tilt_deg), 2)
         jitter = frames.quat_mul(
             frames.quat_axis_angle((1.0, 0.0, 0.0), float(tilt[0])),
             frames.quat_axis_angle((0.0, 1.0, 0.0), float(tilt[1])),
         )
-        scale = float(self.rng.uniform(*self.random.depth_noise))
-        noise = NoiseSpec(depth_subpixel=0.08 * scale, depth_bias=float(self.rng.uniform(0.0, 0.015)))
-        camera = EyeInHandCamera(world.client, self.rng, noise)
         frame = camera.capture(
             (tool.position, frames.quat_mul(tool.orientation, jitter)), 320, 240, 0.0, False
         )
@@ -214,6 +251,13 @@ class ClearanceScenes:
         assert view.clearance is not None
         covered = covered_fraction(world, target)
         return ClearanceSample(view.clearance, covered >= COVERED, covered)
+
+    def _standoff(self, spec: FastenerSpec, focal_px: float) -> float:
+        """Return the camera's distance: the condition's range, shifted as locate nears a small nut."""
+        drawn = float(self.rng.uniform(*self.random.standoff))
+        reading = FastenerReading(spec.id, FastenerKind(spec.kind), spec.size)
+        nearer = LOCATE.standoff - viewing_distance(LOCATE, reading, focal_px)
+        return max(LOCATE.min_standoff, drawn - nearer)
 
     def _light(self, frame: CameraFrame) -> CameraFrame:
         """Return the frame under random lighting: gain, per-channel tint, offset and gamma."""

@@ -19,7 +19,15 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 
-from api.training.clearance_scenes import PER_WORLD, RANDOMISATION, ClearanceSample, ClearanceScenes
+from api.training.clearance_scenes import (
+    FASTENERS,
+    PER_WORLD,
+    PITCH,
+    RANDOMISATION,
+    SIZES,
+    ClearanceSample,
+    ClearanceScenes,
+)
 from api.training.trainer import Progress
 from predicates.calibration import expected_calibration_error, fit_temperature
 from predicates.clearance.clearance_net import (
@@ -32,7 +40,7 @@ from predicates.clearance.clearance_net import (
 )
 from predicates.model_card import WEIGHTS_DIR, DataRecipe, ModelCard
 
-VERSION = "1"
+VERSION = "2"
 SPLIT = {"train": 0.7, "validation": 0.15, "test": 0.15}
 EPOCHS = 40
 BATCH = 64
@@ -237,6 +245,9 @@ def card_of(
             "aim_std_m": r.aim_std,
             "camera_tilt_deg": r.tilt_deg,
             "standoff_m": list(r.standoff),
+            "standoff": "the range, nearer for a small nut by as much as locate nears it",
+            "heads": f"{FASTENERS} per world, {' '.join(SIZES)} (M5-M12 twice as often), 30% nuts, "
+            f"{PITCH[0]}-{PITCH[1]} head diameters apart",
             "clutter_obstacles": r.clutter,
             "lighting": "gain 0.5-1.5, tint ±15%, gamma 0.7-1.4, offset ±0.08, pixel noise 0.02",
             "colours": "cover, heads, obstacles",

@@ -5,6 +5,9 @@ direction is the one, among eight in the cover plane, that moves the obstacle's
 centre away from the fastener without sweeping over another fastener. The tool
 comes down on the far side, pushes through the obstacle's extent plus a margin,
 backs off, and the locate view re-grounds target-clear (and refines the pose).
+While that view still measures something over the tool footprint, the skill
+strokes again from a fresh depth frame (up to STROKES): a foam block's corner
+left over the head would make target-clear undecidable for any later look.
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ FloatArray = NDArray[np.float64]
 MARGIN = 0.03  # m pushed beyond the obstacle's far edge
 KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of another fastener
 TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
+STROKES = 3  # pushes of one action at most
+RESIDUE = 0.005  # obstructed fraction of the footprint, measured after a stroke, that calls for another
 
 
 class Push(Primitive):
@@ -42,31 +47,26 @@ class Push(Primitive):
             return Outcome(OutcomeStatus.FAILED, reason=f"{fid} is not located")
         centre = np.asarray(reading.pose.position, dtype=np.float64)
         normal = rotation_matrix(reading.pose.orientation)[:, 2]
-        blob = self._obstacle_points(ctx, centre, normal)
-        if blob is None or len(blob) < 10:
+        outcome: Outcome | None = None
+        strokes = 0
+        for _ in range(STROKES):
+            blob = self._obstacle_points(ctx, centre, normal)
+            if blob is None or len(blob) < 10:
+                break
+            self._stroke(ctx, fid, centre, normal, blob)
+            strokes += 1
+            ctx.memory.obstacles.pop(obstacle, None)
+            look = Locate(ctx.backend, ctx.config, ctx.memory)
+            result = look.observe(ctx, reading, ctx.config.locate)
+            outcome = look.report(ctx, reading, result)
+            if result.obstruction() <= RESIDUE:
+                break
+        if outcome is None:
             # no view of the head here: drop the old crop, which showed the obstacle still over it
             cleared = reading.updated(clear_prob=0.9, obstacle_probs={obstacle: 0.1}, clearance_evidence=None)
             return Outcome(
                 OutcomeStatus.SUCCEEDED, reason="nothing over the fastener any more", readings=(cleared,)
             )
-        direction = self._direction(ctx, fid, centre, normal, blob)
-        along = (blob - centre) @ direction
-        top = float(np.max((blob - centre) @ normal))
-        start = centre + (float(np.min(along)) - 0.015) * direction
-        end = centre + (float(np.max(along)) + MARGIN) * direction
-        height = max(0.004, 0.5 * top)
-        ctx.memory.obstacles.pop(obstacle, None)
-        yaw = math.atan2(
-            float(direction @ frame_from_normal(normal)[:, 1]),
-            float(direction @ frame_from_normal(normal)[:, 0]),
-        )
-        transit(ctx.guard, coaxial(start, normal, yaw, height), approach=top + 0.03)
-        ctx.guard.move(coaxial(end, normal, yaw, height), speed=0.05)
-        ctx.guard.move(coaxial(end, normal, yaw, top + 0.04), speed=0.1)
-        ctx.sample_forces()
-        look = Locate(ctx.backend, ctx.config, ctx.memory)
-        result = look.observe(ctx, reading, ctx.config.locate)
-        outcome = look.report(ctx, reading, result)
         if (
             outcome.readings
             and outcome.readings[0].clear_prob is not None
@@ -75,10 +75,29 @@ class Push(Primitive):
             ctx.memory.obstacles[obstacle] = fid
         return Outcome(
             outcome.status,
-            reason=f"pushed {obstacle}; {outcome.reason}",
+            reason=f"pushed {obstacle} ({strokes} stroke{'s' if strokes > 1 else ''}); {outcome.reason}",
             readings=outcome.readings,
             obstacles=tuple(sorted(ctx.memory.obstacles)),
         )
+
+    def _stroke(
+        self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray
+    ) -> None:
+        """Come down beyond the obstacle's near side and push through it, then lift off."""
+        direction = self._direction(ctx, fid, centre, normal, blob)
+        along = (blob - centre) @ direction
+        top = float(np.max((blob - centre) @ normal))
+        start = centre + (float(np.min(along)) - 0.015) * direction
+        end = centre + (float(np.max(along)) + MARGIN) * direction
+        height = max(0.004, 0.5 * top)
+        yaw = math.atan2(
+            float(direction @ frame_from_normal(normal)[:, 1]),
+            float(direction @ frame_from_normal(normal)[:, 0]),
+        )
+        transit(ctx.guard, coaxial(start, normal, yaw, height), approach=top + 0.03)
+        ctx.guard.move(coaxial(end, normal, yaw, height), speed=0.05)
+        ctx.guard.move(coaxial(end, normal, yaw, top + 0.04), speed=0.1)
+        ctx.sample_forces()
 
     def _obstacle_points(self, ctx: Context, centre: FloatArray, normal: FloatArray) -> FloatArray | None:
         """Return world points above the fastener's head top (the obstacle), from one depth frame."""

@@ -7,10 +7,19 @@ from domain.evidence import CLEARANCE_CROP
 from domain.observation import FastenerKind, FastenerReading, Observation, ToolReading
 from domain.robot_backend import ToolName
 from domain.state import Fact
+from planner.pack_planner import PackPlanner
+from planner.problem_builder import DomainModel
 from predicates.clearance.clearance_classifier import CachedClearance
 from predicates.clearance.clearance_net import CHANNELS, NAME, SCALARS, features, load_clearance_net
 from predicates.clearance.clearance_rule import ClearanceRule
-from predicates.grounding import Grounder, clearance_classifier, contact_classifier, grounder, groundings
+from predicates.grounding import (
+    SENSED_BY,
+    Grounder,
+    clearance_classifier,
+    contact_classifier,
+    grounder,
+    groundings,
+)
 from predicates.model_card import WEIGHTS_DIR, ModelCard
 from sim.doubles.scripted_cell import clearance_crop
 
@@ -80,6 +89,22 @@ def test_a_clear_answer_below_the_classifier_threshold_abstains():
     ground = Grounder(groundings(contact_classifier("geometric"), CachedClearance(Unsure())))
     state = ground(observe(clearance_crop(False)))
     assert CLEAR in state.unknown_facts() and state.threshold("target-clear") == 0.99
+
+
+class FairlySureObstructed(Unsure):
+    def clear_probability(self, evidence):
+        return 0.1
+
+
+def test_an_obstructed_answer_needs_only_the_ordinary_threshold():
+    """A 0.9-sure "obstructed" is known (the planner pushes); it is not re-sensed until 0.99."""
+    ground = Grounder(groundings(contact_classifier("geometric"), CachedClearance(FairlySureObstructed())))
+    state = ground(observe(clearance_crop(True)))
+    assert state.is_known(CLEAR) and not state.holds(CLEAR)
+    assert state.threshold("target-clear", False) == 0.8 < state.threshold("target-clear") == 0.99
+    assert state.holds(OBSTRUCTS)
+    plan = PackPlanner(DomainModel(), SENSED_BY).plan(state).plan
+    assert str(plan[0]) == "(push o1 s1)"  # not (locate s1) again
 
 
 def test_shipped_weights_and_card_belong_together(net):
