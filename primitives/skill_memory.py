@@ -23,6 +23,8 @@ class FastenerNotes:
     last_sweep: tuple[float, ...] | None = None  # m, last fumble step before the sleeve dropped
     travel: float = 0.0  # m, axial travel so far (unfasten)
     angle: float = 0.0  # rad, spindle turns so far (unfasten)
+    # unit push directions (world) whose stroke met a protective stop: the next push goes another way
+    push_blocked: list[tuple[float, float, float]] = field(default_factory=list)
 
 
 @dataclass

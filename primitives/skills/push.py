@@ -7,7 +7,9 @@ comes down on the far side, pushes through the obstacle's extent plus a margin,
 backs off, and the locate view re-grounds target-clear (and refines the pose).
 While that view still measures something over the tool footprint, the skill
 strokes again from a fresh depth frame (up to STROKES): a foam block's corner
-left over the head would make target-clear undecidable for any later look.
+left over the head would make target-clear undecidable for any later look. A
+stroke that meets a protective stop (the obstacle wedged against a neighbour or
+the tray) is remembered, and the next push of that fastener goes another way.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.errors import ProtectiveStopError
 from domain.frames import frame_from_normal, rotation_matrix
 from domain.outcome import Outcome, OutcomeStatus
 from primitives.motion.approach import coaxial, measured_camera_mount, viewing_pose
@@ -31,6 +34,7 @@ MARGIN = 0.03  # m pushed beyond the obstacle's far edge
 KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of another fastener
 TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
 STROKES = 3  # pushes of one action at most
+BLOCKED_COS = 0.5  # a direction within 60° of one whose stroke was stopped is not taken again
 RESIDUE = 0.005  # obstructed fraction of the footprint, measured after a stroke, that calls for another
 
 
@@ -95,7 +99,12 @@ class Push(Primitive):
             float(direction @ frame_from_normal(normal)[:, 0]),
         )
         transit(ctx.guard, coaxial(start, normal, yaw, height), approach=top + 0.03)
-        ctx.guard.move(coaxial(end, normal, yaw, height), speed=0.05)
+        try:
+            ctx.guard.move(coaxial(end, normal, yaw, height), speed=0.05)
+        except ProtectiveStopError:
+            x, y, z = (float(c) for c in direction)
+            ctx.memory.of(fid).push_blocked.append((x, y, z))
+            raise
         ctx.guard.move(coaxial(end, normal, yaw, top + 0.04), speed=0.1)
         ctx.sample_forces()
 
@@ -127,6 +136,7 @@ class Push(Primitive):
         base = frame_from_normal(normal)
         offset = blob.mean(axis=0) - centre
         others = [np.asarray(p.nominal_pose.position) for p in ctx.backend.priors() if p.fastener_id != fid]
+        blocked = [np.asarray(b) for b in ctx.memory.of(fid).push_blocked]
         best, best_score = base[:, 0], -math.inf
         for k in range(8):
             angle = k * math.pi / 4
@@ -136,6 +146,7 @@ class Push(Primitive):
             # where the pushed obstacle's far edge ends, plus the reach of a tool working beside it
             far = extent + float(np.max(along) - np.min(along)) + TOOL_REACH
             score = float(offset @ d) * 10 - extent
+            score -= 1000.0 * sum(float(b @ d) > BLOCKED_COS for b in blocked)
             for other in others:
                 rel = other - centre
                 t = float(rel @ d)
