@@ -120,10 +120,11 @@ class State:
 
     def true_facts(self) -> frozenset[Fact]:
         """Return every fact known to be true."""
-        return frozenset(f for f in self.beliefs if self.holds(f))
+        return self.known_and_unknown()[0]
 
     def known_and_unknown(self) -> tuple[frozenset[Fact], frozenset[Fact]]:
         """Return the facts known to be true and the unknown ones, in one pass over the beliefs."""
+        # the rule of :meth:`threshold`, inlined: this runs over every belief at every replan
         thresholds, false_thresholds = self.thresholds, self.false_thresholds
         true: list[Fact] = []
         unknown: list[Fact] = []
@@ -141,7 +142,7 @@ class State:
 
     def unknown_facts(self) -> frozenset[Fact]:
         """Return every fact whose confidence is below its threshold."""
-        return frozenset(f for f in self.beliefs if not self.is_known(f))
+        return self.known_and_unknown()[1]
 
     def confidence(self, fact: Fact) -> float:
         """Return the confidence of a fact (1.0 for facts not grounded)."""
