@@ -13,6 +13,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q torch==2.13.0
 	$(BIN)/pip install -q -e ".[dev]"
+	$(BIN)/unfasten golden warm
 	touch $(STAMP)
 
 # Headless Chromium for the viewer's browser tests (Debian packages; root on these machines).

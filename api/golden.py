@@ -8,6 +8,7 @@ behaviour change as a divergence and as a diff of the committed files.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -80,3 +81,41 @@ def update_golden(scenarios: list[str] | None = None, directory: Path = GOLDEN_D
         write_golden(result, path)
         changes.append(GoldenChange(scenario.name, path, change))
     return changes
+
+
+@dataclass(frozen=True)
+class Warming:
+    """What :func:`warm_templates` did: traces replayed, templates now stored per engine, seconds."""
+
+    traces: int
+    templates: dict[str, int]
+    added: dict[str, int]
+    diverged: tuple[str, ...]  # golden traces whose decisions differ now (they still warmed the store)
+    seconds: float
+
+
+def warm_templates(directory: Path = GOLDEN_DIR) -> Warming:
+    """Solve the library's one-fastener templates into the persistent store: replay every golden trace.
+
+    The golden traces hold the grounded states the library's scenarios reach, so their decision
+    replays solve exactly the signatures a first ``unfasten run`` of the library would solve
+    cold; the store (``planner/template_store.py``) keeps them for every later process.
+    """
+    from api.replay import DecisionReplayer
+    from api.run_header import loop_config
+
+    start = time.perf_counter()
+    replayer = DecisionReplayer()
+    before: dict[str, int] = {}
+    diverged = []
+    paths = golden_traces(directory)
+    for path in paths:
+        trace, record = read_golden(path)
+        engine = loop_config(record.header).engine
+        if engine not in before:
+            before[engine] = len(replayer.templates_of(engine))
+        if not replayer.replay(trace, record).same:
+            diverged.append(path.name)
+    after = {engine: len(store) for engine, store in replayer.templates.items()}
+    added = {engine: count - before.get(engine, 0) for engine, count in after.items()}
+    return Warming(len(paths), after, added, tuple(diverged), time.perf_counter() - start)

@@ -85,7 +85,7 @@ class DecisionReplayer:
         self.grounders: dict[str, Grounder] = {}
         self.templates: dict[str, MutableMapping[Signature, Template]] = {}  # engine → solved templates
 
-    def _templates(self, engine: str) -> MutableMapping[Signature, Template]:
+    def templates_of(self, engine: str) -> MutableMapping[Signature, Template]:
         """Return the solved templates of ``engine``: the persistent store, opened once."""
         if engine not in self.templates:
             self.templates[engine] = TemplateStore(store_path(self.model.text, engine))
@@ -107,7 +107,7 @@ class DecisionReplayer:
         executor = ReplayExecutor(record, self.model.action_names)
         loop = replan_loop(
             executor, config, None, executor.stopped, grounder=chosen, model=self.model,
-            templates=self._templates(config.engine),
+            templates=self.templates_of(config.engine),
         )
         trace = loop.run()
         divergence = first_divergence(recorded, trace, (record.header.get("thresholds"), thresholds))

@@ -69,6 +69,7 @@ TOOL_REACH = {ToolName.NUT_RUNNER: 0.035, ToolName.HIGH_TORQUE_RUNNER: 0.035,
 FREE_SPEED = 0.25  # m/s of trips to the bin
 SAFE_HEIGHT = 0.35
 _THREADED = (ThreadState.FASTENED, ThreadState.TURNING)
+SHORTLIST = 0.02  # m the tool target may move before the shortlist of nearby fasteners is remade
 SLEEP_EVERY = 8  # physics steps between sleep/wake passes (8 ms: the tool moves < 0.5 mm)
 STOP_BACK_OFF = 0.002  # m the controller backs off along the measured force on a protective stop
 STOP_STEPS = 50  # control steps a stop may take to bring the reading back under the limit
@@ -94,6 +95,8 @@ class PyBulletBackend:
         self._touched: set[int] = set()
         self._by_body = {f.body: f for f in world.fasteners.values() if f.body >= 0}
         self._anchors = [(f, f.frame[0]) for f in self._by_body.values()]
+        self._shortlist: list[tuple[ThreadedFastener, tuple[float, float, float]]] = []
+        self._shortlist_at = (math.inf, math.inf, math.inf)
         self._coupling = SocketCoupling(self._p)
         self._activation = Activation(self._p)
         self._tools: list[NutRunner | Gripper] = list(world.tool_bodies())
@@ -347,9 +350,7 @@ class PyBulletBackend:
         """One physics step: sleeve spring, thread holds, step, sensing, coupling, breakaway, freeing."""
         body = self._body()
         runner = body if isinstance(body, NutRunner) else None
-        tx, ty, tz = body.carrier.target[0]
-        near = [f for f, (x, y, z) in self._anchors
-                if (x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2 < NEAR * NEAR and f.mem.state in _THREADED]
+        near = self._near(body.carrier.target[0])
         for f in near:
             f.hold()
         if self._steps % SLEEP_EVERY == 0 or self._activation.stale:
@@ -381,6 +382,23 @@ class PyBulletBackend:
                                        self.sleeve_force(), torque)
         if breach is not None and self.guarded and not self._stopping:
             self._protective_stop(breach, (fx, fy, fz))
+
+    def _near(self, target: tuple[float, float, float]) -> list[ThreadedFastener]:
+        """Threaded fasteners within ``NEAR`` of the tool target, from a cached shortlist.
+
+        The shortlist holds the anchors within ``NEAR + SHORTLIST`` of where it was made; while the
+        target stays within ``SHORTLIST`` of that place it holds every anchor within ``NEAR`` of the
+        target (triangle inequality), so the answer is the full scan's at a fraction of its cost.
+        """
+        tx, ty, tz = target
+        cx, cy, cz = self._shortlist_at
+        if (tx - cx) ** 2 + (ty - cy) ** 2 + (tz - cz) ** 2 >= SHORTLIST * SHORTLIST:
+            reach = (NEAR + SHORTLIST) ** 2
+            self._shortlist = [(f, a) for f, a in self._anchors
+                               if (a[0] - tx) ** 2 + (a[1] - ty) ** 2 + (a[2] - tz) ** 2 < reach]
+            self._shortlist_at = target
+        return [f for f, (x, y, z) in self._shortlist
+                if (x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2 < NEAR * NEAR and f.mem.state in _THREADED]
 
     def _sleep_idle(self, body: NutRunner | Gripper, near: list[ThreadedFastener]) -> None:
         """Let everything the tool cannot be touching sleep."""

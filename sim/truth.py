@@ -9,8 +9,6 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from domain import frames
 from domain.geometry import Pose
 from domain.robot_backend import ToolName
@@ -84,10 +82,13 @@ def _lies_on_head(world: World, body: int, f: ThreadedFastener) -> bool:
     """Within 3 mm of the hex and on its top side (along the head's axis), not just beside it."""
     if f.body < 0 or f.mem.state in (ThreadState.HELD, ThreadState.IN_BIN):
         return False
-    top, orn = f.head_pose()
-    axis = frames.rotation_matrix(orn)[:, 2]
     near = world.client.getClosestPoints(body, f.body, 0.003, -1, 1)
-    return any(float((np.asarray(point[6]) - np.asarray(top)) @ axis) > -0.0015 for point in near)
+    if not near:  # the usual answer, and the cheap query: the head pose only when something is close
+        return False
+    top, orn = f.head_pose()
+    axis = frames.z_axis(orn)
+    return any(sum((b - t) * a for b, t, a in zip(point[6], top, axis, strict=True)) > -0.0015
+               for point in near)
 
 
 def state_hash(world: World, steps: int, extra: float, wrench: Sequence[float]) -> str:

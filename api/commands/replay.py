@@ -85,10 +85,31 @@ def golden_update(
         typer.echo(f"{change.scenario}: {change.change}  ({change.path})")
 
 
+def golden_warm(
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Solve the library's plan templates into the persistent store (make install runs this)."""
+    from api.golden import warm_templates
+
+    warming = warm_templates()
+    if as_json:
+        typer.echo(json.dumps({
+            "traces": warming.traces, "templates": warming.templates, "added": warming.added,
+            "diverged": list(warming.diverged), "seconds": round(warming.seconds, 2),
+        }))
+        return
+    stored = ", ".join(f"{engine}: {n} (+{warming.added[engine]})" for engine, n in warming.templates.items())
+    typer.echo(f"template store warmed from {warming.traces} golden traces in {warming.seconds:.1f} s: "
+               f"{stored}")
+    for name in warming.diverged:
+        typer.echo(f"note: {name} decides differently now (run `unfasten golden update`)")
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     """Add ``replay`` and the ``golden`` group to the app."""
     del bench
     app.command("replay")(replay)
     golden = typer.Typer(help="Golden traces (tests/golden/): recorded runs that CI replays.")
     golden.command("update")(golden_update)
+    golden.command("warm")(golden_warm)
     app.add_typer(golden, name="golden")

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from torch import nn
 
 from domain.evidence import CLEARANCE_CROP, HEIGHT_STEP, HOLE, ClearanceEvidence
+from predicates.inference_threads import pin_inference_threads
 from predicates.model_card import WEIGHTS_DIR, ModelCard
 
 NAME = "target-clear"
@@ -124,6 +125,7 @@ def weights_path(directory: Path = WEIGHTS_DIR) -> Path:
 
 def load_clearance_net(directory: Path = WEIGHTS_DIR) -> NeuralClearance:
     """Load the shipped weights with the temperature and the abstention threshold of their card."""
+    pin_inference_threads()
     card = ModelCard.read(NAME, directory)
     model = ClearanceNet()
     model.load_state_dict(torch.load(directory / card.weights_file, weights_only=True))

@@ -24,6 +24,7 @@ from torch import nn
 from domain.evidence import ContactEvidence
 from domain.observation import ContactState
 from predicates.contact.contact_rule import STATES, ContactRule, expected_offset
+from predicates.inference_threads import pin_inference_threads
 from predicates.model_card import WEIGHTS_DIR, ModelCard
 
 NAME = "contact-state"
@@ -128,6 +129,7 @@ class ContactNetClassifier:
 
 def load_contact_net(directory: Path = WEIGHTS_DIR) -> ContactNetClassifier:
     """Load the shipped weights and card (version, temperature) of the contact-state model."""
+    pin_inference_threads()
     card = ModelCard.read(NAME, directory)
     model = ContactNet()
     state = torch.load(directory / card.weights_file, map_location="cpu", weights_only=True)

@@ -24,6 +24,7 @@ from domain.geometry import CameraFrame
 from domain.iso_hex import ISO_SIZES
 from predicates.detector.detection_metrics import FloatBox
 from predicates.detector.fastener_net import KINDS, NAME, STRIDE, FastenerNet, features, fused, weights_path
+from predicates.inference_threads import pin_inference_threads
 from predicates.model_card import WEIGHTS_DIR, ModelCard
 
 HEX_BOX = 1.1  # √(w·h) of a hexagon's axis-aligned box over its width across flats: 1.075–1.115 with yaw
@@ -164,6 +165,7 @@ def _peak(cell: NDArray[np.float64], x: int, y: int, kind: int, temperature: flo
 
 def load_fastener_detector(directory: Path = WEIGHTS_DIR) -> NeuralDetector:
     """Load the shipped weights with the temperature of their card."""
+    pin_inference_threads()
     card = ModelCard.read(NAME, directory)
     model = FastenerNet()
     model.load_state_dict(torch.load(weights_path(directory), weights_only=True))

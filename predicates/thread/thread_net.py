@@ -24,6 +24,7 @@ from torch import nn
 
 from domain.evidence import ThreadEvidence
 from domain.thread import THREAD_STATES, ThreadState
+from predicates.inference_threads import pin_inference_threads
 from predicates.model_card import WEIGHTS_DIR, ModelCard
 
 NAME = "thread-state"
@@ -176,6 +177,7 @@ class ThreadNetJudge:
 
 def load_thread_net(directory: Path = WEIGHTS_DIR) -> ThreadNetJudge:
     """Load the shipped weights and card (version, temperature) of the thread-state model."""
+    pin_inference_threads()
     card = ModelCard.read(NAME, directory)
     model = ThreadNet()
     state = torch.load(directory / card.weights_file, map_location="cpu", weights_only=True)

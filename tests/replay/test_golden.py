@@ -36,3 +36,19 @@ def test_golden_trace_replays_with_physics(path):
     trace, record = read_golden(path)
     result = replay_physics(trace, record)
     assert result.same, result.divergence.render() + "\n" + "\n".join(result.changes)
+
+
+def test_warming_stores_every_template_a_library_replay_needs(tmp_path, monkeypatch):
+    from api.golden import warm_templates
+
+    monkeypatch.setenv("UNFASTEN_CACHE_DIR", str(tmp_path))
+    first = warm_templates(GOLDEN)
+    assert first.traces == len(TRACES) and not first.diverged
+    assert first.added and all(n > 0 for n in first.added.values())
+    again = warm_templates(GOLDEN)
+    assert again.templates == first.templates and all(n == 0 for n in again.added.values())
+    # a new process (a fresh replayer on the warmed store) solves nothing cold
+    trace, record = read_golden(GOLDEN / "pack16-seed16.json")
+    result = DecisionReplayer().replay(trace, record)
+    assert result.same
+    assert sum(step.solver_calls for step in result.trace.steps) == 0
