@@ -23,9 +23,10 @@ from sim.scenario import FaultKind, Scenario, library, load_scenario
 
 TARGETS = (
     "targets: removable removed, seized/stripped handed over, none wrongly reported, "
-    "≤ 3 s wall per fastener"
+    "≤ 1 s wall per screw and ≤ 1.5 s per nut"
 )
-WALL_PER_FASTENER = 3.0  # s
+WALL_PER_SCREW = 1.0  # s
+WALL_PER_NUT = 1.5  # s
 
 
 @dataclass
@@ -75,7 +76,9 @@ def _kind_rows(kind: str, t: _KindTally) -> list[BenchRow]:
         BenchRow("pending", kind, t.pending, "fasteners"),
         BenchRow("wrongly reported", kind, t.wrong, "fasteners", 0.0),
         BenchRow("sim time per fastener", kind, t.sim / per, "s"),
-        BenchRow("wall time per fastener", kind, t.wall / per, "s", WALL_PER_FASTENER),
+        BenchRow("wall time per fastener", kind, t.wall / per, "s",
+                 WALL_PER_NUT if kind.startswith("nut/") else WALL_PER_SCREW,
+                 detail="its own steps' planning and dispatch, and a share of the run's setup"),
     ]
 
 
@@ -93,6 +96,7 @@ def _pack_scenario(
     trace, truth = result.trace, result.truth
     assert truth is not None, "a simulated cell reports its ground truth"
     in_bin = set(truth.in_bin)
+    walls = fastener_walls(trace, wall)
     for fastener in trace.fasteners:
         spec = scenario.fastener(fastener.id)
         kind = spec.fault.value if spec.kind == "screw" else f"nut/{spec.fault.value}"
@@ -100,7 +104,7 @@ def _pack_scenario(
         tally.fasteners += 1
         tally.scenarios.add(name)
         tally.sim += fastener.sim_seconds
-        tally.wall += wall / max(len(trace.fasteners), 1)
+        tally.wall += walls[fastener.id]
         if fastener.outcome is FastenerOutcome.REMOVED:
             tally.removed += 1
             tally.wrong += fastener.id not in in_bin or spec.fault in (FaultKind.SEIZED, FaultKind.STRIPPED)
@@ -110,6 +114,20 @@ def _pack_scenario(
         else:
             tally.pending += 1
     return _tool_change_row(name if not named else f"{name} · {grounding}", scenario, trace)
+
+
+def fastener_walls(trace: Trace, wall: float) -> dict[str, float]:
+    """Return each fastener's wall seconds: its steps' planning and dispatch, and a share of the rest.
+
+    The rest (building the world, loading models, steps of no one fastener such as a tool change)
+    is shared evenly, so the shares add up to the run's ``wall``.
+    """
+    own = {f.id: 0.0 for f in trace.fasteners}
+    for step in trace.steps:
+        if step.fastener in own:
+            own[step.fastener] += (step.plan_ms + step.dispatch_ms) / 1000
+    rest = max(0.0, wall - sum(own.values())) / max(len(own), 1)
+    return {fid: seconds + rest for fid, seconds in own.items()}
 
 
 def _tool_change_row(case: str, scenario: Scenario, trace: Trace) -> BenchRow:
