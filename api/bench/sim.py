@@ -12,8 +12,11 @@ from sim.world import build_backend
 
 TITLE = "unfasten bench sim (PyBullet DIRECT, 1 ms steps, 100 solver iterations)"
 TARGETS = (
-    "targets: RTF ≥ 5 unfastening an M10 on one core; 320×240 RGB-D frame ≤ 50 ms; 16-fastener scene ≤ 1 s"
+    "targets: ≥ 10× real time per CPU second unfastening a pack16 fastener (≥ 5× alone); "
+    "320×240 RGB-D frame ≤ 15 ms; 16-fastener scene ≤ 1 s"
 )
+PACK_RTF = 10.0  # × real time per CPU second, a fastener inside pack16
+FRAME_MS = 15.0  # a noisy 320×240 RGB-D frame
 SEED = 0  # of the unfastening worlds; the tour, camera and build rows use each scenario's own seed
 
 
@@ -62,7 +65,7 @@ def camera_rows(scenario: str = "pack16", frames: int = 10) -> list[BenchRow]:
     target = backend.priors()[0].nominal_pose
     backend.move_tool(along_axis(target, 0.15), speed=0.3)
     rows = []
-    for width, height, limit in ((320, 240, 50.0), (640, 480, None)):
+    for width, height, limit in ((320, 240, FRAME_MS), (640, 480, None)):
         backend.camera_frame(width, height)
         start = time.perf_counter()
         for _ in range(frames):
@@ -95,7 +98,7 @@ def run_sim_bench(progress: Progress | None = None) -> BenchReport:
     say("M10 unfastening (single screw)")
     rows = unfastening_rows("m10_single", "s1")
     say("M10 unfastening inside pack16")
-    rows += unfastening_rows("pack16", "t1")
+    rows += unfastening_rows("pack16", "t1", target=PACK_RTF)
     say("M10 unfastening on the KUKA arm carrier")
     rows += unfastening_rows("m10_arm", "s1", target=None)[1:]
     say("reference tour of pack16")
