@@ -2,9 +2,14 @@
 
 The depth image around the fastener shows where the obstacle lies; the push
 direction is the one, among eight in the cover plane, that moves the obstacle's
-centre away from the fastener without sweeping over another fastener. The tool
-comes down on the far side, pushes through the obstacle's extent plus a margin,
-backs off, and the locate view re-grounds target-clear (and refines the pose).
+centre away from the fastener without sweeping over another fastener. Only the
+parts of the image that reach the tool footprint count as the obstacle (a taller
+neighbour or a stud elsewhere in the view would lift the stroke over it). The tool
+comes down on the far side and pushes through the obstacle's extent plus a margin
+at the obstacle's middle height (a cable pushed off a small head onto the cover,
+against the head's side, is met just over the head top: higher, the tool only
+presses it into the cover), backs off, and the locate view re-grounds target-clear
+(and refines the pose).
 While that view still measures something over the tool footprint, the skill
 strokes again from a fresh depth frame (up to STROKES): a foam block's corner
 left over the head would make target-clear undecidable for any later look. A
@@ -18,13 +23,17 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import ndimage
 
 from domain.errors import ProtectiveStopError
 from domain.frames import frame_from_normal, rotation_matrix
+from domain.iso_hex import hex_size
+from domain.observation import FastenerKind, FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
 from primitives.motion.approach import coaxial, measured_camera_mount, viewing_pose
 from primitives.motion.transit import transit
 from primitives.perception.camera_model import calibrated, focal, project, to_world
+from primitives.perception.head_measurement import HeadMeasurer
 from primitives.perception.plane_fit import deproject
 from primitives.primitive import Context, Primitive
 from primitives.skills.locate import Locate
@@ -36,6 +45,11 @@ TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, 
 STROKES = 3  # pushes of one action at most
 BLOCKED_COS = 0.5  # a direction within 60° of one whose stroke was stopped is not taken again
 RESIDUE = 0.005  # obstructed fraction of the footprint, measured after a stroke, that calls for another
+ABOVE = 0.003  # m over the head top: a depth point this high belongs to something lying there
+FOOTPRINT = HeadMeasurer.footprint_radius  # m, where an obstacle would hit the tool
+NEAR_FOOTPRINT = FOOTPRINT + 0.005  # m: the obstacle's height is read within this radius of the axis
+STUD = 0.4  # × across flats: a nut's stud stands up inside this radius (it is not an obstacle)
+OVER_HEAD_CLEARANCE = 0.0015  # m above the head top where a stroke passes over the head
 
 
 class Push(Primitive):
@@ -53,11 +67,12 @@ class Push(Primitive):
         normal = rotation_matrix(reading.pose.orientation)[:, 2]
         outcome: Outcome | None = None
         strokes = 0
+        stud = STUD * hex_size(reading.size).s if reading.kind is FastenerKind.NUT else 0.0
         for _ in range(STROKES):
-            blob = self._obstacle_points(ctx, centre, normal)
+            blob = self._obstacle_points(ctx, centre, normal, stud)
             if blob is None or len(blob) < 10:
                 break
-            self._stroke(ctx, fid, centre, normal, blob)
+            self._stroke(ctx, fid, centre, normal, blob, self._stroke_height(reading, centre, normal, blob))
             strokes += 1
             ctx.memory.obstacles.pop(obstacle, None)
             look = Locate(ctx.backend, ctx.config, ctx.memory)
@@ -84,16 +99,38 @@ class Push(Primitive):
             obstacles=tuple(sorted(ctx.memory.obstacles)),
         )
 
+    @staticmethod
+    def _stroke_height(reading: FastenerReading, centre: FloatArray, normal: FloatArray,
+                       blob: FloatArray) -> float:
+        """Return the height over the head top at which the tool meets the obstacle's middle.
+
+        The obstacle's top is read where it matters, over the tool footprint. Lying on the head,
+        its middle is half that top over the head top. Lying on the cover beside the head (a cable
+        pushed off it, against its side), its middle is half its height over the cover, which can
+        be below the head top: the stroke, passing over the head, then goes as low as it may
+        (``OVER_HEAD_CLEARANCE``); higher, it would only press the cable into the cover.
+        """
+        rel = blob - centre
+        heights = rel @ normal
+        radial = np.linalg.norm(rel - np.outer(heights, normal), axis=1)
+        local = radial <= NEAR_FOOTPRINT
+        top = float(np.max(heights[local] if local.any() else heights))
+        dims = hex_size(reading.size)
+        if bool(np.any(local & (radial < dims.s / 2))):  # something lies on the head itself
+            return max(0.004, 0.5 * top)
+        base = dims.m if reading.kind is FastenerKind.NUT else dims.k  # the head top over the cover
+        return max(OVER_HEAD_CLEARANCE, 0.5 * (top - base))
+
     def _stroke(
-        self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray
+        self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray,
+        height: float,
     ) -> None:
-        """Come down beyond the obstacle's near side and push through it, then lift off."""
+        """Come down beyond the obstacle's near side and push through it at ``height``, then lift off."""
         direction = self._direction(ctx, fid, centre, normal, blob)
         along = (blob - centre) @ direction
         top = float(np.max((blob - centre) @ normal))
         start = centre + (float(np.min(along)) - 0.015) * direction
         end = centre + (float(np.max(along)) + MARGIN) * direction
-        height = max(0.004, 0.5 * top)
         yaw = math.atan2(
             float(direction @ frame_from_normal(normal)[:, 1]),
             float(direction @ frame_from_normal(normal)[:, 0]),
@@ -108,8 +145,16 @@ class Push(Primitive):
         ctx.guard.move(coaxial(end, normal, yaw, top + 0.04), speed=0.1)
         ctx.sample_forces()
 
-    def _obstacle_points(self, ctx: Context, centre: FloatArray, normal: FloatArray) -> FloatArray | None:
-        """Return world points above the fastener's head top (the obstacle), from one depth frame."""
+    def _obstacle_points(
+        self, ctx: Context, centre: FloatArray, normal: FloatArray, stud: float = 0.0
+    ) -> FloatArray | None:
+        """Return the obstacle's world points above the head top, from one depth frame.
+
+        Only what reaches the tool footprint counts: the connected regions of the image standing
+        more than ``ABOVE`` over the head top that come within ``NEAR_FOOTPRINT`` of its axis. A
+        neighbour's taller head or a nut's stud elsewhere in the view is another region (it would
+        raise the stroke over the obstacle); a nut's own stud (inside ``stud``) is left out.
+        """
         cfg = ctx.config.locate
         mount = measured_camera_mount(ctx.backend)
         transit(ctx.guard, viewing_pose(centre, normal, cfg.standoff + 0.05, mount), approach=0.03)
@@ -125,9 +170,18 @@ class Push(Primitive):
             min(h, int(v + radius)),
         )
         points, valid = deproject(frame.depth, frame.intrinsics, box)
-        world = to_world(frame, points[valid])
-        height = (world - centre) @ normal
-        return np.asarray(world[height > 0.003], dtype=np.float64)
+        world = np.zeros(points.shape, dtype=np.float64)
+        world[valid] = to_world(frame, points[valid])
+        rel = world - centre
+        height = rel @ normal
+        radial = np.linalg.norm(rel - height[..., None] * normal, axis=-1)
+        above = valid & (height > ABOVE) & (radial >= stud)
+        regions, count = ndimage.label(above, structure=np.ones((3, 3), dtype=bool))
+        if count == 0:
+            return world[above]
+        touching = np.unique(regions[above & (radial <= NEAR_FOOTPRINT)])
+        keep = np.isin(regions, touching[touching > 0])
+        return np.asarray(world[keep], dtype=np.float64)
 
     def _direction(
         self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray

@@ -1,0 +1,52 @@
+"""Push's stroke height: read over the tool footprint, at the middle of what lies on or beside the head."""
+
+import math
+
+import numpy as np
+import pytest
+
+from domain.observation import FastenerKind, FastenerReading
+from primitives.skills.push import OVER_HEAD_CLEARANCE, Push
+
+CENTRE = np.array([0.0, 0.0, 0.104])  # the head top, cover plane at z = 0.1
+NORMAL = np.array([0.0, 0.0, 1.0])
+M6 = FastenerReading("s1", FastenerKind.SCREW, "M6")
+
+
+def cable(centre_xy: tuple[float, float], bottom_z: float, radius: float = 0.0045) -> np.ndarray:
+    """The camera-visible top surface of a cable along y: points of its upper half, 1 mm apart."""
+    points = []
+    for y in np.arange(-0.04, 0.04, 0.001):
+        for a in np.linspace(0.0, math.pi, 13):
+            x = centre_xy[0] + radius * math.cos(a)
+            z = bottom_z + radius + radius * math.sin(a)
+            points.append((x, centre_xy[1] + y, z))
+    blob = np.asarray(points)
+    return blob[blob[:, 2] > CENTRE[2] + 0.003]
+
+
+def test_a_cable_on_the_head_is_met_at_its_middle():
+    blob = cable((0.0, 0.0), bottom_z=CENTRE[2])
+    assert Push._stroke_height(M6, CENTRE, NORMAL, blob) == pytest.approx(0.0045, abs=2e-4)
+
+
+def test_a_cable_on_the_cover_against_the_head_is_stroked_just_over_the_head_top():
+    # 10 mm from the axis, resting on the cover: its middle is 0.5 mm above the M6 head top
+    blob = cable((0.010, 0.0), bottom_z=0.1)
+    assert Push._stroke_height(M6, CENTRE, NORMAL, blob) == OVER_HEAD_CLEARANCE
+
+
+def test_a_taller_thing_outside_the_footprint_does_not_raise_the_stroke():
+    on_head = cable((0.0, 0.0), bottom_z=CENTRE[2])
+    tall = np.array([[0.045, 0.0, CENTRE[2] + 0.02], [0.046, 0.001, CENTRE[2] + 0.02]])  # a stud 45 mm away
+    assert Push._stroke_height(M6, CENTRE, NORMAL, np.vstack([on_head, tall])) == pytest.approx(
+        Push._stroke_height(M6, CENTRE, NORMAL, on_head)
+    )
+
+
+def test_a_foam_block_on_a_nut_is_met_at_half_its_top():
+    nut = FastenerReading("n1", FastenerKind.NUT, "M8")
+    top = CENTRE[2] + 0.022
+    xs = np.arange(-0.02, 0.02, 0.002)
+    blob = np.array([(x, y, top) for x in xs for y in xs])
+    assert Push._stroke_height(nut, CENTRE, NORMAL, blob) == pytest.approx(0.011)
