@@ -26,7 +26,9 @@ one leading finger meeting the flank 2.5 mm below the top face (below the
 hull's 1 mm rounded edge and the located height's error) at the explore limit's
 5 mm/s touch speed stays under it (5 N per mm/s, primitives/limit_table.py).
 Directions whose fingers would come down on or sweep into a neighbouring
-fastener are left out.
+fastener are left out. Where the first touch's fingers come down on, or run into,
+something that is not the nut (a cable lying beside it), that place is kept out of
+too and the first touch is made from another direction (up to FIRST_TOUCHES).
 
 Eight directions 45° apart, not seven: the outline's radius as seen from the centre varies with
 the hexagon's sixfold symmetry, and sampled at N equally spaced directions that sixth harmonic
@@ -75,6 +77,8 @@ NEIGHBOUR_DEPTH = 0.02  # m along the normal within which another fastener can b
 CLOSED = 0.0005  # m of finger opening that counts as closed
 CLOSE_WAITS = 10  # 0.1 s waits for the fingers to close
 MAX_SIZE_ERROR = 0.001  # m of width across flats between the fit and the nearest ISO size
+FIRST_TOUCHES = 3  # directions tried for the first touch when the fingers meet something else
+BLOCKED_MARGIN = 0.008  # m kept from where the fingers met something that is not the nut
 LARGEST_CORNER = max(size.corner_radius for size in ISO_SIZES.values())  # m: no size prior
 
 
@@ -103,12 +107,21 @@ class Explore(Primitive):
         slack = max(CENTRE_SLACK, 3.0 * (reading.pose_std_mm or 0.0) * 1e-3)
         probe = _Probe(ctx, top, normal, base, LARGEST_CORNER, _gap(reading), slack, 0.0, PROBE_DEPTH)
         around = keepouts(ctx, reading, top, normal, base)
-        first = first_direction(probe, around, ctx.memory.of(reading.fastener_id).yaw)
-        if first is None:
-            return Outcome(OutcomeStatus.FAILED, reason="no free direction to touch the nut from")
-        transit(ctx.guard, probe.at(first, probe.reach(), 0.01), approach=0.03)
-        probe.offset = _wait_closed(ctx)
-        points = [p for p in (probe.touch(first, around),) if p is not None]
+        points: list[FloatArray] = []
+        first = 0.0
+        for _ in range(FIRST_TOUCHES):
+            free = first_direction(probe, around, ctx.memory.of(reading.fastener_id).yaw)
+            if free is None:
+                return Outcome(OutcomeStatus.FAILED, reason="no free direction to touch the nut from")
+            first = free
+            transit(ctx.guard, probe.at(first, probe.reach(), 0.01), approach=0.03)
+            probe.offset = _wait_closed(ctx)
+            points = [p for p in (probe.touch(first, around),) if p is not None]
+            if points or probe.blocked is None:
+                break
+            # the fingers met something that is not the nut (a cable beside it): keep out of it
+            around.append(Keepout(probe.blocked, FINGER_RADIUS + BLOCKED_MARGIN))
+            probe.blocked, probe.down_at = None, None
         if not points:
             probe.lift()
             return Outcome(OutcomeStatus.FAILED, reason="the first touch found no nut")
@@ -164,6 +177,7 @@ class _Probe:
     offset: float  # m, each closed finger's centre from the tool point
     depth: float  # m below the top face where the fingers touch the flank
     down_at: float | None = None  # the direction whose slow-touch start the fingers are down at
+    blocked: FloatArray | None = None  # (2,) m, where the fingers last stopped on something not the nut
 
     def slow_start(self) -> float:
         """Return the tool point's distance from the centre where the slow touch starts."""
@@ -176,6 +190,11 @@ class _Probe:
     def outer(self) -> float:
         """Return the outermost finger centre's distance from the centre while probing."""
         return self.reach() + self.offset
+
+    def _in_plane(self, pose: Pose) -> FloatArray:
+        """Return a tool pose's point in the probe plane (m, about the located centre)."""
+        rel = np.asarray(pose.position, dtype=np.float64) - self.top
+        return np.array([float(rel @ self.base[:, 0]), float(rel @ self.base[:, 1])])
 
     def at(self, angle: float, distance: float, height: float) -> Pose:
         """Return the tool pose ``distance`` out along ``angle``, the fingers along it (the inner leads)."""
@@ -190,11 +209,13 @@ class _Probe:
             transit(guard, self.at(angle, self.reach(), 0.01), approach=0.03)
             down = guard.move(self.at(angle, self.reach(), -self.depth), speed=0.05, force_limit=CONTACT_N)
             if down.stopped_by_force:  # it came down on something: no probe from here
+                self.blocked = self._in_plane(down.pose)
                 self.lift()
                 return None
             start = self.at(angle, self.slow_start(), -self.depth)
             early = guard.move(start, speed=0.02, force_limit=CONTACT_N)
             if early.stopped_by_force:  # something nearer than the slow start: not the nut's flank
+                self.blocked = self._in_plane(early.pose)
                 self.lift()
                 return None
         self.down_at = angle
