@@ -25,6 +25,9 @@ class FastenerNotes:
     angle: float = 0.0  # rad, spindle turns so far (unfasten)
     # unit push directions (world) whose stroke met a protective stop: the next push goes another way
     push_blocked: list[tuple[float, float, float]] = field(default_factory=list)
+    # world points where the gripper's fingers met something that is not the nut (a cable beside
+    # it): explore and grasp keep their fingers out of them
+    finger_blocked: list[tuple[float, float, float]] = field(default_factory=list)
 
 
 @dataclass

@@ -106,7 +106,7 @@ class Explore(Primitive):
         ctx.guard.grip(0.0, ctx.config.min_nut_grip)  # the fingers close on the way (no size prior)
         slack = max(CENTRE_SLACK, 3.0 * (reading.pose_std_mm or 0.0) * 1e-3)
         probe = _Probe(ctx, top, normal, base, LARGEST_CORNER, _gap(reading), slack, 0.0, PROBE_DEPTH)
-        around = keepouts(ctx, reading, top, normal, base)
+        around = keepouts(ctx, reading, top, normal, base) + finger_blocks(ctx, reading, top, normal, base)
         points: list[FloatArray] = []
         first = 0.0
         for _ in range(FIRST_TOUCHES):
@@ -121,6 +121,9 @@ class Explore(Primitive):
                 break
             # the fingers met something that is not the nut (a cable beside it): keep out of it
             around.append(Keepout(probe.blocked, FINGER_RADIUS + BLOCKED_MARGIN))
+            world = top + probe.blocked[0] * base[:, 0] + probe.blocked[1] * base[:, 1]
+            ctx.memory.of(reading.fastener_id).finger_blocked.append(
+                (float(world[0]), float(world[1]), float(world[2])))
             probe.blocked, probe.down_at = None, None
         if not points:
             probe.lift()
@@ -360,6 +363,20 @@ def probe_directions(inner: float, outer: float, around: list[Keepout], start: f
 def clear_of(segment: tuple[FloatArray, FloatArray], keepout: Keepout) -> bool:
     """Return whether the fingers sweeping ``segment`` (their centres) stay out of ``keepout``."""
     return clearance(segment, keepout) >= 0.0
+
+
+def finger_blocks(
+    ctx: Context, reading: FastenerReading, top: FloatArray, normal: FloatArray, base: FloatArray
+) -> list[Keepout]:
+    """Return where the fingers met something not the nut on earlier tries, as keepouts in the probe plane."""
+    found = []
+    for point in ctx.memory.of(reading.fastener_id).finger_blocked:
+        delta = np.asarray(point, dtype=np.float64) - top
+        if abs(float(delta @ normal)) > NEIGHBOUR_DEPTH:
+            continue
+        centre = np.array([float(delta @ base[:, 0]), float(delta @ base[:, 1])])
+        found.append(Keepout(centre, FINGER_RADIUS + BLOCKED_MARGIN))
+    return found
 
 
 def clearance(segment: tuple[FloatArray, FloatArray], keepout: Keepout) -> float:

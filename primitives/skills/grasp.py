@@ -1,10 +1,11 @@
 """grasp: close the gripper fingers on two parallel flats of an explored nut (tactile paper, Algorithm 2).
 
 Of the nut's three pairs of flats the fingers take the one whose open fingers
-keep farthest from the neighbouring fasteners (they come down 3 mm beside each
-flat, so the three pairs are equally good on a lone nut). The descent is
-force-guarded: fingers that come down on something stop there, and the grasp
-fails instead of pressing on.
+keep farthest from the neighbouring fasteners and from where fingers met
+something that is not the nut before (they come down 3 mm beside each flat, so
+the three pairs are equally good on a lone nut). The descent is force-guarded:
+fingers that come down on something stop there, and the grasp fails instead of
+pressing on; it remembers both finger places, so the next grasp takes other flats.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from domain.robot_backend import ToolName
 from primitives.motion.approach import coaxial
 from primitives.motion.transit import transit
 from primitives.primitive import Context, Primitive
-from primitives.skills.explore import CONTACT_N, FINGER_RADIUS, Keepout, clearance, keepouts
+from primitives.skills.explore import CONTACT_N, FINGER_RADIUS, Keepout, clearance, finger_blocks, keepouts
 
 OPEN_MARGIN = 0.006  # m beyond the width across flats: 3 mm each side, over the corners at a 30° yaw error
 WIDTH_TOLERANCE = 0.003  # m of finger opening off the flats at which the grasp is surely not on them
@@ -42,7 +43,7 @@ class Grasp(Primitive):
         side_yaw = ctx.memory.of(reading.fastener_id).yaw or 0.0
         base = frame_from_normal(normal)
         opening = dims.s + OPEN_MARGIN
-        around = keepouts(ctx, reading, top, normal, base)
+        around = keepouts(ctx, reading, top, normal, base) + finger_blocks(ctx, reading, top, normal, base)
         yaw = closing_yaw(side_yaw, opening, around)  # the fingers close along tool x
         force = ctx.config.nut_grip_force(reading.size)
         ctx.guard.grip(opening, force)
@@ -50,6 +51,13 @@ class Grasp(Primitive):
         ctx.backend.wait(0.15)
         down = ctx.guard.move(coaxial(top, normal, yaw, -0.5 * dims.m), speed=0.02, force_limit=CONTACT_N)
         if down.stopped_by_force:
+            # either open finger may have met it: keep both places, the next grasp takes other flats
+            reach = opening / 2 + FINGER_RADIUS
+            closing = math.cos(yaw) * base[:, 0] + math.sin(yaw) * base[:, 1]
+            for side in (reach, -reach):
+                point = top + side * closing
+                ctx.memory.of(reading.fastener_id).finger_blocked.append(
+                    (float(point[0]), float(point[1]), float(point[2])))
             ctx.guard.move(coaxial(top, normal, yaw, 0.01), speed=0.02, force_limit=1e4)
             fid, peak = reading.fastener_id, down.max_force
             why = f"the open fingers came down on something above {fid} ({peak:.0f} N)"
