@@ -34,9 +34,15 @@ class FingerGrip:
     min_force: float = 15.0  # N
     max_force: float = 60.0  # N, the most the gripper squeezes with
 
-    def force(self, size: str) -> float:
-        """Return the grip force (N) for a nut of ISO ``size``."""
-        needed = self.margin * self.rated_torque / (self.friction * hex_size(size).s)
+    def force(self, size: str, expected_torque: float | None = None) -> float:
+        """Return the grip force (N) for a nut of ``size`` the drawing expects to take ``expected_torque``.
+
+        The margin is over what the nut needs: the drawing's torque when it gives one (a hand-tight
+        M6 of 0.12 N·m then gets 18 N, not the 45 N that the rated torque would ask for and that
+        trips the wrist guard), else the rated torque.
+        """
+        torque = self.rated_torque if expected_torque is None else min(self.rated_torque, expected_torque)
+        needed = self.margin * torque / (self.friction * hex_size(size).s)
         return min(self.max_force, max(self.min_force, needed))
 
     def torque(self, size: str) -> float:

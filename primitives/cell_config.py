@@ -75,7 +75,7 @@ class CellConfig:
     seed: int = 0
     extra: dict[str, float] = field(default_factory=dict)
 
-    def nut_grip_force(self, size: str) -> float:
+    def nut_grip_force(self, size: str, expected_torque: float | None = None) -> float:
         """Return the grip force (N) for a nut of ISO ``size``: enough for :attr:`nut_torque`, no more.
 
         More squeeze is not free: above about 25 N the round fingers on a flat develop a lateral
@@ -85,4 +85,4 @@ class CellConfig:
         grip = FingerGrip(
             self.nut_torque, self.finger_friction, self.nut_grip_margin, self.min_nut_grip, self.grip_force
         )
-        return grip.force(size)
+        return grip.force(size, expected_torque)

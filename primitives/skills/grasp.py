@@ -45,7 +45,7 @@ class Grasp(Primitive):
         opening = dims.s + OPEN_MARGIN
         around = keepouts(ctx, reading, top, normal, base) + finger_blocks(ctx, reading, top, normal, base)
         yaw = closing_yaw(side_yaw, opening, around)  # the fingers close along tool x
-        force = ctx.config.nut_grip_force(reading.size)
+        force = ctx.config.nut_grip_force(reading.size, reading.expected_torque)
         ctx.guard.grip(opening, force)
         transit(ctx.guard, coaxial(top, normal, yaw, 0.01), approach=0.03)
         ctx.backend.wait(0.15)

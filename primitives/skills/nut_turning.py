@@ -98,7 +98,7 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
         return _released(ctx, reading, left.outcome)
     why = (
         f"seized: the grasped nut does not turn either way (stalled at {TURN_FORCE:.0f} N at the wrist"
-        f" or slipping in {ctx.config.nut_grip_force(reading.size):.0f} N fingers)"
+        f" or slipping in {ctx.config.nut_grip_force(reading.size, reading.expected_torque):.0f} N fingers)"
     )
     return _released(ctx, reading, _fault(reading, 0.0, Fault.SEIZED, why))
 
@@ -190,7 +190,7 @@ def _not_held(ctx: Context, reading: FastenerReading, travel: float) -> Outcome:
 
 def _regrip(ctx: Context, reading: FastenerReading, grip: Pose) -> None:
     """Release, go to ``grip`` and grasp again (Algorithm 2's release step)."""
-    force = ctx.config.nut_grip_force(reading.size)
+    force = ctx.config.nut_grip_force(reading.size, reading.expected_torque)
     ctx.guard.grip(hex_size(reading.size).s + 0.008, force)
     ctx.backend.wait(0.15)
     ctx.guard.move(grip, speed=0.02, force_limit=1e4)
@@ -237,5 +237,6 @@ def _fault(reading: FastenerReading, travel: float, fault: Fault, why: str) -> O
 def _released(ctx: Context, reading: FastenerReading, outcome: Outcome) -> Outcome:
     """Open the fingers after a fault (a free nut stays in the closed fingers for deposit)."""
     if outcome.status is OutcomeStatus.FAULT:
-        ctx.guard.grip(hex_size(reading.size).s + 0.008, ctx.config.nut_grip_force(reading.size))
+        force = ctx.config.nut_grip_force(reading.size, reading.expected_torque)
+        ctx.guard.grip(hex_size(reading.size).s + 0.008, force)
     return outcome

@@ -72,3 +72,14 @@ def test_the_fingers_grip_model_is_the_cells() -> None:
 def test_the_hand_over_reason_names_the_torque_and_the_strongest_tool() -> None:
     why = beyond_every_tool("screw", "M20", 800.0)
     assert "800 N·m" in why and "500 N·m" in why and "high-torque-runner" in why
+
+
+def test_the_grip_is_sized_on_the_drawings_torque_when_it_gives_one():
+    from domain.tool_rack import FINGERS
+
+    # a hand-tight M6 of 0.121 N·m: 1.5 × 0.121 / (1.0 × 10 mm) = 18 N, under the ~25 N where the
+    # round fingers' lateral friction starts to trip the wrist guard; the rated 0.3 N·m would ask 45 N
+    assert FINGERS.force("M6", 0.121) == pytest.approx(18.15)
+    assert FINGERS.force("M6") == pytest.approx(45.0)
+    assert FINGERS.force("M6", 2.0) == FINGERS.force("M6")  # never more than the rated torque needs
+    assert FINGERS.force("M12", 0.05) == FINGERS.min_force  # never under the lift test's floor
