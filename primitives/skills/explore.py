@@ -120,10 +120,8 @@ class Explore(Primitive):
             if points or probe.blocked is None:
                 break
             # the fingers met something that is not the nut (a cable beside it): keep out of it
-            around.append(Keepout(probe.blocked, FINGER_RADIUS + BLOCKED_MARGIN))
-            world = top + probe.blocked[0] * base[:, 0] + probe.blocked[1] * base[:, 1]
-            ctx.memory.of(reading.fastener_id).finger_blocked.append(
-                (float(world[0]), float(world[1]), float(world[2])))
+            note_finger_block(ctx, reading.fastener_id, probe.blocked)
+            around.append(Keepout(in_plane(probe.blocked, top, base), FINGER_RADIUS + BLOCKED_MARGIN))
             probe.blocked, probe.down_at = None, None
         if not points:
             probe.lift()
@@ -180,7 +178,7 @@ class _Probe:
     offset: float  # m, each closed finger's centre from the tool point
     depth: float  # m below the top face where the fingers touch the flank
     down_at: float | None = None  # the direction whose slow-touch start the fingers are down at
-    blocked: FloatArray | None = None  # (2,) m, where the fingers last stopped on something not the nut
+    blocked: FloatArray | None = None  # world point where the fingers last stopped on something not the nut
 
     def slow_start(self) -> float:
         """Return the tool point's distance from the centre where the slow touch starts."""
@@ -193,11 +191,6 @@ class _Probe:
     def outer(self) -> float:
         """Return the outermost finger centre's distance from the centre while probing."""
         return self.reach() + self.offset
-
-    def _in_plane(self, pose: Pose) -> FloatArray:
-        """Return a tool pose's point in the probe plane (m, about the located centre)."""
-        rel = np.asarray(pose.position, dtype=np.float64) - self.top
-        return np.array([float(rel @ self.base[:, 0]), float(rel @ self.base[:, 1])])
 
     def at(self, angle: float, distance: float, height: float) -> Pose:
         """Return the tool pose ``distance`` out along ``angle``, the fingers along it (the inner leads)."""
@@ -212,13 +205,13 @@ class _Probe:
             transit(guard, self.at(angle, self.reach(), 0.01), approach=0.03)
             down = guard.move(self.at(angle, self.reach(), -self.depth), speed=0.05, force_limit=CONTACT_N)
             if down.stopped_by_force:  # it came down on something: no probe from here
-                self.blocked = self._in_plane(down.pose)
+                self.blocked = np.asarray(down.pose.position, dtype=np.float64)
                 self.lift()
                 return None
             start = self.at(angle, self.slow_start(), -self.depth)
             early = guard.move(start, speed=0.02, force_limit=CONTACT_N)
             if early.stopped_by_force:  # something nearer than the slow start: not the nut's flank
-                self.blocked = self._in_plane(early.pose)
+                self.blocked = np.asarray(early.pose.position, dtype=np.float64)
                 self.lift()
                 return None
         self.down_at = angle
@@ -294,10 +287,10 @@ def keepouts(
             if seen is not None and seen.pose is not None and seen.pose_std_mm is not None
             else ctx.config.locate.prior_std
         )
-        delta = np.asarray(pose.position, dtype=np.float64) - top
-        if abs(float(delta @ normal)) > NEIGHBOUR_DEPTH:
+        position = np.asarray(pose.position, dtype=np.float64)
+        if abs(float((position - top) @ normal)) > NEIGHBOUR_DEPTH:
             continue
-        centre = np.array([float(delta @ base[:, 0]), float(delta @ base[:, 1])])
+        centre = in_plane(position, top, base)
         radius = hex_size(prior.size).corner_radius + FINGER_RADIUS + NEIGHBOUR_MARGIN + std
         found.append(Keepout(centre, radius))
     return found
@@ -371,12 +364,22 @@ def finger_blocks(
     """Return where the fingers met something not the nut on earlier tries, as keepouts in the probe plane."""
     found = []
     for point in ctx.memory.of(reading.fastener_id).finger_blocked:
-        delta = np.asarray(point, dtype=np.float64) - top
-        if abs(float(delta @ normal)) > NEIGHBOUR_DEPTH:
+        position = np.asarray(point, dtype=np.float64)
+        if abs(float((position - top) @ normal)) > NEIGHBOUR_DEPTH:
             continue
-        centre = np.array([float(delta @ base[:, 0]), float(delta @ base[:, 1])])
-        found.append(Keepout(centre, FINGER_RADIUS + BLOCKED_MARGIN))
+        found.append(Keepout(in_plane(position, top, base), FINGER_RADIUS + BLOCKED_MARGIN))
     return found
+
+
+def note_finger_block(ctx: Context, fastener_id: str, point: FloatArray) -> None:
+    """Remember a world point where the fingers met something that is not the nut (skill memory)."""
+    ctx.memory.of(fastener_id).finger_blocked.append((float(point[0]), float(point[1]), float(point[2])))
+
+
+def in_plane(point: FloatArray, top: FloatArray, base: FloatArray) -> FloatArray:
+    """Return a world point's coordinates in the probe plane (m, about the located centre)."""
+    delta = point - top
+    return np.array([float(delta @ base[:, 0]), float(delta @ base[:, 1])])
 
 
 def clearance(segment: tuple[FloatArray, FloatArray], keepout: Keepout) -> float:

@@ -21,7 +21,15 @@ from domain.robot_backend import ToolName
 from primitives.motion.approach import coaxial
 from primitives.motion.transit import transit
 from primitives.primitive import Context, Primitive
-from primitives.skills.explore import CONTACT_N, FINGER_RADIUS, Keepout, clearance, finger_blocks, keepouts
+from primitives.skills.explore import (
+    CONTACT_N,
+    FINGER_RADIUS,
+    Keepout,
+    clearance,
+    finger_blocks,
+    keepouts,
+    note_finger_block,
+)
 
 OPEN_MARGIN = 0.006  # m beyond the width across flats: 3 mm each side, over the corners at a 30° yaw error
 WIDTH_TOLERANCE = 0.003  # m of finger opening off the flats at which the grasp is surely not on them
@@ -55,9 +63,7 @@ class Grasp(Primitive):
             reach = opening / 2 + FINGER_RADIUS
             closing = math.cos(yaw) * base[:, 0] + math.sin(yaw) * base[:, 1]
             for side in (reach, -reach):
-                point = top + side * closing
-                ctx.memory.of(reading.fastener_id).finger_blocked.append(
-                    (float(point[0]), float(point[1]), float(point[2])))
+                note_finger_block(ctx, reading.fastener_id, top + side * closing)
             ctx.guard.move(coaxial(top, normal, yaw, 0.01), speed=0.02, force_limit=1e4)
             fid, peak = reading.fastener_id, down.max_force
             why = f"the open fingers came down on something above {fid} ({peak:.0f} N)"

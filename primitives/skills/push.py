@@ -118,8 +118,7 @@ class Push(Primitive):
         dims = hex_size(reading.size)
         if bool(np.any(local & (radial < dims.s / 2))):  # something lies on the head itself
             return max(0.004, 0.5 * top)
-        base = dims.m if reading.kind is FastenerKind.NUT else dims.k  # the head top over the cover
-        return max(OVER_HEAD_CLEARANCE, 0.5 * (top - base))
+        return max(OVER_HEAD_CLEARANCE, 0.5 * (top - dims.height(reading.kind.value)))  # over the cover
 
     def _stroke(
         self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray,
@@ -176,9 +175,7 @@ class Push(Primitive):
         height = rel @ normal
         radial = np.linalg.norm(rel - height[..., None] * normal, axis=-1)
         above = valid & (height > ABOVE) & (radial >= stud)
-        regions, count = ndimage.label(above, structure=np.ones((3, 3), dtype=bool))
-        if count == 0:
-            return world[above]
+        regions, _ = ndimage.label(above, structure=np.ones((3, 3), dtype=bool))
         touching = np.unique(regions[above & (radial <= NEAR_FOOTPRINT)])
         keep = np.isin(regions, touching[touching > 0])
         return np.asarray(world[keep], dtype=np.float64)
