@@ -20,14 +20,17 @@ from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 from primitives.contact.contact_model import after_fumble
 from primitives.contact.sleeve_contact import (
+    Geometry,
     active_probe,
     align_spindle,
     contact_reading,
     geometry,
+    lift,
     plane_axes,
     press,
     probe_summary,
     sample_window,
+    slide,
 )
 from primitives.primitive import Context, Primitive
 
@@ -35,8 +38,12 @@ FloatArray = NDArray[np.float64]
 # the fine spiral passes within half a pitch of every point: the socket drops over the head only
 # within ~0.2 mm of its axis (rib clearance), the coarse estimates are 0.5–2 mm off
 SPIRAL_START, SPIRAL_PITCH, SPIRAL_END, SPIRAL_STEP = 0.0001, 0.0002, 0.0022, 0.0002
+STEP_OUT = 0.001  # m per step of the straight run out from the spiral's end
+LIFT_OVER = 0.002  # m above the head top that a caught rib is lifted to
 CLEAR_BEYOND = 0.003  # m from the start beyond which a drop is taken as sliding off the head
-CLEAR_STEP = 0.0015  # m moved on past the edge before pressing down again
+# m moved on past the edge before pressing down again: beyond a rib's width and the probe's step,
+# so that neither the probe's turn (ribs sweep 2–3 mm of arc) nor its ±1 mm moves meet the flank
+CLEAR_STEP = 0.0035
 
 
 def spiral(
@@ -73,12 +80,14 @@ class Fumble(Primitive):
         end = path[-1]
         outward = (end - start) / max(float(np.linalg.norm(end - start)), 1e-9)
         reach = geo.socket_radius + geo.dims.corner_radius + 0.004
-        path += [end + d * outward for d in np.arange(0.001, reach, 0.001)]
+        outward_points = [end + d * outward for d in np.arange(STEP_OUT, reach, STEP_OUT)]
+        path += outward_points
         recent: list[float] = []
         delta = 0.0
         previous = start
         orientation = ctx.backend.tool_pose().orientation
-        for point in path:
+        spiral_points = len(path) - len(outward_points)
+        for index, point in enumerate(path):
             limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise
             goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
             result, _ = ctx.guard.touch(goal, limit, speed=0.03)
@@ -95,11 +104,19 @@ class Fumble(Primitive):
                 if norm > 1e-9 and float(np.linalg.norm(point - start)) > CLEAR_BEYOND:
                     beyond = point + CLEAR_STEP * step / norm
                     clear = Pose((float(beyond[0]), float(beyond[1]), float(beyond[2])), orientation)
-                    ctx.guard.touch(clear, limit, speed=0.03)
+                    moved, _ = ctx.guard.touch(clear, limit, speed=0.03)
+                    if moved.stopped_by_force:  # the socket's end plate came down on the head's edge
+                        _lift_clear(ctx, geo, step / norm)
+                break
+            if result.stopped_by_force and index >= spiral_points:
+                # going straight out, a rib that slipped over the edge caught the flank: the rim is
+                # off the head; lift over it and set down beyond, where the probe cannot meet it
+                ctx.memory.of(reading.fastener_id).last_sweep = tuple(float(v) for v in outward * STEP_OUT)
+                _lift_clear(ctx, geo, outward)
                 break
             if not result.stopped_by_force:
                 previous = point
-        press(ctx, geo)
+        press(ctx, geo, reach=LIFT_OVER + geo.protrusion + ctx.config.nut_runner.sleeve_travel)
         window = sample_window(ctx, th.window)
         state = after_fumble(delta, window.c_s, th, len(window.fz))
         evidence = active_probe(ctx, geo, window)
@@ -107,3 +124,10 @@ class Fumble(Primitive):
         return Outcome(
             OutcomeStatus.SUCCEEDED, reason=reason, readings=(contact_reading(reading, ctx, evidence),)
         )
+
+
+def _lift_clear(ctx: Context, geo: Geometry, direction: FloatArray) -> None:
+    """Lift the rim just over the head top and move CLEAR_STEP on along ``direction`` (press follows)."""
+    lift(ctx, geo, LIFT_OVER)
+    here = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+    slide(ctx, here + CLEAR_STEP * direction)

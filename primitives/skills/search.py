@@ -3,8 +3,13 @@
 The sleeve slides on the cover with longer steps along the last sweep reversed
 (or arcs of growing radius when no direction is known) until the lateral force
 rises suddenly, ΔF_h ≥ ΔF_h,th; each bump gives the head centre
-t_S − (r_S + r_B)·t_F (eq. 12). Two more bumps from either side refine it, then
-the sleeve lifts off: the fastener is repositioned, no longer engaged.
+t_S − (r_S + r_B)·t_F (eq. 12). A bump is found with the long steps and then
+met again slowly from just short of it, so that the sleeve's position at contact
+is known to a fraction of a millimetre. Two more bumps from either side, each
+started only once the sleeve stands on the cover beside the head, refine it: the
+centre is then the one that puts every recorded sleeve position at rib contact
+(primitives/contact/rib_contact.py), with eq. 12 as the start and the fallback.
+Then the sleeve lifts off: the fastener is repositioned, no longer engaged.
 """
 
 from __future__ import annotations
@@ -15,18 +20,34 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from domain.frames import frame_from_normal, pose_at, rotation_matrix
+from domain.frames import frame_from_normal, pose_at, rotation_matrix, yaw_in_frame
 from domain.geometry import Pose, Wrench
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 from primitives.contact.contact_model import reposition
-from primitives.contact.sleeve_contact import Geometry, geometry, lateral_force, lift, press, slide
+from primitives.contact.rib_contact import RibContact, SocketProfile, fit_centre, residual
+from primitives.contact.sleeve_contact import (
+    Geometry,
+    geometry,
+    lateral_force,
+    lift,
+    press,
+    rim_height,
+    slide,
+)
 from primitives.primitive import Context, Primitive
 
 FloatArray = NDArray[np.float64]
 STEP = 0.001  # m, the search's longer step
+BUMP_SPEED = 0.005  # m/s: meeting a head's flank at 10 mm/s peaked at 80–100 N within 1 ms
+FINE_STEP, FINE_SPEED = 0.0001, 0.003  # m and m/s of the slow second approach to a found bump
+FINE_BACK = 0.0015  # m short of the found bump where the slow approach starts
+FINE_SETTLE = 4  # slow steps of sliding (friction builds up from rest) before a rise counts
 SIDE_ANGLES = (math.radians(60), math.radians(-60))
+SIDE_TRIES = 2  # stand points for a side bump, each farther out, before giving that side up
 PLAUSIBLE = 0.015  # m: a bump that puts the head farther than this from the belief is not the head
+FIT_AGREES = 0.006  # m: a rib-contact fit farther than this from eq. 12's mean is not trusted
+FIT_RESIDUAL = 0.0005  # m: ... nor one that leaves a contact this far from touching
 
 
 class Search(Primitive):
@@ -41,6 +62,8 @@ class Search(Primitive):
             return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")
         geo = geometry(ctx, reading)
         notes = ctx.memory.of(reading.fastener_id)
+        # slide on the cover, not hanging at the head's height, where a rib would meet its flank
+        press(ctx, geo, reach=geo.protrusion + ctx.config.nut_runner.sleeve_travel)
         here = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
         direction = self._direction(geo, here, notes.last_sweep)
         first = bump(ctx, geo, here, direction)
@@ -55,7 +78,7 @@ class Search(Primitive):
             side = self._side_bump(ctx, geo, first.estimate, -direction, angle)
             if side is not None:
                 bumps.append(side)
-        estimate = combine(bumps, geo)
+        estimate = combine(bumps, geo, ctx.config.nut_runner.rib_radius)
         estimates = bumps
         lift(ctx, geo, ctx.config.nut_runner.approach)
         notes.last_sweep = None
@@ -88,12 +111,17 @@ class Search(Primitive):
         """Go around the head (lifted), land beside it at ``angle`` from ``outward``, bump inwards."""
         n = geo.normal
         rotated = math.cos(angle) * outward + math.sin(angle) * np.cross(n, outward)
-        stand = centre + (geo.socket_radius + geo.dims.corner_radius + 0.003) * rotated
-        lift(ctx, geo, ctx.config.nut_runner.approach * 0.5)
-        height = float((np.asarray(ctx.backend.tool_pose().position) - geo.head_top) @ n)
-        slide(ctx, stand + height * n - (stand - geo.head_top) @ n * n)
-        press(ctx, geo, reach=0.03)
-        return bump(ctx, geo, np.asarray(ctx.backend.tool_pose().position, dtype=np.float64), -rotated)
+        for k in range(SIDE_TRIES):
+            distance = geo.socket_radius + geo.dims.corner_radius + 0.003 + k * geo.socket_radius
+            stand = centre + distance * rotated
+            lift(ctx, geo, ctx.config.nut_runner.approach * 0.5)
+            height = float((np.asarray(ctx.backend.tool_pose().position) - geo.head_top) @ n)
+            slide(ctx, stand + height * n - (stand - geo.head_top) @ n * n)
+            press(ctx, geo, reach=0.03)
+            if rim_height(ctx, geo) < -0.5 * geo.protrusion:  # the rim stands on the cover, not the head
+                here = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+                return bump(ctx, geo, here, -rotated)
+        return None
 
 
 @dataclass(frozen=True)
@@ -103,38 +131,30 @@ class Bump:
     sleeve: FloatArray
     direction: FloatArray
     estimate: FloatArray
+    socket_yaw: float = 0.0  # the socket's angle about the normal at contact (tool yaw + spindle)
 
 
-def hex_support(geo: Geometry, direction: FloatArray) -> float:
-    """Return the hexagon's support h(u) = R·cos(angle to the nearest corner) in direction ``direction``."""
-    base = frame_from_normal(geo.normal)
-    angle = math.atan2(float(direction @ base[:, 1]), float(direction @ base[:, 0]))
-    corner = geo.yaw  # corners lie along the side directions + k·60° (mod 60° the same angle)
-    delta = abs((angle - corner + math.pi / 6) % (math.pi / 3) - math.pi / 6)
-    return geo.dims.corner_radius * math.cos(delta)
+def combine(bumps: list[Bump], geo: Geometry, rib_radius: float) -> FloatArray:
+    """Return the head centre from the bumps: eq. 12 for one, else the rib-contact fit.
 
-
-def combine(bumps: list[Bump], geo: Geometry) -> FloatArray:
-    """Return the head centre from the bumps: eq. 12 for one, else least squares on the hex support.
-
-    Each bump constrains t·B + δ = t·c − r_S − h(t) (c the sleeve centre, t the force direction,
-    h the hexagon's support function with the located yaw, δ a common radial offset).
+    The fit (primitives/contact/rib_contact.py) starts from the mean of the bumps' eq. 12
+    estimates; it is kept only where it agrees with that mean and leaves every contact touching.
     """
-    if len(bumps) < 3:
-        return np.asarray(np.mean([b.estimate for b in bumps], axis=0), dtype=np.float64)
+    mean = np.asarray(np.mean([b.estimate for b in bumps], axis=0), dtype=np.float64)
+    if len(bumps) < 2:
+        return mean
     base = frame_from_normal(geo.normal)
-    rows, rhs = [], []
-    for b in bumps:
-        t = np.array([b.direction @ base[:, 0], b.direction @ base[:, 1]])
-        c = np.array([b.sleeve @ base[:, 0], b.sleeve @ base[:, 1]])
-        rows.append([t[0], t[1], 1.0])
-        rhs.append(float(t @ c) - geo.socket_radius - hex_support(geo, b.direction))
-    solution, *_ = np.linalg.lstsq(np.asarray(rows), np.asarray(rhs), rcond=None)
-    height = float(bumps[0].estimate @ geo.normal)
-    centre = solution[0] * base[:, 0] + solution[1] * base[:, 1] + height * geo.normal
-    if float(np.linalg.norm(centre - np.mean([b.estimate for b in bumps], axis=0))) > 0.004:
-        return np.asarray(np.mean([b.estimate for b in bumps], axis=0), dtype=np.float64)
-    return np.asarray(centre, dtype=np.float64)
+    plane = base[:, :2]
+    origin = geo.head_top
+    contacts = [RibContact((b.sleeve - origin) @ plane, b.socket_yaw) for b in bumps]
+    profile = SocketProfile(geo.socket_radius - rib_radius, rib_radius, geo.dims.s / 2, geo.yaw)
+    centre = fit_centre(contacts, profile, (mean - origin) @ plane)
+    if float(np.linalg.norm(centre - (mean - origin) @ plane)) > FIT_AGREES:
+        return mean
+    if residual(centre, contacts, profile) > FIT_RESIDUAL:
+        return mean
+    height = float((mean - origin) @ geo.normal)
+    return np.asarray(origin + plane @ centre + height * geo.normal, dtype=np.float64)
 
 
 def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) -> Bump | None:
@@ -150,7 +170,7 @@ def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) 
         point = start + travelled * direction
         goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
         sleeve = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
-        result, wrench = ctx.guard.touch(goal, limit, speed=0.01)
+        result, wrench = ctx.guard.touch(goal, limit, speed=BUMP_SPEED)
         if result.stopped_by_force:
             sleeve = np.asarray(result.pose.position, dtype=np.float64)
             force = _lateral(ctx, wrench, orientation)
@@ -162,12 +182,53 @@ def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) 
         if result.stopped_by_force or float(np.linalg.norm(rise)) >= th.rise:
             unit = rise / max(float(np.linalg.norm(rise)), 1e-9)
             estimate = reposition(sleeve, rise, geo.socket_radius, geo.head_radius)
-            if float(np.linalg.norm(estimate - geo.head_top)) <= PLAUSIBLE:
-                return Bump(sleeve, unit, estimate)
+            ahead = sleeve + (geo.socket_radius + geo.head_radius) * direction  # the head met head-on
+            if min(float(np.linalg.norm(e - geo.head_top)) for e in (estimate, ahead)) <= PLAUSIBLE:
+                met = _meet_again(ctx, start + (travelled - STEP) * direction, direction, orientation)
+                return Bump(met if met is not None else sleeve, unit, estimate, _socket_yaw(ctx, geo))
             baseline.clear()  # something else (a neighbour, a cover edge): keep searching
             force = lateral_force(ctx)
         baseline.append(force)
     return None
+
+
+def _meet_again(
+    ctx: Context, before: FloatArray, direction: FloatArray, orientation: tuple[float, float, float, float]
+) -> FloatArray | None:
+    """Approach a found bump again slowly from just short of it; return the sleeve position at contact.
+
+    The long steps only tell in which millimetre the head was met; the slow approach stops
+    within a tenth of one (None if it meets nothing within the step and the margin).
+    """
+    th = ctx.config.contact
+    back = before - FINE_BACK * direction
+    slide(ctx, back, force_limit=float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise)
+    baseline: list[FloatArray] = []  # while sliding: friction is in it, as in the long steps' baseline
+    for k in range(1, int(round((STEP + 2 * FINE_BACK) / FINE_STEP)) + 1):
+        point = back + k * FINE_STEP * direction
+        limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise
+        goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
+        result, _ = ctx.guard.touch(goal, limit, speed=FINE_SPEED)
+        met: FloatArray | None = None
+        if result.stopped_by_force:
+            met = np.asarray(result.pose.position, dtype=np.float64)
+        force = lateral_force(ctx)
+        if met is None and len(baseline) >= FINE_SETTLE:
+            rise = force - np.median(np.asarray(baseline[-5:]), axis=0)
+            if float(np.linalg.norm(rise)) >= th.rise:
+                met = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+        if met is not None:
+            # leave the flank before anything lifts or slides: a rib pressed on it drags and jams
+            slide(ctx, met - FINE_BACK * direction, force_limit=1e4)
+            return met
+        baseline.append(force)
+    return None
+
+
+def _socket_yaw(ctx: Context, geo: Geometry) -> float:
+    """Return the socket's angle about the fastener normal: the tool's yaw plus the spindle angle."""
+    pose = ctx.backend.tool_pose()
+    return yaw_in_frame(rotation_matrix(pose.orientation)[:, 0], geo.normal) + ctx.backend.spindle().angle
 
 
 def _lateral(ctx: Context, wrench: Wrench, orientation: tuple[float, float, float, float]) -> FloatArray:

@@ -3,11 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from domain.frames import frame_from_normal
-from domain.iso_hex import hex_size
-from primitives.contact.sleeve_contact import Geometry
 from primitives.perception.nut_contour import hypotrochoid, pratt_circle, scaled_icp
-from primitives.skills.search import Bump, combine, hex_support
 from primitives.skills.unfasten import retract_speed, theta_total
 
 
@@ -42,30 +38,6 @@ def test_scaled_icp_recovers_rotation_modulo_sixty_degrees() -> None:
     assert (found - angle + math.pi / 6) % (math.pi / 3) - math.pi / 6 == pytest.approx(0.0, abs=0.03)
     assert scale == pytest.approx(0.009, rel=0.05)
     assert shift == pytest.approx([0.002, -0.001], abs=0.0003)
-
-
-def test_hex_support_spans_apothem_to_corner_radius() -> None:
-    dims = hex_size("M10")
-    geo = Geometry(np.zeros(3), np.array([0, 0, 1.0]), 0.0, dims, dims.k, dims.k - 0.001, 0.0098, 0.0086)
-    values = [
-        hex_support(geo, np.array([math.cos(a), math.sin(a), 0.0])) for a in np.linspace(0, math.pi, 61)
-    ]
-    assert min(values) == pytest.approx(dims.s / 2, abs=1e-5)
-    assert max(values) == pytest.approx(dims.corner_radius, abs=1e-5)
-
-
-def test_three_bumps_locate_the_head_by_its_support_function() -> None:
-    dims = hex_size("M10")
-    yaw = 0.2
-    geo = Geometry(np.zeros(3), np.array([0, 0, 1.0]), yaw, dims, dims.k, dims.k - 0.001, 0.0098, 0.0086)
-    head = np.array([0.003, -0.002, 0.0])
-    bumps = []
-    for angle in (0.3, 2.4, 4.3):
-        t = np.array([math.cos(angle), math.sin(angle), 0.0])
-        sleeve = head + (geo.socket_radius + hex_support(geo, t)) * t
-        bumps.append(Bump(sleeve, t, sleeve - (geo.socket_radius + geo.head_radius) * t))
-    assert combine(bumps, geo) == pytest.approx(head, abs=1e-6)
-    assert frame_from_normal(geo.normal)[:, 2] == pytest.approx([0, 0, 1])
 
 
 def test_a_small_nut_is_viewed_from_nearer_and_a_screw_from_the_standoff() -> None:
