@@ -2,7 +2,8 @@
 
 Modules: ``engines`` (registry name → unified-planning engine, compilers, time
 limit, validation), ``strips_model`` (set-based view of the action schemas),
-``problem_builder`` (state → problem; unknown facts → sensing), ``pack_planner``
+``problem_builder`` (state → problem; unknown facts → sensing, or to a test by
+acting once a sensing action looked twice without deciding), ``pack_planner``
 (the decomposed pack planner), ``replan_loop`` (ground → plan → dispatch →
 re-ground → compare → replan), ``retry_budget``, ``trace`` and ``step_record``.
 

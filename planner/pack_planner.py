@@ -137,9 +137,11 @@ class PackPlanner:
         time_limit: float | None = None,
         monolithic: bool = False,
         templates: MutableMapping[Signature, Template] | None = None,
+        tested_by: Mapping[str, str] | None = None,
     ) -> None:
         self.model = model
         self.sensed_by = dict(sensed_by)
+        self.tested_by = dict(tested_by or {})
         self.engine = engine
         self.time_limit = time_limit
         self.monolithic = monolithic
@@ -149,14 +151,24 @@ class PackPlanner:
         # (fastener, tool, its own facts, the tool facts before it) -> its composed segment
         self._segments: dict[tuple[str, str | None, frozenset[Fact], frozenset[Fact]], _Segment] = {}
 
-    def plan(self, state: State, fasteners: Iterable[str] | None = None) -> PackPlan:
-        """Return a plan that makes every fastener in ``fasteners`` (default all) done."""
+    def plan(
+        self, state: State, fasteners: Iterable[str] | None = None, exhausted: Collection[Fact] = ()
+    ) -> PackPlan:
+        """Return a plan that makes every fastener in ``fasteners`` (default all) done.
+
+        ``exhausted`` holds the knowledge facts whose sensing action looked again without deciding
+        (:func:`~planner.problem_builder.initial_facts`).
+        """
         start = time.perf_counter()
-        facts = initial_facts(state, self.sensed_by)
+        facts = self.initial_facts(state, exhausted)
         targets = tuple(fasteners) if fasteners is not None else tuple(state.fasteners)
         if self.monolithic:
             return self._plan_whole(state, facts, targets, start)
         return self._plan_decomposed(state, facts, targets, start)
+
+    def initial_facts(self, state: State, exhausted: Collection[Fact] = ()) -> frozenset[Fact]:
+        """Return the facts a plan of ``state`` starts from (unknown ones sensed, tested or closed)."""
+        return initial_facts(state, self.sensed_by, self.tested_by, exhausted)
 
     def _plan_whole(
         self, state: State, facts: frozenset[Fact], targets: tuple[str, ...], start: float

@@ -2,12 +2,17 @@
 
 Unknown facts are closed to false, and the knowledge predicate of their
 sensing action is cleared too (``sensed_by``), so the planner plans a sensing
-action instead of acting on a guess.
+action instead of acting on a guess. Once that sensing action has looked again
+without deciding a fact (its knowledge fact is *exhausted*), a further look would
+tell no more: the knowledge fact stays, and a fact with an action that tests it by
+acting (``tested_by``: push for obstructs) is assumed instead, as a sensing action's
+effects are, so that the test gets planned and its outcome re-grounded. Nothing is
+assumed of a fact without such a test: target-clear stays false, never clear.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from functools import cached_property
 
 from unified_planning.io import PDDLReader
@@ -73,11 +78,30 @@ class DomainModel:
         return problem
 
 
-def initial_facts(state: State, sensed_by: Mapping[str, str]) -> frozenset[Fact]:
-    """Return the facts true in the planning problem: known-true facts minus unknown knowledge."""
+def initial_facts(
+    state: State,
+    sensed_by: Mapping[str, str],
+    tested_by: Collection[str] = (),
+    exhausted: Collection[Fact] = (),
+) -> frozenset[Fact]:
+    """Return the facts true in the planning problem: known-true facts minus unknown knowledge.
+
+    An unknown fact whose knowledge fact is in ``exhausted`` leaves it true; if its predicate is
+    in ``tested_by``, the fact itself is assumed true (the module docstring says why).
+    """
     true, unknown = state.known_and_unknown()
-    sensing = [unary(k, f.args[-1]) for f in unknown if (k := sensed_by.get(f.predicate)) is not None]
-    return true.difference(sensing) if sensing else true
+    sensing: list[Fact] = []
+    assumed: list[Fact] = []
+    for fact in unknown:
+        if (k := sensed_by.get(fact.predicate)) is None:
+            continue
+        knowledge = unary(k, fact.args[-1])
+        if knowledge not in exhausted:
+            sensing.append(knowledge)
+        elif fact.predicate in tested_by:
+            assumed.append(fact)
+    facts = true.difference(sensing) if sensing else true
+    return facts.union(assumed) if assumed else facts
 
 
 def pack_objects(state: State) -> dict[str, str]:

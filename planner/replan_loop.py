@@ -19,12 +19,12 @@ from domain.executor import Executor
 from domain.ground_action import GroundAction
 from domain.observation import Fault, Observation
 from domain.outcome import Outcome, Telemetry
-from domain.state import Fact, State
+from domain.state import Fact, State, unary
 from planner.engines import DEFAULT_ENGINE
 from planner.pack_planner import PackPlan, PackPlanner, Signature, Template
 from planner.problem_builder import DomainModel
 from planner.retry_budget import BudgetLedger, RetryBudget
-from planner.step_record import effect_checks, fact_beliefs, why_of
+from planner.step_record import belief_text, effect_checks, fact_beliefs, why_of
 from planner.trace import (
     EffectCheck,
     FastenerOutcome,
@@ -78,6 +78,7 @@ class ReplanLoop:
         observer: RunObserver | None = None,
         should_stop: Callable[[], bool] | None = None,
         templates: MutableMapping[Signature, Template] | None = None,
+        tested_by: Mapping[str, str] | None = None,
     ) -> None:
         self.executor = executor
         self.ground = grounder
@@ -86,11 +87,13 @@ class ReplanLoop:
         check_registry("primitive", executor.action_names(), self.model.action_names)
         self.planner = PackPlanner(
             self.model, sensed_by, self.config.engine, self.config.time_limit, self.config.monolithic,
-            templates,
+            templates, tested_by,
         )
         self.observer = observer
         self.should_stop = should_stop or (lambda: False)
         self.ledger = BudgetLedger(self.config.budget)
+        # per fastener: the last action dispatched on it, how many times in a row, what it senses
+        self._looks: dict[str, tuple[GroundAction, int, frozenset[Fact]]] = {}
 
     def run(self) -> Trace:
         """Run to completion (or the step limit, or a stop request) and return the trace."""
@@ -131,9 +134,11 @@ class ReplanLoop:
         self, trace: Trace, obs: Observation, previous: list[str], cause: str
     ) -> tuple[Observation, str, list[str], bool]:
         state = self.ground(obs)
-        packed = self.planner.plan(state)
+        exhausted = self._exhausted()
+        packed = self.planner.plan(state, exhausted=exhausted)
         if packed.unsolvable:
-            marked = self._mark(obs, packed.unsolvable, Fault.NO_PLAN)
+            reasons = {f: self._undecided(state, f, exhausted) or why for f, why in packed.unsolvable.items()}
+            marked = self._mark(obs, reasons, Fault.NO_PLAN)
             return marked, f"no plan for {', '.join(sorted(packed.unsolvable))}", previous, False
         plan_text = [str(a) for a in packed.plan]
         if not packed.plan:
@@ -151,8 +156,41 @@ class ReplanLoop:
             trace.replans += 1
             self._emit("replan", {"cause": cause or "plan changed", "step": len(trace.steps)})
         step_cause = cause if plan_changed else ""
-        obs, next_cause = self._dispatch(trace, obs, state, packed, plan_text, action, step_cause, fastener)
+        self._note_look(fastener, action)
+        obs, next_cause = self._dispatch(
+            trace, obs, state, packed, plan_text, action, step_cause, fastener, exhausted
+        )
         return obs, next_cause, plan_text, False
+
+    def _undecided(self, state: State, fastener: str, exhausted: frozenset[Fact]) -> str:
+        """Return why a fastener without a plan has none, if looking left a fact of it undecided."""
+        sensed_by = self.planner.sensed_by
+        undecided = [
+            belief_text(state, f)
+            for f in sorted(state.unknown_facts())
+            if f.args[-1:] == (fastener,) and unary(sensed_by.get(f.predicate, ""), fastener) in exhausted
+        ]
+        if not undecided:
+            return ""
+        looks = self.config.budget.looks
+        return f"{', '.join(undecided)} after {looks} looks in a row, and nothing to test it by acting"
+
+    def _note_look(self, fastener: str | None, action: GroundAction) -> None:
+        """Count ``action`` on its fastener: once more in a row, or the first of a new run."""
+        if not fastener:
+            return
+        last = self._looks.get(fastener)
+        if last is not None and last[0] == action:
+            self._looks[fastener] = (action, last[1] + 1, last[2])
+            return
+        knowledge = set(self.planner.sensed_by.values())
+        senses = frozenset(f for f in self.model.strips.effects(action).add if f.predicate in knowledge)
+        self._looks[fastener] = (action, 1, senses)
+
+    def _exhausted(self) -> frozenset[Fact]:
+        """Return the knowledge facts whose sensing action looked ``budget.looks`` times in a row."""
+        limit = self.config.budget.looks
+        return frozenset(f for _, times, senses in self._looks.values() if times >= limit for f in senses)
 
     def _charge(self, fastener: str | None, action: GroundAction, state: State) -> str:
         """Spend one try of the fastener's budget on ``action``; return why it is spent, if it is."""
@@ -174,6 +212,7 @@ class ReplanLoop:
         action: GroundAction,
         cause: str,
         fastener: str | None,
+        exhausted: frozenset[Fact] = frozenset(),
     ) -> tuple[Observation, str]:
         """Run ``action``, re-ground, check its PDDL effects, record the step; return why to replan."""
         start = time.perf_counter()
@@ -190,7 +229,7 @@ class ReplanLoop:
         next_cause = outcome.reason if not outcome.ok else "; ".join(mismatches)
         self._record(
             trace, state, packed, plan_text, action, cause, outcome, checks, dispatch, obs, fastener,
-            mismatches,
+            mismatches, exhausted,
         )
         return obs, next_cause
 
@@ -208,6 +247,7 @@ class ReplanLoop:
         obs: Observation,
         fastener: str | None = None,
         mismatches: list[str] | None = None,
+        exhausted: frozenset[Fact] = frozenset(),
     ) -> None:
         telemetry = outcome.telemetry if outcome else Telemetry()
         refs = [TelemetryRef(name=n, kind="series", values=list(v)) for n, v in telemetry.series.items()]
@@ -222,7 +262,8 @@ class ReplanLoop:
             action=str(action) if action else None,
             fastener=fastener,
             why=why_of(
-                self.model.strips, action, state, goal, self.planner.sensed_by, packed.plan, trace.steps
+                self.model.strips, action, state, goal, self.planner.sensed_by, packed.plan, trace.steps,
+                self.planner.initial_facts(state, exhausted), self.planner.tested_by,
             )
             if action
             else why_of_done(),

@@ -30,11 +30,17 @@ EXEMPT = frozenset({"retract", "hand-over"})
 
 @dataclass(frozen=True)
 class RetryBudget:
-    """Limits: runs of one action on one fastener, actions per fastener, repeats of a state."""
+    """Limits: runs of one action on one fastener, actions per fastener, repeats of a state.
+
+    ``looks`` is how many times in a row a sensing action may look at one fastener before the
+    facts it left unknown are no longer sensed by it (a second look that decided nothing says a
+    third would not either; the planner tests them by acting, or hands the fastener over).
+    """
 
     per_action: Mapping[str, int] = field(default_factory=lambda: dict(DEFAULT_PER_ACTION))
     per_fastener: int = 40
     repeat_limit: int = 3
+    looks: int = 2
 
 
 class BudgetLedger:

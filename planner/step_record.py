@@ -50,12 +50,16 @@ def why_of(
     sensed_by: Mapping[str, str],
     plan: Sequence[GroundAction] = (),
     history: Sequence[TraceStep] = (),
+    facts: frozenset[Fact] | None = None,
+    tested_by: Mapping[str, str] | None = None,
 ) -> Why:
     """Explain the chosen action (``plan[0]`` when a plan is given) from the plan's causal links.
 
     The goal fact it serves and the chain of later actions it serves it through; which of its
     preconditions earlier steps of ``history`` achieved and which a grounding sensed (with what
-    confidence); why its fastener comes now; and for a sensing action, the unknown facts it is for.
+    confidence); why its fastener comes now; and for a sensing action, or one that tests an
+    unknown fact by acting (``tested_by``), the unknown facts it is for. ``facts`` are the facts
+    the plan started from (default: the state's, sensed as ``sensed_by`` says).
     """
     effects = model.effects(action)
     seen = [
@@ -68,22 +72,25 @@ def why_of(
     ]
     goals = list(goal)
     serves = sorted(str(g) for g in goals if set(g.args) & set(action.args))
-    chain = causal_chain(model, list(plan) or [action], initial_facts(state, sensed_by), goals)
+    start = initial_facts(state, sensed_by) if facts is None else facts
+    chain = causal_chain(model, list(plan) or [action], start, goals)
     unknown = sorted(f for f in state.unknown_facts() if set(f.args) & set(action.args))
-    sensing = action.name in set(sensed_by.values()) | {"locate", "probe", "explore"}
-    needed = [_belief_text(state, f) for f in unknown] if sensing else []
+    tests = set((tested_by or {}).values())
+    sensing = action.name in set(sensed_by.values()) | {"locate", "probe", "explore"} | tests
+    needed = [belief_text(state, f) for f in unknown] if sensing else []
     summary = f"{action} serves {', '.join(serves) or 'the tool for the next fastener'}"
     if len(chain) > 1:
         summary += f" through {' → '.join(chain[1:])}"
     if needed:
-        summary += f"; senses {', '.join(str(f) for f in unknown)} (below threshold)"
+        verb = "tests" if action.name in tests else "senses"
+        summary += f"; {verb} {', '.join(str(f) for f in unknown)} (below threshold)"
     return Why(
         preconditions=seen,
         serves=serves,
         summary=summary,
         chain=chain,
         achieved_by=_achieved_by(effects.pre_pos, history),
-        sensed=[_belief_text(state, f) for f in sorted(effects.pre_pos) if _grounded(state, f)],
+        sensed=[belief_text(state, f) for f in sorted(effects.pre_pos) if _grounded(state, f)],
         order=order_reason(state, action),
         needed=needed,
     )
@@ -142,7 +149,7 @@ def _achieved_by(needs: Iterable[Fact], history: Sequence[TraceStep]) -> dict[st
     return dict(sorted(found.items()))
 
 
-def _belief_text(state: State, fact: Fact) -> str:
+def belief_text(state: State, fact: Fact) -> str:
     """Return a fact as a grounding left it: value, known or not, confidence and by whom."""
     belief = state.beliefs.get(fact)
     if belief is None:

@@ -5,7 +5,7 @@ from domain.tool_rack import DEFAULT_TOOL
 from planner.engines import validate
 from planner.pack_planner import PackPlanner, signature_of
 from planner.problem_builder import DomainModel, done_goal, initial_facts, pack_objects
-from predicates.grounding import SENSED_BY, THRESHOLDS
+from predicates.grounding import SENSED_BY, TESTED_BY, THRESHOLDS
 
 TOOLS = ["(mounted nut-runner)", "(hand-empty)", "(tool-idle)"]
 
@@ -154,3 +154,37 @@ def test_one_pass_partition_of_the_beliefs_matches_the_per_fact_tests():
     assert unknown == state.unknown_facts() == {
         Fact("located", ("s2",)), Fact("target-clear", ("s2",)), Fact("clamped", ("s1",))
     }
+
+
+def undecided_clearance():
+    """f0 located, its clearance and the obstruction of o1 abstained (0.6 either way)."""
+    state = pack(1, ["(located f0)"])
+    beliefs = dict(state.beliefs)
+    beliefs[Fact("target-clear", ("f0",))] = Belief(False, 0.6, "net v1")
+    beliefs[Fact("obstructs", ("o1", "f0"))] = Belief(True, 0.6, "net v1")
+    return State(state.fasteners, ("o1",), beliefs, THRESHOLDS)
+
+
+def test_an_unknown_clearance_is_sensed_by_locate_until_its_looks_are_exhausted(model):
+    state, located = undecided_clearance(), Fact("located", ("f0",))
+    planner = PackPlanner(model, SENSED_BY, "pyperplan", tested_by=TESTED_BY)
+    assert located not in planner.initial_facts(state)
+    assert names(planner.plan(state).plan)[0] == "(locate f0)"
+    facts = planner.initial_facts(state, exhausted={located})
+    assert located in facts and Fact("obstructs", ("o1", "f0")) in facts  # assumed: push tests it
+    assert Fact("target-clear", ("f0",)) not in facts  # never assumed clear
+    plan = names(planner.plan(state, exhausted={located}).plan)
+    assert plan[:2] == ["(push o1 f0)", "(mate nut-runner f0)"]
+
+
+def test_an_exhausted_look_without_a_test_leaves_no_plan(model):
+    state, located = undecided_clearance(), Fact("located", ("f0",))
+    planner = PackPlanner(model, SENSED_BY, "pyperplan")
+    assert located in planner.initial_facts(state, exhausted={located})
+    assert planner.plan(state, exhausted={located}).unsolvable.keys() == {"f0"}
+
+
+def test_tested_predicates_are_preconditions_of_their_test(model):
+    for predicate, action in TESTED_BY.items():
+        schema = next(a for a in model.base.actions if a.name == action)
+        assert predicate in str(schema.preconditions)
