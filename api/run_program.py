@@ -27,7 +27,7 @@ from planner.replan_loop import Grounder, LoopConfig, ReplanLoop, RunObserver
 from planner.run_record import RecordingExecutor, RunRecord
 from planner.template_store import TemplateStore, store_path
 from planner.trace import Trace
-from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY
+from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY, TESTED_BY
 from predicates.grounding import grounder as predicate_grounder
 from primitives.robot_executor import RobotExecutor
 from primitives.skill_models import SkillModels
@@ -104,7 +104,7 @@ def replan_loop(
         templates = TemplateStore(store_path(model.text, config.engine))
     return ReplanLoop(
         executor, chosen, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop,
-        templates=templates,
+        templates=templates, tested_by=TESTED_BY,
     )
 
 

@@ -11,7 +11,9 @@ target-clear and obstructs are grounded from locate's camera crop
 :class:`~predicates.clearance.clearance_classifier.ClearanceClassifier` of the same mode;
 locate's ``obstacle_probs`` only names the obstacle that obstructs.
 A grounding's ``sensed_by`` names the knowledge predicate the problem builder
-clears when the fact is unknown, so that the sensing action gets planned.
+clears when the fact is unknown, so that the sensing action gets planned; its ``tested_by``
+names the action that tests an unknown fact by acting once that sensing action has looked again
+without deciding it (the planner then assumes the fact, so that the test gets planned).
 """
 
 from __future__ import annotations
@@ -44,7 +46,9 @@ class Grounding:
     """A grounding function, the types of its arguments, its threshold(s) and sensing action.
 
     ``false_threshold`` is the confidence a false answer needs, where it differs from a true
-    one's (:class:`~domain.state.State`).
+    one's (:class:`~domain.state.State`). ``tested_by`` is the action that finds an unknown fact
+    out by acting on it when looking again would not (push: it moves what lies over the head, or
+    finds nothing to move, and looks again).
     """
 
     fn: GroundingFn
@@ -52,6 +56,7 @@ class Grounding:
     threshold: float = DEFAULT_THRESHOLD
     sensed_by: str | None = None
     false_threshold: float | None = None
+    tested_by: str | None = None
 
     def needs(self, value: bool) -> float:
         """Return the confidence an answer ``value`` needs to be known."""
@@ -159,7 +164,9 @@ def groundings(
 
     A "clear" answer of ``clearance`` abstains below its ``clear_threshold`` (the predicate's
     threshold), since a falsely clear head sends the tool into a cable; an "obstructed" answer
-    needs what any fact needs, since it only sends the planner to push.
+    needs what any fact needs, since it only sends the planner to push. obstructs is grounded
+    from the same crop: its false answer says what target-clear's clear one says and needs the
+    same confidence, and an undecided obstructs is tested by push once locate has looked twice.
     """
     clearance = clearance or CachedClearance(ClearanceRule())
     return {
@@ -178,7 +185,10 @@ def groundings(
             _clear(clearance), threshold=clearance.clear_threshold, sensed_by="located",
             false_threshold=DEFAULT_THRESHOLD,
         ),
-        "obstructs": Grounding(_obstructs(clearance), ("obstacle", "fastener"), sensed_by="located"),
+        "obstructs": Grounding(
+            _obstructs(clearance), ("obstacle", "fastener"), sensed_by="located",
+            false_threshold=clearance.clear_threshold, tested_by="push",
+        ),
         "aimed": Grounding(_aimed),
         "engaged": Grounding(
             lambda o, a: _flag((f := _reading(o, a).sleeve_force) is not None and f >= CONTACT_N)
@@ -212,6 +222,7 @@ DEFAULT_MODE = "neural"
 GROUNDINGS = groundings(CachedContact(ContactRule()), CachedClearance(ClearanceRule()))
 TOOLS = tuple(TOOL_RACK)
 SENSED_BY: dict[str, str] = {name: g.sensed_by for name, g in GROUNDINGS.items() if g.sensed_by}
+TESTED_BY: dict[str, str] = {name: g.tested_by for name, g in GROUNDINGS.items() if g.tested_by}
 THRESHOLDS: dict[str, float] = {name: g.threshold for name, g in GROUNDINGS.items()}
 
 

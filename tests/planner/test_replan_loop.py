@@ -1,11 +1,22 @@
+import dataclasses
+
 import pytest
 
 from domain.observation import Fault
 from planner.replan_loop import LoopConfig, ReplanLoop
 from planner.retry_budget import RetryBudget
 from planner.trace import FastenerOutcome, RunStatus, Trace
-from predicates.grounding import DEFAULT_MODE, SENSED_BY, grounder
-from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates
+from predicates.clearance.clearance_classifier import CachedClearance
+from predicates.grounding import (
+    DEFAULT_MODE,
+    SENSED_BY,
+    TESTED_BY,
+    Grounder,
+    contact_classifier,
+    grounder,
+    groundings,
+)
+from sim.doubles.scripted_cell import ScriptedCell, ScriptedRates, clearance_crop
 
 GROUND = grounder(DEFAULT_MODE)  # the neural groundings: the loop is tested as it runs
 
@@ -144,3 +155,81 @@ def test_every_step_records_state_with_confidences_and_plan():
         assert step.plan and step.action == step.plan[0]
         assert all(0.0 <= b.confidence <= 1.0 for b in step.state)
         assert step.engine == "pyperplan"
+
+
+class Borderline:
+    """A clearance grounding that cannot decide a crop with anything over the footprint (P(clear) 0.4)."""
+
+    name, version, clear_threshold = "borderline", "0", 0.965
+
+    def clear_probability(self, evidence):
+        return 0.4 if evidence.obstruction > 0 else 0.99
+
+
+class PartlyCovered(ScriptedCell):
+    """A one-screw cell whose camera sees a cable over the edge of s1's footprint (6 % of it).
+
+    locate names the cable (the rule calls 6 % clear, so it says 0.03) and a second look sees the
+    same crop; a push moves the cable off unless it is ``wedged``, and then looks again.
+    """
+
+    def __init__(self, wedged: bool = False) -> None:
+        rates = ScriptedRates(
+            partial_clamp=0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0
+        )
+        cell = ScriptedCell.random_pack(1, seed=1, rates=rates)
+        super().__init__(cell.cell.truths, rates, 2)
+        self.cell.truths["s1"].obstacle = "obstacle-s1"
+        self.wedged = wedged
+
+    def _crop(self):
+        covered = self.cell.truths["s1"].obstacle is not None
+        return dataclasses.replace(clearance_crop(False), obstruction=0.06 if covered else 0.0)
+
+    def _locate(self, args):
+        t = self.cell.truths["s1"]
+        named = {t.obstacle: 0.03} if t.obstacle else {}
+        return self._update(
+            "s1", pose=t.pose, pose_std_mm=0.3, clear_prob=0.5, obstacle_probs=named,
+            clearance_evidence=self._crop(),
+        )
+
+    def _push(self, args):
+        if not self.wedged:
+            self.cell.truths["s1"].obstacle = None
+        out = self._locate(args)
+        return dataclasses.replace(out, obstacles=("obstacle-s1",))
+
+
+def run_borderline(cell):
+    ground = Grounder(groundings(contact_classifier("geometric"), CachedClearance(Borderline())))
+    return ReplanLoop(cell, ground, SENSED_BY, LoopConfig(), tested_by=TESTED_BY).run()
+
+
+def test_an_undecided_clearance_is_tested_by_a_push_after_the_second_look():
+    trace = run_borderline(PartlyCovered())
+    assert actions(trace, "s1") == ["locate", "locate", "push", "mate", "insert", "unfasten", "deposit"]
+    push = next(s for s in trace.steps if s.action == "(push obstacle-s1 s1)")
+    assert "tests (obstructs obstacle-s1 s1)" in push.why.summary
+    beliefs = {b.fact: b for b in push.state}
+    assert not beliefs["(obstructs obstacle-s1 s1)"].known  # tested, never claimed
+    assert not beliefs["(target-clear s1)"].known and not beliefs["(target-clear s1)"].value
+
+
+def test_a_clearance_no_push_decides_is_handed_over_never_mated():
+    trace = run_borderline(PartlyCovered(wedged=True))
+    s1 = outcome(trace, "s1")
+    assert s1.outcome is FastenerOutcome.HANDED_OVER and trace.removed == 0
+    assert "mate" not in actions(trace, "s1")
+    assert actions(trace, "s1")[:3] == ["locate", "locate", "push"]
+    assert "tried" in s1.reason
+
+
+def test_without_a_test_an_undecided_clearance_is_handed_over_after_the_second_look():
+    ground = Grounder(groundings(contact_classifier("geometric"), CachedClearance(Borderline())))
+    trace = ReplanLoop(PartlyCovered(), ground, SENSED_BY, LoopConfig()).run()
+    assert actions(trace, "s1") == ["locate", "locate", "hand-over"]
+    reason = outcome(trace, "s1").reason
+    assert reason.startswith("(obstructs obstacle-s1 s1) true abstained at 0.60 by borderline v0, ")
+    assert "(target-clear s1) false abstained at 0.60" in reason
+    assert reason.endswith("after 2 looks in a row, and nothing to test it by acting")

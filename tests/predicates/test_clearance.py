@@ -1,9 +1,12 @@
+import base64
 import dataclasses
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from domain.evidence import CLEARANCE_CROP
+from domain.evidence import CLEARANCE_CROP, ClearanceEvidence
 from domain.observation import FastenerKind, FastenerReading, Observation, ToolReading
 from domain.robot_backend import ToolName
 from domain.state import Fact
@@ -14,6 +17,7 @@ from predicates.clearance.clearance_net import CHANNELS, NAME, SCALARS, features
 from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.grounding import (
     SENSED_BY,
+    TESTED_BY,
     Grounder,
     clearance_classifier,
     contact_classifier,
@@ -24,6 +28,7 @@ from predicates.model_card import WEIGHTS_DIR, ModelCard
 from sim.doubles.scripted_cell import clearance_crop
 
 RULE = ClearanceRule()
+RECORDED = Path(__file__).parent / "data" / "gen-0-0012-undecided-crops.json"
 ACCURACY_FLOOR = 0.98  # on the fresh set below; the bench's 400-crop sets carry the 99.5 % target
 FALSELY_CLEAR_CEILING = 0.01
 CLEAR, OBSTRUCTS = Fact("target-clear", ("s1",)), Fact("obstructs", ("o1", "s1"))
@@ -105,6 +110,39 @@ def test_an_obstructed_answer_needs_only_the_ordinary_threshold():
     assert state.holds(OBSTRUCTS)
     plan = PackPlanner(DomainModel(), SENSED_BY).plan(state).plan
     assert str(plan[0]) == "(push o1 s1)"  # not (locate s1) again
+
+
+def recorded_crops():
+    """Return (dispatch, reading) of every recorded locate crop of a partly covered head."""
+    crops = []
+    for crop in json.loads(RECORDED.read_text())["crops"]:
+        fields = dict(crop["evidence"])
+        fields["height"], fields["grey"] = (base64.b64decode(fields[k]) for k in ("height", "grey"))
+        fid = crop["fastener"]
+        evidence = ClearanceEvidence(**fields)
+        reading = FastenerReading(fid, FastenerKind(crop["kind"]), crop["size"], pose_std_mm=0.3).updated(
+            clear_prob=0.5, obstacle_probs={f"obstacle-{fid}": 0.97}, clearance_evidence=evidence
+        )
+        crops.append((crop["dispatch"], reading))
+    return crops
+
+
+RECORDED_CROPS = recorded_crops()
+
+
+@pytest.mark.parametrize("reading", [r for _, r in RECORDED_CROPS], ids=[str(d) for d, _ in RECORDED_CROPS])
+def test_a_recorded_undecided_crop_is_tested_by_a_push_after_the_second_look(reading):
+    """A cable over 13–15 % of the footprint (gen-0-0012 s8 and n1): locate twice, then push, never mate."""
+    fid = reading.fastener_id
+    obs = Observation({fid: reading}, ToolReading(ToolName.NUT_RUNNER), (f"obstacle-{fid}",))
+    state = grounder("neural")(obs)
+    clear, obstructs = Fact("target-clear", (fid,)), Fact("obstructs", (f"obstacle-{fid}", fid))
+    assert {clear, obstructs} <= state.unknown_facts()
+    planner = PackPlanner(DomainModel(), SENSED_BY, tested_by=TESTED_BY)
+    own = [str(a) for a in planner.plan(state).plan if fid in a.args]
+    assert own[0] == f"(locate {fid})"
+    own = [str(a) for a in planner.plan(state, exhausted={Fact("located", (fid,))}).plan if fid in a.args]
+    assert own[0] == f"(push obstacle-{fid} {fid})"
 
 
 def test_shipped_weights_and_card_belong_together(net):
