@@ -34,6 +34,10 @@ FloatArray = NDArray[np.float64]
 DRAWING_HEIGHT_STD = 0.0003  # m, the cover plane's height in the pack drawing
 DEPTH_SCALE_ERROR = 0.01  # of distance: the depth camera's systematic error, the same in every view
 OBSTRUCTED = 0.12  # fraction of the tool footprint above the head that means "something lies over it"
+# fraction of the footprint above the head top past which something is named as maybe lying there:
+# below OBSTRUCTED the rule calls the head clear, but the crop's grounding may not, and an obstacle
+# must have a name for obstructs to be grounded of it and for a push to be planned against it
+SUSPECTED = 0.005
 # loose cables and foam rest only on covers facing up (the scenario schema puts obstacles on horizontal
 # covers only): over a fastener on a wall nothing can be pushed off, so no push is planned there
 RESTING = 0.7  # cos of the largest cover tilt from level an obstacle can lie on (45°)
@@ -165,8 +169,9 @@ class Locate(Primitive):
         fid = reading.fastener_id
         obstruction = result.obstruction()
         obstacle = f"obstacle-{fid}"
-        pushable = obstruction >= OBSTRUCTED and float(result.kalman.normal[2]) >= RESTING
-        if pushable:
+        resting = float(result.kalman.normal[2]) >= RESTING
+        pushable = obstruction >= OBSTRUCTED and resting
+        if obstruction > SUSPECTED and resting:
             ctx.memory.obstacles[obstacle] = fid
         over = {name: 0.97 for name, under in ctx.memory.obstacles.items() if under == fid}
         if obstruction < OBSTRUCTED:

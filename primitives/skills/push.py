@@ -36,7 +36,7 @@ from primitives.perception.camera_model import calibrated, focal, project, to_wo
 from primitives.perception.head_measurement import HeadMeasurer
 from primitives.perception.plane_fit import deproject
 from primitives.primitive import Context, Primitive
-from primitives.skills.locate import Locate
+from primitives.skills.locate import SUSPECTED, Locate
 
 FloatArray = NDArray[np.float64]
 MARGIN = 0.03  # m pushed beyond the obstacle's far edge
@@ -44,7 +44,7 @@ KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of anoth
 TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
 STROKES = 3  # pushes of one action at most
 BLOCKED_COS = 0.5  # a direction within 60° of one whose stroke was stopped is not taken again
-RESIDUE = 0.005  # obstructed fraction of the footprint, measured after a stroke, that calls for another
+RESIDUE = SUSPECTED  # obstructed fraction of the footprint, measured after a stroke, that calls for another
 ABOVE = 0.003  # m over the head top: a depth point this high belongs to something lying there
 FOOTPRINT = HeadMeasurer.footprint_radius  # m, where an obstacle would hit the tool
 NEAR_FOOTPRINT = FOOTPRINT + 0.005  # m: the obstacle's height is read within this radius of the axis
