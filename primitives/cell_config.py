@@ -43,6 +43,10 @@ class NutRunnerConfig:
     sleeve_travel: float = 0.015  # m
     socket_clearance: float = 0.0002  # m, radial play of the 12-point socket's ribs
     rib_radius: float = 0.0006  # m, the socket's 12 ribs
+    # the end plate behind the ribs reaches this far beyond their ring and is this thick: above
+    # the ribs it is the socket's widest part, what meets a head's flank when the mouth is low
+    plate_reach: float = 0.0018  # m
+    plate_thickness: float = 0.003  # m
     socket_inset: float = 0.001  # m, the socket's end plate seats this far above the head's base
     approach: float = 0.015  # m, height above the head where insert starts
     contact_force: float = 10.0  # N, target sleeve force on contact (F*_z of eq. 8)

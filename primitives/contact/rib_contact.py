@@ -13,7 +13,10 @@ and the socket turned to ψ is
 
     g(B) = min_k d_hex(c + ρ·u(ψ + 15° + k·30°) − B) − r_rib,
 
-d_hex the signed distance to the hexagon of the located yaw. With contacts from
+d_hex the signed distance to the hexagon of the located yaw. Above the ribs the
+socket's end plate (a disc reaching past them) is its widest part; where the
+plate stood at the head's height the gap is the smaller of the ribs' and the
+plate's, d_hex(c − B) − r_plate. With contacts from
 two or more sides, the centre is the least-squares zero of the gaps, started from
 eq. 12's estimate. Planar coordinates are the fastener frame's
 (``domain.frames.frame_from_normal``), where the socket's yaw is the tool's yaw
@@ -40,6 +43,8 @@ class RibContact:
 
     sleeve: FloatArray
     socket_yaw: float
+    ribs: bool = True  # whether the ribs stood at the head's height
+    plate: bool = False  # whether the end plate did
 
 
 @dataclass(frozen=True)
@@ -50,6 +55,7 @@ class SocketProfile:
     rib: float  # rib radius
     apothem: float  # head's half width across flats
     corner_yaw: float  # direction of a corner of the head (rad)
+    plate: float = 0.0  # radius of the end plate
 
 
 def hex_distance(points: FloatArray, apothem: float, corner_yaw: float) -> FloatArray:
@@ -71,10 +77,17 @@ def hex_distance(points: FloatArray, apothem: float, corner_yaw: float) -> Float
 
 
 def gap(centre: FloatArray, contact: RibContact, profile: SocketProfile) -> float:
-    """Return the gap (m) between the nearest rib and the hexagon centred at ``centre``; 0 at contact."""
-    angles = contact.socket_yaw + RIB_ANGLES
-    ribs = contact.sleeve + profile.ring * np.column_stack([np.cos(angles), np.sin(angles)])
-    return float(np.min(hex_distance(ribs - centre, profile.apothem, profile.corner_yaw)) - profile.rib)
+    """Return the gap (m) between the socket and the hexagon centred at ``centre``; 0 at contact."""
+    gaps = []
+    if contact.ribs or not contact.plate:
+        angles = contact.socket_yaw + RIB_ANGLES
+        ribs = contact.sleeve + profile.ring * np.column_stack([np.cos(angles), np.sin(angles)])
+        nearest = float(np.min(hex_distance(ribs - centre, profile.apothem, profile.corner_yaw)))
+        gaps.append(nearest - profile.rib)
+    if contact.plate:
+        axis = np.asarray([contact.sleeve - centre], dtype=np.float64)
+        gaps.append(float(hex_distance(axis, profile.apothem, profile.corner_yaw)[0]) - profile.plate)
+    return min(gaps)
 
 
 def fit_centre(contacts: list[RibContact], profile: SocketProfile, initial: FloatArray) -> FloatArray:

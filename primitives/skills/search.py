@@ -24,6 +24,7 @@ from domain.frames import frame_from_normal, pose_at, rotation_matrix, yaw_in_fr
 from domain.geometry import Pose, Wrench
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
+from primitives.cell_config import NutRunnerConfig
 from primitives.contact.contact_model import reposition
 from primitives.contact.rib_contact import RibContact, SocketProfile, fit_centre, residual
 from primitives.contact.sleeve_contact import (
@@ -46,6 +47,7 @@ FINE_SETTLE = 4  # slow steps of sliding (friction builds up from rest) before a
 SIDE_ANGLES = (math.radians(60), math.radians(-60))
 SIDE_TRIES = 2  # stand points for a side bump, each farther out, before giving that side up
 PLAUSIBLE = 0.015  # m: a bump that puts the head farther than this from the belief is not the head
+OPPOSES = 0.3  # cos of the widest angle (~73°) between a bump's force and the slide it stops
 FIT_AGREES = 0.006  # m: a rib-contact fit farther than this from eq. 12's mean is not trusted
 FIT_RESIDUAL = 0.0005  # m: ... nor one that leaves a contact this far from touching
 
@@ -78,7 +80,7 @@ class Search(Primitive):
             side = self._side_bump(ctx, geo, first.estimate, -direction, angle)
             if side is not None:
                 bumps.append(side)
-        estimate = combine(bumps, geo, ctx.config.nut_runner.rib_radius)
+        estimate = combine(bumps, geo, ctx.config.nut_runner)
         estimates = bumps
         lift(ctx, geo, ctx.config.nut_runner.approach)
         notes.last_sweep = None
@@ -132,9 +134,22 @@ class Bump:
     direction: FloatArray
     estimate: FloatArray
     socket_yaw: float = 0.0  # the socket's angle about the normal at contact (tool yaw + spindle)
+    rim: float = 0.0  # the rim's height above the believed head top at contact (m)
 
 
-def combine(bumps: list[Bump], geo: Geometry, rib_radius: float) -> FloatArray:
+def _rib_contact(bump: Bump, geo: Geometry, cfg: NutRunnerConfig, plane: FloatArray) -> RibContact:
+    """Return a bump as a rib contact in the fastener's plane, with which socket parts were at the head.
+
+    The ribs span the rim to the socket depth above it, the end plate the next plate thickness;
+    the head spans its protrusion below the believed top.
+    """
+    rim, depth = bump.rim, geo.socket_depth
+    ribs = rim < 0.0 and rim + depth > -geo.protrusion
+    plate = rim + depth < 0.0 and rim + depth + cfg.plate_thickness > -geo.protrusion
+    return RibContact((bump.sleeve - geo.head_top) @ plane, bump.socket_yaw, ribs, plate)
+
+
+def combine(bumps: list[Bump], geo: Geometry, cfg: NutRunnerConfig) -> FloatArray:
     """Return the head centre from the bumps: eq. 12 for one, else the rib-contact fit.
 
     The fit (primitives/contact/rib_contact.py) starts from the mean of the bumps' eq. 12
@@ -146,8 +161,9 @@ def combine(bumps: list[Bump], geo: Geometry, rib_radius: float) -> FloatArray:
     base = frame_from_normal(geo.normal)
     plane = base[:, :2]
     origin = geo.head_top
-    contacts = [RibContact((b.sleeve - origin) @ plane, b.socket_yaw) for b in bumps]
-    profile = SocketProfile(geo.socket_radius - rib_radius, rib_radius, geo.dims.s / 2, geo.yaw)
+    ring = geo.socket_radius - cfg.rib_radius
+    contacts = [_rib_contact(b, geo, cfg, plane) for b in bumps]
+    profile = SocketProfile(ring, cfg.rib_radius, geo.dims.s / 2, geo.yaw, ring + cfg.plate_reach)
     centre = fit_centre(contacts, profile, (mean - origin) @ plane)
     if float(np.linalg.norm(centre - (mean - origin) @ plane)) > FIT_AGREES:
         return mean
@@ -183,9 +199,11 @@ def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) 
             unit = rise / max(float(np.linalg.norm(rise)), 1e-9)
             estimate = reposition(sleeve, rise, geo.socket_radius, geo.head_radius)
             ahead = sleeve + (geo.socket_radius + geo.head_radius) * direction  # the head met head-on
-            if min(float(np.linalg.norm(e - geo.head_top)) for e in (estimate, ahead)) <= PLAUSIBLE:
+            near = min(float(np.linalg.norm(e - geo.head_top)) for e in (estimate, ahead)) <= PLAUSIBLE
+            if near and float(unit @ direction) < -OPPOSES:  # a flank met pushes back against the slide
+                rim = rim_height(ctx, geo)
                 met = _meet_again(ctx, start + (travelled - STEP) * direction, direction, orientation)
-                return Bump(met if met is not None else sleeve, unit, estimate, _socket_yaw(ctx, geo))
+                return Bump(met if met is not None else sleeve, unit, estimate, _socket_yaw(ctx, geo), rim)
             baseline.clear()  # something else (a neighbour, a cover edge): keep searching
             force = lateral_force(ctx)
         baseline.append(force)

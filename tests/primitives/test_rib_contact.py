@@ -1,5 +1,6 @@
 """The head centre from where the socket's ribs met its flanks (primitives/contact/rib_contact.py)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -16,20 +17,22 @@ def _profile(size: str, corner_yaw: float) -> SocketProfile:
     cfg = NutRunnerConfig()
     dims = hex_size(size)
     ring = (dims.s / 2 + cfg.rib_radius + cfg.socket_clearance) / math.cos(math.radians(15))
-    return SocketProfile(ring, cfg.rib_radius, dims.s / 2, corner_yaw)
+    return SocketProfile(ring, cfg.rib_radius, dims.s / 2, corner_yaw, ring + cfg.plate_reach)
 
 
-def _touching(head: np.ndarray, approach: float, socket_yaw: float, profile: SocketProfile) -> RibContact:
+def _touching(
+    head: np.ndarray, approach: float, socket_yaw: float, profile: SocketProfile, plate: bool = False
+) -> RibContact:
     """Return the contact where a sleeve coming from ``approach`` (rad) first meets the head."""
     u = np.array([math.cos(approach), math.sin(approach)])
     near, far = 0.0, 0.05  # bisection on the distance from the head centre: inside → gap < 0
     for _ in range(60):
         mid = 0.5 * (near + far)
-        if gap(head, RibContact(head + mid * u, socket_yaw), profile) < 0:
+        if gap(head, RibContact(head + mid * u, socket_yaw, not plate, plate), profile) < 0:
             near = mid
         else:
             far = mid
-    return RibContact(head + far * u, socket_yaw)
+    return RibContact(head + far * u, socket_yaw, not plate, plate)
 
 
 def test_hex_distance_is_zero_on_corners_and_flats_and_grows_outside() -> None:
@@ -61,8 +64,25 @@ def test_combine_keeps_eq12_where_the_contacts_do_not_agree_with_a_head() -> Non
     for approach in (0.0, 2.1, 4.2):
         c = _touching(head, approach, 0.0, profile)
         sleeve = np.array([c.sleeve[0], c.sleeve[1], 0.0])
-        bumps.append(Bump(sleeve, np.zeros(3), np.array([0.0025, 0.0012, 0.0]), 0.0))
-    assert combine(bumps, geo, cfg.rib_radius)[:2] == pytest.approx(head, abs=1e-5)
+        bumps.append(Bump(sleeve, np.zeros(3), np.array([0.0025, 0.0012, 0.0]), 0.0, rim=-0.001))
+    assert combine(bumps, geo, cfg)[:2] == pytest.approx(head, abs=1e-5)
     # three contacts no one head explains (one 3 mm off: a neighbour, a cable): eq. 12's mean stays
     far = Bump(bumps[1].sleeve + np.array([0.003, 0.0, 0.0]), np.zeros(3), bumps[1].estimate, 0.0)
-    assert combine([bumps[0], far, bumps[2]], geo, cfg.rib_radius) == pytest.approx([0.0025, 0.0012, 0.0])
+    assert combine([bumps[0], far, bumps[2]], geo, cfg) == pytest.approx([0.0025, 0.0012, 0.0])
+
+
+def test_a_low_mouth_meets_the_flank_with_the_end_plate_and_the_fit_knows_it() -> None:
+    dims = hex_size("M12")
+    cfg = NutRunnerConfig()
+    profile = _profile("M12", 0.4)
+    head = np.array([-0.001, 0.0025])
+    plate_only = [_touching(head, a, 0.1, profile, plate=True) for a in (0.5, 2.6, 4.4)]
+    for c in plate_only:  # the plate, wider than the ribs, touches while the ribs stand clear
+        assert gap(head, dataclasses.replace(c, ribs=True, plate=False), profile) > 0.0005
+    assert fit_centre(plate_only, profile, head + 0.003) == pytest.approx(head, abs=1e-6)
+    # search knows from the rim's height which part stood at the head: mouth on the cover → plate
+    geo = Geometry(np.zeros(3), np.array([0, 0, 1.0]), 0.4, dims, dims.k, dims.k - 0.001,
+                   profile.ring + cfg.rib_radius, 0.5 * (dims.s / 2 + dims.corner_radius))
+    bumps = [Bump(np.array([*c.sleeve, 0.0]), np.zeros(3), np.array([*head, 0.0]) + 0.002, 0.1,
+                  rim=-dims.k - 0.0005) for c in plate_only]
+    assert combine(bumps, geo, cfg)[:2] == pytest.approx(head, abs=1e-5)
