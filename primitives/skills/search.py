@@ -44,6 +44,8 @@ BUMP_SPEED = 0.005  # m/s: meeting a head's flank at 10 mm/s peaked at 80–100 
 FINE_STEP, FINE_SPEED = 0.0001, 0.003  # m and m/s of the slow second approach to a found bump
 FINE_BACK = 0.0015  # m short of the found bump where the slow approach starts
 FINE_SETTLE = 4  # slow steps of sliding (friction builds up from rest) before a rise counts
+ARC_BEYOND = 0.012  # m: the arcs reach this far past where the sleeve would touch the belief
+FREE_STEP, FREE_STEPS = 0.0005, 8  # m per step away from a leaned-on flank, and at most how many
 SIDE_ANGLES = (math.radians(60), math.radians(-60))
 SIDE_TRIES = 2  # stand points for a side bump, each farther out, before giving that side up
 PLAUSIBLE = 0.015  # m: a bump that puts the head farther than this from the belief is not the head
@@ -66,9 +68,14 @@ class Search(Primitive):
         notes = ctx.memory.of(reading.fastener_id)
         # slide on the cover, not hanging at the head's height, where a rib would meet its flank
         press(ctx, geo, reach=geo.protrusion + ctx.config.nut_runner.sleeve_travel)
+        _free(ctx, geo)
         here = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
         direction = self._direction(geo, here, notes.last_sweep)
         first = bump(ctx, geo, here, direction)
+        if first is None:  # the line passed the head by: arcs of growing radius about where it began
+            guard = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * ctx.config.contact.rise
+            slide(ctx, here, force_limit=guard)
+            first = arc_bump(ctx, geo, here)
         if first is None:
             lift(ctx, geo, ctx.config.nut_runner.approach)
             cleared = reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_evidence=None)
@@ -175,15 +182,39 @@ def combine(bumps: list[Bump], geo: Geometry, cfg: NutRunnerConfig) -> FloatArra
 
 def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) -> Bump | None:
     """Slide from ``start`` along ``direction`` until a sudden lateral force; return eq. 12's estimate."""
-    th = ctx.config.contact
     reach = 2 * (geo.socket_radius + geo.dims.corner_radius) + 0.01
+    points = [start + k * STEP * direction for k in range(1, int(reach / STEP) + 1)]
+    return _bump_along(ctx, geo, start, points)
+
+
+def arc_bump(ctx: Context, geo: Geometry, centre: FloatArray) -> Bump | None:
+    """Slide on arcs of growing radius about ``centre`` until the head is bumped (the paper's search).
+
+    Consecutive turns lie one sleeve radius plus a half head width apart: the region where the
+    sleeve touches the head is at least twice that wide, so no turn passes it by.
+    """
+    e1 = frame_from_normal(geo.normal)[:, 0]
+    e2 = np.cross(geo.normal, e1)
+    pitch = geo.socket_radius + geo.dims.s / 2
+    reach = geo.socket_radius + geo.dims.corner_radius + ARC_BEYOND
+    points, theta, radius = [], 0.0, STEP
+    while radius <= reach:
+        points.append(centre + radius * (math.cos(theta) * e1 + math.sin(theta) * e2))
+        theta += STEP / radius
+        radius = STEP + pitch * theta / (2 * math.pi)
+    return _bump_along(ctx, geo, centre, points)
+
+
+def _bump_along(ctx: Context, geo: Geometry, start: FloatArray, points: list[FloatArray]) -> Bump | None:
+    """Slide from ``start`` through ``points`` until a sudden lateral force pushes back; return the bump."""
+    th = ctx.config.contact
     baseline: list[FloatArray] = [lateral_force(ctx)]
-    travelled = 0.0
     orientation = ctx.backend.tool_pose().orientation
-    while travelled < reach:
-        travelled += STEP
+    previous = start
+    for point in points:
+        step = point - previous
+        direction = step / max(float(np.linalg.norm(step)), 1e-9)
         limit = float(np.linalg.norm(ctx.backend.wrench().force)) + 3 * th.rise
-        point = start + travelled * direction
         goal = Pose((float(point[0]), float(point[1]), float(point[2])), orientation)
         sleeve = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
         result, wrench = ctx.guard.touch(goal, limit, speed=BUMP_SPEED)
@@ -202,10 +233,12 @@ def bump(ctx: Context, geo: Geometry, start: FloatArray, direction: FloatArray) 
             near = min(float(np.linalg.norm(e - geo.head_top)) for e in (estimate, ahead)) <= PLAUSIBLE
             if near and float(unit @ direction) < -OPPOSES:  # a flank met pushes back against the slide
                 rim = rim_height(ctx, geo)
-                met = _meet_again(ctx, start + (travelled - STEP) * direction, direction, orientation)
+                met = _meet_again(ctx, previous, direction, orientation)
                 return Bump(met if met is not None else sleeve, unit, estimate, _socket_yaw(ctx, geo), rim)
             baseline.clear()  # something else (a neighbour, a cover edge): keep searching
             force = lateral_force(ctx)
+        if not result.stopped_by_force:
+            previous = point
         baseline.append(force)
     return None
 
@@ -241,6 +274,24 @@ def _meet_again(
             return met
         baseline.append(force)
     return None
+
+
+def _free(ctx: Context, geo: Geometry) -> None:
+    """Step the sleeve away from whatever it leans on (a flank it slid off) before searching.
+
+    A search that starts against the head cannot feel a bump: its baseline already holds the
+    contact. The lateral force on the sleeve points away from what pushes it.
+    """
+    th = ctx.config.contact
+    for _ in range(FREE_STEPS):
+        force = lateral_force(ctx)
+        size = float(np.linalg.norm(force))
+        if size < th.rise:
+            return
+        away = force - (force @ geo.normal) * geo.normal
+        here = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+        slide(ctx, here + FREE_STEP * away / max(float(np.linalg.norm(away)), 1e-9), force_limit=1e4)
+        ctx.backend.wait(0.01)
 
 
 def _socket_yaw(ctx: Context, geo: Geometry) -> float:
