@@ -88,6 +88,8 @@ class Search(Primitive):
             if side is not None:
                 bumps.append(side)
         estimate = combine(bumps, geo, ctx.config.nut_runner)
+        # the bumps were felt at the sleeve's height; the head top is where the located one was
+        estimate = estimate - float((estimate - geo.head_top) @ geo.normal) * geo.normal
         estimates = bumps
         lift(ctx, geo, ctx.config.nut_runner.approach)
         notes.last_sweep = None

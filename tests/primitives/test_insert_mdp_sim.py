@@ -1,0 +1,47 @@
+"""The contact MDP on PyBullet physics: insert, fumble, search and re-insert from estimates mm off (§IV.C)."""
+
+import numpy as np
+import pytest
+
+from api.bench.skill_trials import insert_trials, worlds
+from domain.frames import rotation_matrix
+from domain.geometry import Pose
+from primitives.robot_executor import RobotExecutor
+
+pytestmark = pytest.mark.slow
+
+
+def test_the_mdp_clamps_from_estimates_millimetres_off() -> None:
+    # bench insert's first three trials of seed 0: an M5 6.9 mm off and two M12s 7.9 and 4.6 mm off
+    trials = insert_trials(3, 0)
+    assert [round(t.offset_mm, 1) for t in trials] == [6.9, 7.9, 4.6]
+    assert all(t.succeeded for t in trials)
+
+
+def test_search_puts_the_head_within_half_a_millimetre_from_the_sleeve_on_the_cover() -> None:
+    world = worlds(1, 0)  # the generator owns the backend: closing it closes the physics
+    backend, ids = next(world)
+    try:
+        fid = ids[0]  # an M5 on the top cover
+        executor = RobotExecutor(backend)
+        obs = executor.initial_observation()
+        obs = obs.with_readings(*executor.execute("locate", (fid,), obs).readings)
+        reading = obs.fasteners[fid]
+        assert reading.pose is not None and reading.size == "M5"
+        rot = rotation_matrix(reading.pose.orientation)
+        # 12 mm off: beyond where the sleeve can rest on an M5 (10.2 mm), so it lands on the cover
+        off = np.asarray(reading.pose.position) + 0.012 * (0.6 * rot[:, 0] + 0.8 * rot[:, 1])
+        shifted = Pose((float(off[0]), float(off[1]), float(off[2])), reading.pose.orientation)
+        obs = obs.with_readings(reading.updated(pose=shifted))
+        obs = obs.with_readings(*executor.execute("insert", (fid,), obs).readings)
+        assert not backend.socket_coupled(fid)
+        out = executor.execute("search", (fid,), obs)
+        assert out.ok, out.reason
+        estimate = out.readings[0].force_estimate
+        assert estimate is not None
+        truth = backend.truth().fasteners[fid].pose
+        true_rot = rotation_matrix(truth.orientation)
+        error = true_rot.T @ (np.asarray(estimate.position) - np.asarray(truth.position))
+        assert float(np.hypot(error[0], error[1])) < 0.0005, (out.reason, error * 1000)
+    finally:
+        world.close()
