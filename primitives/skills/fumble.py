@@ -4,7 +4,10 @@ Like a person fumbling for the head: the sleeve keeps its axial position and
 slides along an Archimedean spiral (fine pitch near the start, where the socket
 can drop over the head) and then straight out; a sudden fall of the axial force
 ΔF_v ≤ −ΔF_v,th ends it, the sleeve is pressed down again, and the active probe
-decides between success and lost.
+decides between success and lost. A drop (or a step a caught rib blocks) far from
+the start is the rim sliding off the head's edge: the sleeve is set down clear of
+that flank first, so that neither the probe's turn nor its ±1 mm moves meet it
+(ribs and end plate against a flank peaked at 80–110 N), and search can slide back.
 """
 
 from __future__ import annotations
