@@ -24,7 +24,7 @@ from planner.run_record import ReplayExecutor, RunRecord
 from planner.template_store import TemplateStore, store_path
 from planner.trace import Trace
 from planner.trace_diff import Divergence, first_divergence
-from predicates.grounding import DEFAULT_MODE
+from predicates.grounding import DEFAULT_MODE, SOLO
 from predicates.grounding import grounder as predicate_grounder
 from sim.scenario import Scenario
 
@@ -53,7 +53,7 @@ def configuration_changes(
     changes = []
     if header.get("domain_sha256") not in (None, domain_hash()):
         changes.append("the PDDL domain changed since the record was made")
-    if header.get("grounding") == "neural":
+    if str(header.get("grounding") or "").removesuffix(SOLO) == "neural":
         now = shipped_models()
         for name, version in sorted((header.get("models") or {}).items()):
             if now.get(name) != version:

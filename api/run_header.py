@@ -15,6 +15,7 @@ from typing import Any
 from domain import domain_text
 from planner.replan_loop import LoopConfig
 from planner.retry_budget import RetryBudget
+from predicates.grounding import SOLO
 from predicates.model_card import WEIGHTS_DIR, ModelCard
 from sim.scenario import Scenario
 
@@ -44,8 +45,9 @@ def run_header(
         "scenario_spec": scenario.model_dump(mode="json"),
         "domain_sha256": domain_hash(),
         "grounding": grounding,
-        "models": shipped_models() if grounding == "neural" else {},
-        "model_versions": model_versions() if grounding == "neural" else {},
+        "models": shipped_models() if grounding.removesuffix(SOLO) == "neural" else {},
+        "model_versions": model_versions() if grounding.removesuffix(SOLO) == "neural" else {},
+        "cross_validation": not grounding.endswith(SOLO),
         "thresholds": dict(thresholds),
         "false_thresholds": dict(false_thresholds or {}),
         "engine": config.engine,

@@ -27,7 +27,7 @@ from planner.replan_loop import Grounder, LoopConfig, ReplanLoop, RunObserver
 from planner.run_record import RecordingExecutor, RunRecord
 from planner.template_store import TemplateStore, store_path
 from planner.trace import Trace
-from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY, TESTED_BY
+from predicates.grounding import DEFAULT_MODE, GROUNDINGS, SENSED_BY, SOLO, TESTED_BY
 from predicates.grounding import grounder as predicate_grounder
 from primitives.robot_executor import RobotExecutor
 from primitives.skill_models import SkillModels
@@ -104,7 +104,7 @@ def replan_loop(
         templates = TemplateStore(store_path(model.text, config.engine))
     return ReplanLoop(
         executor, chosen, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop,
-        templates=templates, tested_by=TESTED_BY,
+        templates=templates, tested_by=getattr(chosen, "tested_by", TESTED_BY),
     )
 
 
@@ -124,8 +124,11 @@ def pack_drawing(scenario: Scenario) -> dict[str, object]:
 
 
 def skill_models(mode: str = DEFAULT_MODE) -> SkillModels:
-    """Return what the skills judge their sensor data with on the groundings of ``mode``."""
-    if mode == "neural":
+    """Return what the skills judge their sensor data with on the groundings of ``mode``.
+
+    A "-solo" mode's skills are its base mode's: cross-validation is the groundings' business.
+    """
+    if mode.removesuffix(SOLO) == "neural":
         from predicates.detector.neural_detector import load_fastener_detector  # torch only when asked
         from predicates.thread.thread_net import load_thread_net
 

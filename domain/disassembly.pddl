@@ -6,7 +6,9 @@
 ; installed classical engine reads: STRIPS, typing, negative preconditions.
 ;
 ; The socket path (screws, and torqued nuts with a deep socket):  locate ->
-; mate -> insert -> (probe | fumble | search -> re-insert) -> unfasten -> deposit.
+; mate -> insert -> (probe | fumble | search -> re-insert) -> unfasten -> deposit;
+; a socket whose descent met something over the head withdraws (the target is
+; no longer known clear) and the head is looked at, or pushed clear, again.
 ; The tool works on one fastener at a time: mate/explore commit it, deposit
 ; or retract free it, and only an idle tool may locate, push or be changed.
 ; The finger path (nuts within the fingers' torque): locate -> explore -> grasp
@@ -99,31 +101,31 @@
 
   (:action insert
     :parameters (?s - fastener)
-    :precondition (and (committed ?s) (aimed ?s) (not (engaged ?s))
+    :precondition (and (committed ?s) (aimed ?s) (target-clear ?s) (not (engaged ?s))
                        (not (repositioned ?s)) (not (needs-person ?s)))
     :effect (and (engaged ?s) (clamped ?s) (secured ?s)))
 
   ; sensing: the active +-x/+-y probe decides the contact state when it is unknown
   (:action probe
     :parameters (?s - fastener)
-    :precondition (and (committed ?s) (engaged ?s) (not (clamped ?s))
+    :precondition (and (committed ?s) (engaged ?s) (target-clear ?s) (not (clamped ?s))
                        (not (part-clamped ?s)) (not (lost ?s)) (not (needs-person ?s)))
     :effect (and (clamped ?s) (secured ?s)))
 
   (:action fumble
     :parameters (?s - fastener)
-    :precondition (and (committed ?s) (engaged ?s) (part-clamped ?s)
+    :precondition (and (committed ?s) (engaged ?s) (part-clamped ?s) (target-clear ?s)
                        (not (needs-person ?s)))
     :effect (and (not (part-clamped ?s)) (clamped ?s) (secured ?s)))
 
   (:action search
     :parameters (?s - fastener)
-    :precondition (and (committed ?s) (engaged ?s) (lost ?s) (not (needs-person ?s)))
+    :precondition (and (committed ?s) (engaged ?s) (lost ?s) (target-clear ?s) (not (needs-person ?s)))
     :effect (and (not (lost ?s)) (not (engaged ?s)) (repositioned ?s)))
 
   (:action re-insert
     :parameters (?s - fastener)
-    :precondition (and (committed ?s) (repositioned ?s) (not (needs-person ?s)))
+    :precondition (and (committed ?s) (repositioned ?s) (target-clear ?s) (not (needs-person ?s)))
     :effect (and (not (repositioned ?s)) (engaged ?s) (clamped ?s) (secured ?s)))
 
   ; sensing: tactile exploration of the nut with the fingertips (Algorithm 1)
@@ -155,6 +157,15 @@
   (:action retract
     :parameters (?f - fastener)
     :precondition (and (committed ?f) (needs-person ?f) (hand-empty))
+    :effect (and (not (committed ?f)) (tool-idle) (not (aimed ?f)) (not (engaged ?f))
+                 (not (secured ?f)) (not (clamped ?f)) (not (part-clamped ?f)) (not (lost ?f))
+                 (not (repositioned ?f)) (not (grasped ?f))))
+
+  ; back the socket off a head whose touch says (or may say) something lies over it, to clear
+  ; that and look again; every contact action above needs the target clear
+  (:action withdraw
+    :parameters (?f - fastener)
+    :precondition (and (committed ?f) (hand-empty) (not (target-clear ?f)) (not (needs-person ?f)))
     :effect (and (not (committed ?f)) (tool-idle) (not (aimed ?f)) (not (engaged ?f))
                  (not (secured ?f)) (not (clamped ?f)) (not (part-clamped ?f)) (not (lost ?f))
                  (not (repositioned ?f)) (not (grasped ?f))))

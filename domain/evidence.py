@@ -40,6 +40,23 @@ class ContactEvidence:
     window_fy: tuple[float, ...] = ()
 
 
+@dataclass(frozen=True)
+class ApproachEvidence:
+    """Where the socket's guarded descent onto a located head came to rest: target-clear by touch.
+
+    The descent stops when the sleeve force reaches its contact threshold (a few newtons), so it
+    feels whatever lies over the head before pressing on it. ``rim_offset`` is the sleeve rim's
+    height at that contact above the located head top (m, along the head normal): at or below
+    the top the rim reached the head (or the cover beside it) and nothing lay over the rim's
+    circle; well above it the rim stood on something over the head. ``pose_std`` is the located
+    pose's 1σ (m), ``protrusion`` the head's height above its cover (m).
+    """
+
+    rim_offset: float
+    pose_std: float
+    protrusion: float
+
+
 #: Side (cells) of the square crop of :class:`ClearanceEvidence`, and its metric half-width (m).
 CLEARANCE_CROP = 32
 CLEARANCE_HALF_WIDTH = 0.024

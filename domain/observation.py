@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from types import MappingProxyType
 
-from domain.evidence import ClearanceEvidence, ContactEvidence
+from domain.evidence import ApproachEvidence, ClearanceEvidence, ContactEvidence
 from domain.geometry import Pose
 from domain.robot_backend import ToolName
 
@@ -61,6 +61,8 @@ class FastenerReading:
     aim_error_mm: float | None = None
     sleeve_force: float | None = None
     contact_evidence: ContactEvidence | None = None  # the probe's measurements at the last contact
+    # where the socket's last guarded descent onto the located head met something (until a push)
+    approach_evidence: ApproachEvidence | None = None
     force_estimate: Pose | None = None
     explored_std_mm: float | None = None
     grasp_prob: float | None = None

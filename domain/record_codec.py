@@ -16,7 +16,7 @@ from enum import Enum
 from typing import Any
 
 from domain.errors import RecordError
-from domain.evidence import ClearanceEvidence, ContactEvidence
+from domain.evidence import ApproachEvidence, ClearanceEvidence, ContactEvidence
 from domain.geometry import Pose
 from domain.observation import ContactState, FastenerKind, FastenerReading, Fault, Observation, ToolReading
 from domain.outcome import Outcome, OutcomeStatus, Telemetry
@@ -31,6 +31,7 @@ RECORD_TYPES: dict[str, type[Any]] = {
     "Pose": Pose,
     "ContactEvidence": ContactEvidence,
     "ClearanceEvidence": ClearanceEvidence,
+    "ApproachEvidence": ApproachEvidence,
 }
 #: Every enumeration a record may hold, by name.
 RECORD_ENUMS: dict[str, type[Enum]] = {

@@ -71,6 +71,9 @@ class Belief:
     source: str = ""  # the grounding that gave it, when not a plain reading (e.g. "contact-rule v1")
     # what that grounding said per class (e.g. (("success", 0.62), ("part", 0.30), ("lost", 0.08)))
     probabilities: tuple[tuple[str, float], ...] = ()
+    # two modalities decided the fact and said opposite things (predicates/cross_validation.py):
+    # who said what; the belief is then held unknown until a sensing action decides it again
+    disagreement: str = ""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.confidence <= 1.0:

@@ -5,9 +5,11 @@ sensing action is cleared too (``sensed_by``), so the planner plans a sensing
 action instead of acting on a guess. Once that sensing action has looked again
 without deciding a fact (its knowledge fact is *exhausted*), a further look would
 tell no more: the knowledge fact stays, and a fact with an action that tests it by
-acting (``tested_by``: push for obstructs) is assumed instead, as a sensing action's
+acting (``tested_by``: push for obstructs; where the groundings cross-validate, the
+socket's guarded descent for target-clear) is assumed instead, as a sensing action's
 effects are, so that the test gets planned and its outcome re-grounded. Nothing is
-assumed of a fact without such a test: target-clear stays false, never clear.
+assumed of a fact without such a test: without the touch, target-clear stays false, never
+clear.
 """
 
 from __future__ import annotations
@@ -87,11 +89,14 @@ def initial_facts(
     """Return the facts true in the planning problem: known-true facts minus unknown knowledge.
 
     An unknown fact whose knowledge fact is in ``exhausted`` leaves it true; if its predicate is
-    in ``tested_by``, the fact itself is assumed true (the module docstring says why).
+    in ``tested_by``, the fact itself is assumed true (the module docstring says why). ``tested_by``
+    is in order of precedence: of one fastener's facts that could be assumed, only those of the
+    first predicate are, so that one test is planned at a time (a named obstacle is pushed before
+    the socket feels for what the image could not decide).
     """
     true, unknown = state.known_and_unknown()
     sensing: list[Fact] = []
-    assumed: list[Fact] = []
+    testable: dict[str, list[Fact]] = {}
     for fact in unknown:
         if (k := sensed_by.get(fact.predicate)) is None:
             continue
@@ -99,9 +104,16 @@ def initial_facts(
         if knowledge not in exhausted:
             sensing.append(knowledge)
         elif fact.predicate in tested_by:
-            assumed.append(fact)
+            testable.setdefault(fact.args[-1], []).append(fact)
     facts = true.difference(sensing) if sensing else true
-    return facts.union(assumed) if assumed else facts
+    if not testable:
+        return facts
+    rank = {p: k for k, p in enumerate(tested_by)}
+    assumed: list[Fact] = []
+    for candidates in testable.values():
+        first = min(rank[f.predicate] for f in candidates)
+        assumed.extend(f for f in candidates if rank[f.predicate] == first)
+    return facts.union(assumed)
 
 
 def pack_objects(state: State) -> dict[str, str]:

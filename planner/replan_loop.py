@@ -24,9 +24,10 @@ from planner.engines import DEFAULT_ENGINE
 from planner.pack_planner import PackPlan, PackPlanner, Signature, Template
 from planner.problem_builder import DomainModel
 from planner.retry_budget import BudgetLedger, RetryBudget
-from planner.step_record import belief_text, effect_checks, fact_beliefs, why_of
+from planner.step_record import SENSING_ACTIONS, belief_text, effect_checks, fact_beliefs, why_of
 from planner.trace import (
     EffectCheck,
+    FactBelief,
     FastenerOutcome,
     FastenerResult,
     RunStatus,
@@ -332,28 +333,58 @@ class ReplanLoop:
         trace.handed_over = sum(r.outcome is FastenerOutcome.HANDED_OVER for r in results)
         trace.sim_seconds = sum(s.sim_seconds for s in trace.steps)
         trace.misjudgments = len(misjudgments(trace.steps))
+        trace.disagreements = len(disagreements(trace.steps))
+        trace.sensing_actions = sum(
+            1 for s in trace.steps if s.action and s.action.strip("()").split()[0] in SENSING_ACTIONS
+        )
         trace.wall_seconds = wall
 
 
 def misjudgments(steps: Sequence[TraceStep]) -> list[tuple[int, str]]:
     """Return (step, fact) for each grounded fact the next step's grounding contradicted.
 
-    A fact counts when a model or rule decided it as known at one step, the next step's grounding
-    knows the opposite, and the action dispatched between them does not have it among its effects
-    (so the world was not meant to change it): the earlier grounding misjudged it.
+    A fact counts when a model or rule decided it as known at one step and the next step's
+    grounding knows the opposite, or holds it in disagreement (another modality said the
+    opposite, predicates/cross_validation.py), while the action dispatched between them was not
+    meant to change it: it is not among the action's effects, unless the action only senses (a
+    sensing action's effects are what it will find out, not changes it makes). A fastener that
+    the action finished (removed or handed over) leaves its facts without contradicting them.
     """
     found = []
     for before, after in zip(steps, steps[1:], strict=False):
-        effects = {c.fact for c in before.expected}
+        name = before.action.strip("()").split()[0] if before.action else ""
+        effects = set() if name in SENSING_ACTIONS else {c.fact for c in before.expected}
         now = {b.fact: b for b in after.state}
         for belief in before.state:
             if not (belief.source and belief.known) or belief.fact in effects:
                 continue
+            if _finished(now, belief.fact):
+                continue
             later = now.get(belief.fact)
-            contradicted = later.known and later.value != belief.value if later else belief.value
+            if later is None:
+                contradicted = belief.value
+            else:
+                contradicted = bool(later.disagreement) or (later.known and later.value != belief.value)
             if contradicted:
                 found.append((before.index, belief.fact))
     return found
+
+
+def disagreements(steps: Sequence[TraceStep]) -> list[tuple[int, str, str]]:
+    """Return (step, fact, who said what) for each disagreement of two modalities, when it began."""
+    found = []
+    held: set[str] = set()
+    for step in steps:
+        now = {b.fact: b.disagreement for b in step.state if b.disagreement}
+        found += [(step.index, fact, text) for fact, text in sorted(now.items()) if fact not in held]
+        held = set(now)
+    return found
+
+
+def _finished(state: Mapping[str, FactBelief], fact: str) -> bool:
+    """Return whether the fastener a fact is about is done (removed or handed over) in ``state``."""
+    fastener = fact.strip("()").split()[-1]
+    return any(f"({p} {fastener})" in state for p in ("done", "removed", "handed-over"))
 
 
 def why_of_done() -> Why:

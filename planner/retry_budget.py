@@ -20,6 +20,7 @@ DEFAULT_PER_ACTION: Mapping[str, int] = {
     "unfasten": 3,
     "deposit": 3,
     "retract": 3,
+    "withdraw": 3,
     "hand-over": 3,
     "change-tool": 6,
 }

@@ -11,6 +11,10 @@ from planner.strips_model import GroundEffects, StripsModel
 from planner.tool_groups import tool_groups
 from planner.trace import EffectCheck, FactBelief, PreconditionSeen, TraceStep, Why
 
+#: the domain's sensing actions: their effects are what they will have found out (optimistic), not
+#: changes they make to the world
+SENSING_ACTIONS = frozenset({"locate", "probe", "explore"})
+
 
 def fact_beliefs(state: State) -> list[FactBelief]:
     """Return the grounded facts of a state with their confidences, sorted."""
@@ -22,6 +26,7 @@ def fact_beliefs(state: State) -> list[FactBelief]:
             known=state.is_known(f),
             source=b.source,
             probabilities=dict(b.probabilities),
+            disagreement=b.disagreement,
         )
         for f, b in sorted(state.beliefs.items())
     ]
@@ -76,7 +81,7 @@ def why_of(
     chain = causal_chain(model, list(plan) or [action], start, goals)
     unknown = sorted(f for f in state.unknown_facts() if set(f.args) & set(action.args))
     tests = set((tested_by or {}).values())
-    sensing = action.name in set(sensed_by.values()) | {"locate", "probe", "explore"} | tests
+    sensing = action.name in set(sensed_by.values()) | SENSING_ACTIONS | tests
     needed = [belief_text(state, f) for f in unknown] if sensing else []
     summary = f"{action} serves {', '.join(serves) or 'the tool for the next fastener'}"
     if len(chain) > 1:

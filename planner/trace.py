@@ -50,6 +50,8 @@ class FactBelief(_Frozen):
     known: bool
     source: str = ""
     probabilities: dict[str, float] = {}  # the grounding's class probabilities behind the value
+    # two modalities decided the fact and said opposite things: who said what (held unknown)
+    disagreement: str = ""
 
 
 class PreconditionSeen(_Frozen):
@@ -156,9 +158,13 @@ class Trace(BaseModel):
     removed: int = 0
     handed_over: int = 0
     replans: int = 0
-    # facts a model or rule grounded as known that the next step's grounding contradicted although
-    # the action between did not set them (He et al. 2025's "perception misjudgments")
+    # facts a model or rule grounded as known that the next step's grounding contradicted (knew the
+    # opposite, or held in disagreement) although the action between did not set them: He et al.
+    # 2025's "perception misjudgments" (planner/replan_loop.py misjudgments)
     misjudgments: int = 0
+    # facts held unknown because two modalities decided them and disagreed (each counted when it began)
+    disagreements: int = 0
+    sensing_actions: int = 0  # locate, probe and explore dispatched
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
     message: str = ""

@@ -18,6 +18,7 @@ without deciding it (the planner then assumes the fact, so that the test gets pl
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from itertools import product
@@ -30,6 +31,7 @@ from predicates.clearance.clearance_classifier import CachedClearance, Clearance
 from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.contact.contact_classifier import CachedContact, ContactClassifier
 from predicates.contact.contact_rule import ContactRule
+from predicates.cross_validation import Opinion, TouchRule, cross_checked
 
 GroundingFn = Callable[[Observation, tuple[str, ...]], Belief]
 
@@ -57,6 +59,7 @@ class Grounding:
     sensed_by: str | None = None
     false_threshold: float | None = None
     tested_by: str | None = None
+    test_rank: int = 0  # of one fastener's facts to test by acting, the lowest rank's are tested first
 
     def needs(self, value: bool) -> float:
         """Return the confidence an answer ``value`` needs to be known."""
@@ -105,34 +108,52 @@ def _secured(classifier: ContactClassifier) -> GroundingFn:
     return ground
 
 
-def _clear(classifier: ClearanceClassifier) -> GroundingFn:
-    """Ground target-clear from the camera's crop; a reading without one keeps its ``clear_prob``."""
+def _clear(classifier: ClearanceClassifier, touch: TouchRule | None = None) -> GroundingFn:
+    """Ground target-clear from the camera's crop, cross-checked with the socket's touch when it has one.
+
+    A reading without a crop keeps its ``clear_prob``. The touch (:class:`TouchRule`) is where the
+    socket's guarded descent came to rest over the located head; the two combine as
+    :func:`~predicates.cross_validation.cross_checked` says, the touch being the newer.
+    """
     source = f"{classifier.name} v{classifier.version}"
 
-    def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
-        reading = _reading(obs, args)
+    def image(reading: FastenerReading) -> Belief:
         if reading.clearance_evidence is None:
             return _probability(reading.clear_prob)
         p = classifier.clear_probability(reading.clearance_evidence)
         said = (("clear", round(p, 4)), ("obstructed", round(1.0 - p, 4)))
         return Belief(p >= 0.5, max(p, 1.0 - p), source, said)
 
+    def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
+        reading = _reading(obs, args)
+        seen = image(reading)
+        felt = touch.clear(reading.approach_evidence) if touch is not None else None
+        if felt is None:
+            return seen
+        return cross_checked(
+            Opinion("image", seen), Opinion("touch", felt), classifier.clear_threshold, DEFAULT_THRESHOLD,
+            words=("clear", "obstructed"),
+        )
+
     return ground
 
 
-def _obstructs(classifier: ClearanceClassifier) -> GroundingFn:
-    """Ground obstructs(o, f): the obstacle is named by locate, whether it lies over f by the crop."""
-    clear = _clear(classifier)
+def _obstructs(classifier: ClearanceClassifier, touch: TouchRule | None = None) -> GroundingFn:
+    """Ground obstructs(o, f): the obstacle named by locate (or the touch) lies over f.
+
+    Whether it does is what target-clear says of f (the crop, cross-checked with the touch).
+    """
+    clear = _clear(classifier, touch)
 
     def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
         reading = obs.fasteners[args[1]]
         p = reading.obstacle_probs.get(args[0])
         if p is None:
             return FALSE
-        if reading.clearance_evidence is None:
+        if reading.clearance_evidence is None and reading.approach_evidence is None:
             return _probability(p)
         belief = clear(obs, args[1:])
-        return Belief(not belief.value, belief.confidence, belief.source, belief.probabilities)
+        return dataclasses.replace(belief, value=not belief.value)
 
     return ground
 
@@ -158,7 +179,9 @@ def _grasped(obs: Observation, args: tuple[str, ...]) -> Belief:
 
 
 def groundings(
-    contact: ContactClassifier, clearance: ClearanceClassifier | None = None
+    contact: ContactClassifier,
+    clearance: ClearanceClassifier | None = None,
+    touch: TouchRule | None = None,
 ) -> dict[str, Grounding]:
     """Return the registry with the contact state grounded by ``contact``, target-clear by ``clearance``.
 
@@ -167,6 +190,12 @@ def groundings(
     needs what any fact needs, since it only sends the planner to push. obstructs is grounded
     from the same crop: its false answer says what target-clear's clear one says and needs the
     same confidence, and an undecided obstructs is tested by push once locate has looked twice.
+    
+    With a ``touch`` (cross-validation, docs/cross-validation.md) target-clear and obstructs are
+    cross-checked with where the socket's guarded descent came to rest, and an undecided
+    target-clear is tested by that descent (insert) once locate has looked twice: the descent
+    stops on the first few newtons, so it feels a cable before pressing on it. Without one,
+    nothing tests it: it stays unknown, and the fastener is handed over.
     """
     clearance = clearance or CachedClearance(ClearanceRule())
     return {
@@ -182,11 +211,12 @@ def groundings(
             lambda o, a: _flag((s := _reading(o, a).pose_std_mm) is not None and s <= POSE_STD_MM)
         ),
         "target-clear": Grounding(
-            _clear(clearance), threshold=clearance.clear_threshold, sensed_by="located",
-            false_threshold=DEFAULT_THRESHOLD,
+            _clear(clearance, touch), threshold=clearance.clear_threshold, sensed_by="located",
+            false_threshold=DEFAULT_THRESHOLD, tested_by="insert" if touch is not None else None,
+            test_rank=1,
         ),
         "obstructs": Grounding(
-            _obstructs(clearance), ("obstacle", "fastener"), sensed_by="located",
+            _obstructs(clearance, touch), ("obstacle", "fastener"), sensed_by="located",
             false_threshold=clearance.clear_threshold, tested_by="push",
         ),
         "aimed": Grounding(_aimed),
@@ -216,13 +246,14 @@ def groundings(
     }
 
 
-GROUNDING_MODES = ("geometric", "neural")
+#: a mode's "-solo" twin grounds every fact from one modality (no cross-validation): the baseline
+SOLO = "-solo"
+GROUNDING_MODES = ("geometric", "neural", f"geometric{SOLO}", f"neural{SOLO}")
 DEFAULT_MODE = "neural"
 
-GROUNDINGS = groundings(CachedContact(ContactRule()), CachedClearance(ClearanceRule()))
+GROUNDINGS = groundings(CachedContact(ContactRule()), CachedClearance(ClearanceRule()), TouchRule())
 TOOLS = tuple(TOOL_RACK)
 SENSED_BY: dict[str, str] = {name: g.sensed_by for name, g in GROUNDINGS.items() if g.sensed_by}
-TESTED_BY: dict[str, str] = {name: g.tested_by for name, g in GROUNDINGS.items() if g.tested_by}
 THRESHOLDS: dict[str, float] = {name: g.threshold for name, g in GROUNDINGS.items()}
 
 
@@ -234,7 +265,7 @@ def _arguments(obs: Observation, signature: tuple[str, ...]) -> Iterator[tuple[s
 def contact_classifier(mode: str) -> ContactClassifier:
     """Return the contact-state grounding of ``mode`` (the neural one loads its shipped weights)."""
     lookup({m: m for m in GROUNDING_MODES}, mode, "grounding mode")
-    if mode == "geometric":
+    if mode.removesuffix(SOLO) == "geometric":
         return CachedContact(ContactRule())
     from predicates.contact.contact_net import load_contact_net  # torch loads only when asked
 
@@ -244,7 +275,7 @@ def contact_classifier(mode: str) -> ContactClassifier:
 def clearance_classifier(mode: str) -> ClearanceClassifier:
     """Return the target-clear grounding of ``mode`` (the neural one loads its shipped weights)."""
     lookup({m: m for m in GROUNDING_MODES}, mode, "grounding mode")
-    if mode == "geometric":
+    if mode.removesuffix(SOLO) == "geometric":
         return CachedClearance(ClearanceRule())
     from predicates.clearance.clearance_net import load_clearance_net  # torch loads only when asked
 
@@ -260,6 +291,10 @@ class Grounder:
         self.false_thresholds = {
             name: g.false_threshold for name, g in registry.items() if g.false_threshold is not None
         }
+        # in order of precedence (problem_builder.initial_facts): a push settles what lies over a head
+        # before the socket's touch is asked to
+        tested = sorted((g.test_rank, name) for name, g in registry.items() if g.tested_by)
+        self.tested_by = {name: registry[name].tested_by or "" for _, name in tested}
 
     def __call__(self, obs: Observation) -> State:
         """Ground every predicate; keep the facts that are true or unknown."""
@@ -274,8 +309,14 @@ class Grounder:
 
 
 def grounder(mode: str = DEFAULT_MODE) -> Grounder:
-    """Return the grounder of ``mode``: ``geometric`` (hand-set rules) or ``neural`` (torch models)."""
-    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode)))
+    """Return the grounder of ``mode``: ``geometric`` (hand-set rules) or ``neural`` (torch models).
+
+    Both cross-validate where two modalities speak of one fact; ``geometric-solo`` and
+    ``neural-solo`` do not (each fact from its one modality, the ablation of docs/cross-validation.md).
+    """
+    touch = None if mode.endswith(SOLO) else TouchRule()
+    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode), touch))
 
 
 ground = Grounder(GROUNDINGS)
+TESTED_BY: dict[str, str] = ground.tested_by  # in order of precedence

@@ -67,6 +67,7 @@ SKILL_LIMITS: Mapping[str, SkillLimit] = MappingProxyType({
     ),
     "deposit": FREE,
     "retract": FREE,
+    "withdraw": FREE,
     "hand-over": FREE,
 })
 

@@ -35,6 +35,7 @@ from primitives.skills.reinsert import ReInsert
 from primitives.skills.retract import Retract
 from primitives.skills.search import Search
 from primitives.skills.unfasten import Unfasten
+from primitives.skills.withdraw import Withdraw
 
 PRIMITIVES: Mapping[str, type[Primitive]] = MappingProxyType(
     {
@@ -52,12 +53,13 @@ PRIMITIVES: Mapping[str, type[Primitive]] = MappingProxyType(
         "unfasten": Unfasten,
         "deposit": Deposit,
         "retract": Retract,
+        "withdraw": Withdraw,
         "hand-over": HandOver,
     }
 )
 
 COMMITS = frozenset({"mate", "explore"})
-RELEASES = frozenset({"deposit", "retract"})
+RELEASES = frozenset({"deposit", "retract", "withdraw"})
 
 
 class RobotExecutor:

@@ -561,8 +561,9 @@ class PyBulletBackend:
     # -- ground truth and lifetime (SimControl, not RobotBackend) --------------------------------------
     def truth(self) -> WorldTruth:
         """Return the ground truth of the world, for tests and benchmarks only."""
+        coupled = self._coupling.fastener
         return world_truth(self.world, self.time(), self._tool, self.tool_pose(), self._runner.size.name,
-                           self._holding)
+                           self._holding, None if coupled is None else coupled.spec.id)
 
     def socket_coupled(self, fastener_id: str) -> bool:
         """Return whether the socket is locked onto ``fastener_id``'s head (ground truth, benchmarks only)."""

@@ -53,6 +53,7 @@ class WorldTruth:
     socket_size: str
     holding: str | None
     in_bin: tuple[str, ...] = field(default=())
+    coupled: str | None = None  # the fastener the socket is locked onto (its head turns with it)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fasteners", MappingProxyType(dict(self.fasteners)))
@@ -60,14 +61,14 @@ class WorldTruth:
 
 
 def world_truth(world: World, time: float, tool: ToolName, tool_pose: Pose, socket: str,
-                holding: str | None) -> WorldTruth:
+                holding: str | None, coupled: str | None = None) -> WorldTruth:
     """Read the truth of every fastener and obstacle from the physics client."""
     client = world.client
     obstacles = {k: Pose(*map(tuple, client.getBasePositionAndOrientation(b)))
                  for k, b in world.obstacles.items()}
     fasteners = {k: _fastener_truth(world, f) for k, f in world.fasteners.items()}
     in_bin = tuple(k for k, f in fasteners.items() if f.state is ThreadState.IN_BIN)
-    return WorldTruth(time, fasteners, obstacles, tool, tool_pose, socket, holding, in_bin)
+    return WorldTruth(time, fasteners, obstacles, tool, tool_pose, socket, holding, in_bin, coupled)
 
 
 def _fastener_truth(world: World, f: ThreadedFastener) -> FastenerTruth:

@@ -27,6 +27,7 @@ PHASE_OF_ACTION = {
     "deposit": UNFASTEN,
     "change-tool": OTHER,
     "retract": OTHER,
+    "withdraw": EXPLORE,
     "hand-over": OTHER,
 }
 REPORTED_CLASSES = (

@@ -8,6 +8,7 @@ success / part / lost ground clamped, part-clamped and lost.
 
 from __future__ import annotations
 
+from domain.evidence import ApproachEvidence, ContactEvidence
 from domain.observation import ContactState, FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
@@ -22,6 +23,10 @@ from primitives.contact.sleeve_contact import (
     sample_window,
 )
 from primitives.primitive import Context, Primitive
+
+# m: a rim that came to rest this far above the located head top stood on something lying over the
+# head (a part-clamp's rim rests on the top itself, within the located height's ~1 mm)
+OVER_HEAD = 0.002
 
 
 class Insert(Primitive):
@@ -56,5 +61,20 @@ def insert_at(ctx: Context, reading: FastenerReading, geo: Geometry, centre: obj
     reason = f"eq. 7: {state}; {probe_summary(evidence)}; C_c={window.c_c:.1f} C_s={window.c_s:.1f}"
     if state is ContactState.INIT and window.mean_fz < 1.0:
         reason += "; force fell off during the window"
-    measured = contact_reading(reading, ctx, evidence)
-    return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(measured,))
+    measured = contact_reading(reading, ctx, evidence).updated(approach_evidence=approach(reading, evidence))
+    if evidence.rim_offset < OVER_HEAD:
+        return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(measured,))
+    # the rim stood on something over the head: name it, as locate names what its crop suspects,
+    # so that obstructs can be grounded of it and a push planned (the grounding decides)
+    obstacle = f"obstacle-{reading.fastener_id}"
+    ctx.memory.obstacles[obstacle] = reading.fastener_id
+    named = measured.updated(obstacle_probs={**measured.obstacle_probs, obstacle: 0.97})
+    reason += f"; the rim stopped {evidence.rim_offset * 1000:.1f} mm above the located head top"
+    seen = tuple(sorted(ctx.memory.obstacles))
+    return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(named,), obstacles=seen)
+
+
+def approach(reading: FastenerReading, evidence: ContactEvidence) -> ApproachEvidence:
+    """Return what the guarded descent told of the space over the head (target-clear by touch)."""
+    std = (reading.pose_std_mm or 0.0) / 1000.0
+    return ApproachEvidence(evidence.rim_offset, std, evidence.protrusion)

@@ -82,7 +82,10 @@ class Push(Primitive):
                 break
         if outcome is None:
             # no view of the head here: drop the old crop, which showed the obstacle still over it
-            cleared = reading.updated(clear_prob=0.9, obstacle_probs={obstacle: 0.1}, clearance_evidence=None)
+            cleared = reading.updated(
+                clear_prob=0.9, obstacle_probs={obstacle: 0.1}, clearance_evidence=None,
+                approach_evidence=None,
+            )
             return Outcome(
                 OutcomeStatus.SUCCEEDED, reason="nothing over the fastener any more", readings=(cleared,)
             )
@@ -92,10 +95,12 @@ class Push(Primitive):
             and outcome.readings[0].clear_prob < 0.5
         ):
             ctx.memory.obstacles[obstacle] = fid
+        # what the socket's descent felt lay where the push has just moved things: it no longer holds
+        moved = tuple(r.updated(approach_evidence=None) for r in outcome.readings)
         return Outcome(
             outcome.status,
             reason=f"pushed {obstacle} ({strokes} stroke{'s' if strokes > 1 else ''}); {outcome.reason}",
-            readings=outcome.readings,
+            readings=moved,
             obstacles=tuple(sorted(ctx.memory.obstacles)),
         )
 

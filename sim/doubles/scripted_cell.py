@@ -64,6 +64,7 @@ DURATION_S = {
     "unfasten": 4.0,
     "deposit": 2.0,
     "retract": 0.8,
+    "withdraw": 0.8,
     "hand-over": 0.5,
 }
 
@@ -123,6 +124,7 @@ class ScriptedCell:
             "unfasten": self._unfasten,
             "deposit": self._deposit,
             "retract": self._retract,
+            "withdraw": self._retract,
             "hand-over": self._hand_over,
         }
 

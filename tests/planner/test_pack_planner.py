@@ -52,7 +52,7 @@ def test_one_tool_change_per_tool_group(model):
 
 
 def test_fastener_the_tool_is_committed_to_comes_first(model):
-    state = pack(3, ["(located f1)", "(aimed f1)", "(committed f1)"])
+    state = pack(3, ["(located f1)", "(target-clear f1)", "(aimed f1)", "(committed f1)"])
     state = State(state.fasteners, (), {f: b for f, b in state.beliefs.items() if f != Fact("tool-idle")})
     plan = PackPlanner(model, SENSED_BY).plan(state).plan
     assert names(plan)[:3] == ["(insert f1)", "(unfasten f1)", "(deposit f1)"]
@@ -68,7 +68,7 @@ def test_unknown_target_clear_plans_locate_again(model):
 
 
 def test_unknown_contact_state_plans_the_probe(model):
-    base = pack(1, ["(located f0)", "(aimed f0)", "(committed f0)", "(engaged f0)"])
+    base = pack(1, ["(located f0)", "(target-clear f0)", "(aimed f0)", "(committed f0)", "(engaged f0)"])
     beliefs = {f: b for f, b in base.beliefs.items() if f != Fact("tool-idle")}
     beliefs[Fact("part-clamped", ("f0",))] = Belief(True, 0.55)
     plan = PackPlanner(model, SENSED_BY).plan(State(base.fasteners, (), beliefs, THRESHOLDS)).plan
@@ -76,7 +76,7 @@ def test_unknown_contact_state_plans_the_probe(model):
 
 
 def test_part_clamped_plans_fumble_and_lost_plans_search_then_reinsert(model):
-    common = ["(located f0)", "(aimed f0)", "(committed f0)", "(engaged f0)"]
+    common = ["(located f0)", "(target-clear f0)", "(aimed f0)", "(committed f0)", "(engaged f0)"]
     for fact, expected in (
         ("(part-clamped f0)", ["(fumble f0)"]),
         ("(lost f0)", ["(search f0)", "(re-insert f0)"]),
