@@ -85,7 +85,7 @@ class PyBulletBackend:
         self.dt = world.scenario.physics.time_step
         noise = world.scenario.noise
         self._sensor = ForceSensor(world.streams.wrist, noise.force_std, noise.torque_std, self.dt)
-        self._camera = EyeInHandCamera(self._p, world.streams.camera, noise)
+        self._camera = EyeInHandCamera(self._p, world.streams.camera, noise, world.scenario.lighting)
         self._steps = 0
         self._extra = 0.0
         self._tool = ToolName(world.scenario.tool.start)

@@ -23,7 +23,7 @@ import pybullet as p
 from domain import frames
 from domain.frames import Transform
 from domain.geometry import CameraFrame, CameraIntrinsics, Pose, Quat, Vec3
-from sim.scenario import NoiseSpec
+from sim.scenario import Lighting, NoiseSpec
 
 #: Camera mount in the tool frame: beside the spindle (out of its own view), behind the tool point,
 #: looking along −z.
@@ -47,10 +47,13 @@ CULL_MARGIN = 0.003
 class EyeInHandCamera:
     """Renders what the camera on the mounted tool sees."""
 
-    def __init__(self, client: Any, rng: np.random.Generator, noise: NoiseSpec) -> None:
+    def __init__(self, client: Any, rng: np.random.Generator, noise: NoiseSpec,
+                 lighting: Lighting | None = None) -> None:
         self._p = client
         self._rng = rng
         self._noise = noise
+        # without a light of its own the renderer is given none: its default light, pixel for pixel
+        self._light: dict[str, Any] = lighting.render_arguments() if lighting is not None else {}
         self.bias = noise.depth_bias * (1.0 if rng.random() < 0.5 else -1.0)
         self._last_view: tuple[tuple[object, ...], _View] | None = None
         self._culling = OutOfViewCulling(client)
@@ -73,7 +76,8 @@ class EyeInHandCamera:
         hidden = self._culling.hide(eye, axes, width / height)
         try:
             _, _, rgba, zbuf, seg = self._p.getCameraImage(width, height, view, proj,
-                                                           renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0)
+                                                           renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0,
+                                                           **self._light)
         finally:
             self._culling.restore(hidden)
         # taking the colour channels is twice as fast as slicing off alpha and copying (same array)

@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 from domain import frames
-from sim.scenario import ObstacleSpec, Scenario
+from sim.scenario import Friction, ObstacleSpec, Scenario
 from sim.shape_cache import ShapeCache
-from sim.thread_model import ThreadedFastener
+from sim.thread_model import PRISMATIC, REVOLUTE, ThreadedFastener
 
 TRAY_COLOR = (0.3, 0.3, 0.32, 1.0)
 FOAM_COLOR = (0.95, 0.8, 0.2, 1.0)
 CABLE_COLOR = (0.9, 0.35, 0.1, 1.0)
 BIN_COLOR = (0.2, 0.6, 0.3, 1.0)
+COVER_FRICTION = 0.5  # pybullet's default lateral friction: the plates are created without one
+OBSTACLE_FRICTION = 0.6
 
 
 def build_static(client: Any, shapes: ShapeCache, scenario: Scenario) -> tuple[int, dict[str, int]]:
@@ -65,5 +67,21 @@ def build_obstacle(
     body = int(client.createMultiBody(
         baseMass=spec.mass, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
         basePosition=(hx + spec.offset[0], hy + spec.offset[1], hz + lift + 0.0005), baseOrientation=yaw))
-    client.changeDynamics(body, -1, lateralFriction=0.6, rollingFriction=0.001, spinningFriction=0.001)
+    client.changeDynamics(body, -1, lateralFriction=OBSTACLE_FRICTION, rollingFriction=0.001,
+                          spinningFriction=0.001)
     return body
+
+
+def apply_friction(client: Any, friction: Friction, covers: Iterable[int],
+                   fasteners: Iterable[ThreadedFastener], obstacles: Iterable[int]) -> None:
+    """Give the covers, heads and obstacles the lateral friction a scenario states (only those it does)."""
+    if friction.covers is not None:
+        for body in covers:
+            client.changeDynamics(body, -1, lateralFriction=friction.covers)
+    if friction.heads is not None:
+        for fastener in fasteners:
+            for link in (PRISMATIC, REVOLUTE) if fastener.body >= 0 else ():
+                client.changeDynamics(fastener.body, link, lateralFriction=friction.heads)
+    if friction.obstacles is not None:
+        for body in obstacles:
+            client.changeDynamics(body, -1, lateralFriction=friction.obstacles)

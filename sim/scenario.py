@@ -1,8 +1,8 @@
 """Scenario files: the pydantic schema of a battery-pack world and its YAML loader.
 
 A scenario says everything about a sim world (pack, covers, fasteners, faults,
-obstacles, tools, noise) plus one default seed. Positions are metres in the
-world frame (z up), fastener lengths in millimetres (``_mm``), torques in N·m.
+obstacles, tools, noise, the camera's light, surface friction) plus one default seed.
+Positions are metres in the world frame (z up), fastener lengths in millimetres (``_mm``), torques in N·m.
 A bad file raises :class:`~domain.errors.ScenarioError` naming file, line and field.
 """
 
@@ -15,7 +15,17 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 from domain import frames
 from domain.errors import ScenarioError, lookup, scenario_problem
@@ -25,11 +35,16 @@ Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
 Positive = Annotated[float, Field(gt=0.0)]
 NonNegative = Annotated[float, Field(ge=0.0)]
+Share = Annotated[float, Field(ge=0.0, le=1.0)]
+#: A lateral friction coefficient between waxed steel (~0.05) and rubber on metal (~2)
+FrictionCoefficient = Annotated[float, Field(ge=0.05, le=2.0)]
 MAX_TILT_DEG = 30.0  # beyond this a fastener is not in its hole (and no tool could mate it)
 # the 12-point socket's outer radius beyond half the head's corners: its rib ring and 3 rib radii
 # (sim.shape_cache.socket_collision), rounded up
 SOCKET_WALL = 0.003
 RESTING_LEVEL = math.cos(math.radians(30.0))  # the steepest cover a cable or foam block stays on (μ 0.6)
+#: The least brightness (share of full) the most lit surface may get: below it the camera sees black
+MIN_BRIGHTNESS = 0.15
 
 #: Default breakaway torque (N·m) of a torqued fastener, by size; running torque is 8% of it.
 DEFAULT_BREAKAWAY = {
@@ -248,8 +263,66 @@ class NoiseSpec(Strict):
     prior_offset_mm: NonNegative = 3.0  # std of drawing vs truth per axis
 
 
+class Lighting(Strict):
+    """The light of the eye-in-hand camera's renderer (pybullet's TinyRenderer); defaults are its own.
+
+    ``direction`` points from the scene towards the light (normalised by the renderer). A surface of
+    colour c is drawn at c · ``color`` · (ambient + min(diffuse · cos θ + specular · …, 1 − ambient)),
+    θ between its normal and the light (TinyRenderer.cpp's ``Shader::fragment``). The defaults are
+    those of pybullet 3.2's TinyRendererVisualShapeConverter.cpp for a z-up world. The renderer's
+    ``lightDistance`` and ``shadow`` are left out: in pybullet 3.2.7's DIRECT tiny renderer shadows
+    change no pixel, and the distance only places the shadow map's light.
+    """
+
+    direction: Vec3 = (-50.0, 30.0, 100.0)
+    color: tuple[Share, Share, Share] = (1.0, 1.0, 1.0)
+    ambient: Share = 0.6
+    diffuse: Share = 0.35
+    specular: Share = 0.05
+
+    @field_validator("direction")
+    @classmethod
+    def _some_direction(cls, value: Vec3) -> Vec3:
+        if math.sqrt(sum(c * c for c in value)) < 1e-9:
+            raise ValueError(f"direction {list(value)} has no direction: give a vector towards the light")
+        return value
+
+    @model_validator(mode="after")
+    def _visible(self) -> Lighting:
+        if (bright := self.brightness()) < MIN_BRIGHTNESS:
+            raise ValueError(
+                f"the most lit surface would be drawn at {bright:.2f} of full brightness (max colour × "
+                f"(ambient + min(diffuse + specular, 1 − ambient))): the camera would see a black frame; "
+                f"at least {MIN_BRIGHTNESS:g} is allowed (raise ambient, diffuse or color)")
+        return self
+
+    def brightness(self) -> float:
+        """Return the share of full brightness of a white surface facing the light."""
+        return max(self.color) * (self.ambient + min(self.diffuse + self.specular, 1.0 - self.ambient))
+
+    def render_arguments(self) -> dict[str, Any]:
+        """Return the keyword arguments of ``getCameraImage`` that set this light."""
+        return {
+            "lightDirection": list(self.direction), "lightColor": list(self.color),
+            "lightAmbientCoeff": self.ambient, "lightDiffuseCoeff": self.diffuse,
+            "lightSpecularCoeff": self.specular,
+        }
+
+
+class Friction(Strict):
+    """Lateral friction of the pack's contacting surfaces; one left out keeps the body's own value.
+
+    Bullet multiplies the coefficients of two bodies in contact (``btManifoldResult``'s combined
+    friction), so a cable at 0.6 on a cover at 0.5 slides at 0.3.
+    """
+
+    covers: FrictionCoefficient | None = None  # cover plates: pybullet's default 0.5
+    heads: FrictionCoefficient | None = None  # fastener heads and nuts: 0.4 (sim/thread_model.py)
+    obstacles: FrictionCoefficient | None = None  # cables and foam blocks: 0.6 (sim/pack.py)
+
+
 class Scenario(Strict):
-    """A whole world: pack, fasteners, obstacles, tools, noise and the default seed."""
+    """A whole world: pack, fasteners, obstacles, tools, noise, light, friction and the default seed."""
 
     name: str
     description: str = ""
@@ -262,8 +335,25 @@ class Scenario(Strict):
     obstacles: tuple[ObstacleSpec, ...] = ()
     tool: ToolSpec = ToolSpec()
     noise: NoiseSpec = NoiseSpec()
+    # None: no light is given to the renderer, its default (what the shipped models were trained on)
+    lighting: Lighting | None = None
+    friction: Friction = Friction()
     bin_position: Vec3 = (-0.45, 0.0, 0.05)
     source: str = Field(default="<scenario>", exclude=True)
+
+    @model_serializer(mode="wrap")
+    def _without_default_conditions(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        """Leave out an unset light and friction, so a scenario without them dumps and hashes as before.
+
+        A campaign task's key and a run record's header hold the dump: existing stores and golden
+        records keep theirs.
+        """
+        data: dict[str, Any] = handler(self)
+        if self.lighting is None:
+            data.pop("lighting", None)
+        if self.friction == Friction():
+            data.pop("friction", None)
+        return data
 
     def fastener(self, fastener_id: str) -> FastenerSpec:
         """Return the spec of one fastener."""

@@ -25,6 +25,7 @@ from sim.scenario import Cover, FastenerSpec, FaultKind
 from sim.shape_cache import ShapeCache
 
 PRISMATIC, REVOLUTE = 0, 1
+HEAD_FRICTION = 0.4  # lateral friction of a head or nut (zinc-plated steel)
 STEEL = (0.62, 0.64, 0.68, 1.0)
 STUD = (0.45, 0.45, 0.48, 1.0)
 HEAD_INERTIA = 1e-3  # kg·m², inflated (≥ 1e-5 is needed) so the coupled solve converges at 100 iterations
@@ -109,7 +110,7 @@ class ThreadedFastener:
         for j in (PRISMATIC, REVOLUTE):
             inertia = HEAD_INERTIA if j == REVOLUTE else 1e-5
             c.changeDynamics(b, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
-                             localInertiaDiagonal=[inertia, inertia, inertia], lateralFriction=0.4)
+                             localInertiaDiagonal=[inertia, inertia, inertia], lateralFriction=HEAD_FRICTION)
         c.resetJointState(b, PRISMATIC, travel, 0.0)
         c.resetJointState(b, REVOLUTE, angle, 0.0)
         self.gear = int(c.createConstraint(b, REVOLUTE, b, PRISMATIC, p.JOINT_GEAR, [0, 0, 1],

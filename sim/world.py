@@ -16,7 +16,7 @@ from domain.robot_backend import FastenerPrior
 from domain.tool_rack import TOOL_RACK
 from sim.gripper import Gripper
 from sim.nut_runner import NutRunner
-from sim.pack import build_obstacle, build_static
+from sim.pack import apply_friction, build_obstacle, build_static
 from sim.physics import PhysicsClient
 from sim.scenario import Scenario
 from sim.shape_cache import ShapeCache
@@ -102,6 +102,7 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
     obstacles = {
         o.id: build_obstacle(client, shapes, o, [fasteners[h] for h in o.heads]) for o in scenario.obstacles
     }
+    apply_friction(client, scenario.friction, covers.values(), fasteners.values(), obstacles.values())
     home = (scenario.tool.start_position, frames.IDENTITY)
     sizes = sorted({f.size for f in scenario.fasteners}, key=lambda s: hex_size(s).s) or ["M10"]
     kind = scenario.carrier
