@@ -5,9 +5,11 @@ A pack has a horizontal module cover and, by draw, one or two vertical side wall
 neighbours keep at least ``min_pitch`` head diameters (across corners) between centres and
 each head keeps one diameter to the plate's edge; small per-fastener tilts; faults (seized,
 stripped, cross-threaded, missing, a loose thread) drawn by rates; cables and foam blocks on the
-horizontal cover, a cable long enough to cross several heads. Every draw comes from one
-``numpy`` generator seeded by (seed, index), so a pack is the same wherever it is made, and
-:func:`write_packs` writes ordinary scenario YAML that :func:`~sim.scenario.load_scenario` reads.
+horizontal cover, a cable long enough to cross several heads. A recipe's ``drift`` moves the
+light, depth and force noise, cover colours, clutter and friction away from the nominal cell
+(:mod:`sim.drift`); at 0 nothing is drawn for it. Every draw comes from one ``numpy`` generator
+seeded by (seed, index), so a pack is the same wherever it is made, and :func:`write_packs`
+writes ordinary scenario YAML that :func:`~sim.scenario.load_scenario` reads.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 import yaml
 
 from domain.iso_hex import hex_size
+from sim.drift import DriftedConditions, draw_conditions
 from sim.scenario import Cover, FastenerSpec, FaultKind, ObstacleSpec, Scenario, Tray, parse_scenario
 
 TRAY = Tray(size=(0.6, 0.4), height=0.096)
@@ -33,6 +36,7 @@ WALLS = (
 ENGAGED_DIAMETERS = (1.0, 1.6)  # engaged thread length of a screw, in nominal diameters
 NUT_ENGAGED_MM = (5.0, 8.0)
 HAND_TIGHT_NUT = (0.1, 0.3)  # N·m breakaway of a hand-tight nut; its running torque is a fifth
+OBSTACLE_GAP = 0.003  # m between an obstacle a drift adds and the others (none may start interlocked)
 
 
 @dataclass(frozen=True)
@@ -57,6 +61,12 @@ class PackRecipe:
         }
     )
     loose_share: float = 0.05  # sound fasteners already turned partly out
+    drift: float = 0.0  # 0 nominal … 1 light, noise, colours, clutter, friction well away (sim/drift.py)
+
+    def __post_init__(self) -> None:
+        """Refuse a drift level outside [0, 1]."""
+        if not 0.0 <= self.drift <= 1.0:
+            raise ValueError(f"drift {self.drift:g} is outside 0…1 (0 nominal conditions, 1 the farthest)")
 
     def as_dict(self) -> dict[str, object]:
         """Return the recipe as plain data (for a campaign's report)."""
@@ -66,6 +76,7 @@ class PackRecipe:
             "nut_share": self.nut_share, "min_pitch": self.min_pitch, "tilt_deg": self.tilt_deg,
             "obstacle_share": self.obstacle_share, "cable_share": self.cable_share,
             "fault_rates": {k.value: v for k, v in self.fault_rates.items()}, "loose_share": self.loose_share,
+            "drift": self.drift,
         }
 
 
@@ -87,17 +98,28 @@ def generate_pack(seed: int, index: int = 0, recipe: PackRecipe | None = None) -
     slots = _place(rng, covers, wanted, recipe)
     fasteners = [_fastener(rng, k, slot, recipe) for k, slot in enumerate(slots)]
     obstacles = _obstacles(rng, fasteners, recipe)
+    run_seed = int(rng.integers(0, 2**31 - 1))
     name = f"gen-{seed}-{index:04d}"
+    drifted: dict[str, object] = {}
+    note = ""
+    if recipe.drift > 0.0:  # drawn after everything else: the nominal pack's own draws stay as they were
+        conditions = draw_conditions(rng, recipe.drift, covers, recipe.obstacle_share)
+        obstacles += _more_obstacles(rng, fasteners, obstacles, conditions, recipe)
+        covers = conditions.covers
+        name += f"-drift{recipe.drift:g}"
+        drifted = {"lighting": conditions.lighting, "noise": conditions.noise,
+                   "friction": conditions.friction}
+        note = " " + conditions.describe()
     kinds = sum(f.kind == "nut" for f in fasteners)
     faults = sum(f.fault is not FaultKind.NONE for f in fasteners)
     description = (
         f"Generated pack {index} of family {seed}: {len(fasteners)} fasteners ({kinds} nuts) on "
-        f"{len(covers)} plane(s), {len(obstacles)} obstacle(s), {faults} faulty."
+        f"{len(covers)} plane(s), {len(obstacles)} obstacle(s), {faults} faulty.{note}"
     )
-    scenario = Scenario(
-        name=name, description=description, seed=int(rng.integers(0, 2**31 - 1)), tray=TRAY,
-        covers=covers, fasteners=tuple(fasteners), obstacles=tuple(obstacles),
-    )
+    scenario = Scenario.model_validate({
+        "name": name, "description": description, "seed": run_seed, "tray": TRAY,
+        "covers": covers, "fasteners": tuple(fasteners), "obstacles": tuple(obstacles), **drifted,
+    })
     # an ordinary scenario file: what the loader accepts is what a campaign runs
     return parse_scenario(scenario_yaml(scenario), source=f"<generated {name}>")
 
@@ -122,7 +144,7 @@ _FlowLists.add_representer(list, _represent_list)
 
 
 def write_packs(n: int, seed: int, directory: Path, recipe: PackRecipe | None = None) -> list[Path]:
-    """Write packs 0…n−1 of family ``seed`` as scenario files into ``directory``; return their paths."""
+    """Write packs 0…n−1 of family ``seed`` (at the recipe's drift) as scenario files into ``directory``."""
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     for index in range(n):
@@ -201,18 +223,56 @@ def _obstacles(
     """Lay cables and foam blocks over some heads of the horizontal cover."""
     top = [f for f in fasteners if f.cover == TOP.id and f.fault is not FaultKind.MISSING]
     chosen = [f for f in top if rng.random() < recipe.obstacle_share]
-    obstacles = []
-    for k, f in enumerate(chosen):
-        if rng.random() < recipe.cable_share:
-            length = float(rng.uniform(0.08, 0.2))  # long enough to cross a neighbour or two
-            obstacles.append(ObstacleSpec(
-                id=f"cable{k + 1}", kind="cable", over=f.id, yaw_deg=round(float(rng.uniform(0, 180)), 1),
-                size=(round(length, 3), round(float(rng.uniform(0.004, 0.006)), 4), 0.0), mass=0.04,
-            ))
-        else:
-            side = float(rng.uniform(0.03, 0.05))
-            obstacles.append(ObstacleSpec(
-                id=f"foam{k + 1}", kind="foam", over=f.id,
-                size=(round(side, 3), round(side, 3), round(float(rng.uniform(0.015, 0.025)), 3)), mass=0.02,
-            ))
-    return obstacles
+    return [_obstacle(rng, k, f, recipe) for k, f in enumerate(chosen)]
+
+
+def _obstacle(rng: np.random.Generator, k: int, over: FastenerSpec, recipe: PackRecipe) -> ObstacleSpec:
+    """Draw the ``k``-th cable or foam block, lying over one head."""
+    if rng.random() < recipe.cable_share:
+        length = float(rng.uniform(0.08, 0.2))  # long enough to cross a neighbour or two
+        return ObstacleSpec(
+            id=f"cable{k + 1}", kind="cable", over=over.id, yaw_deg=round(float(rng.uniform(0, 180)), 1),
+            size=(round(length, 3), round(float(rng.uniform(0.004, 0.006)), 4), 0.0), mass=0.04,
+        )
+    side = float(rng.uniform(0.03, 0.05))
+    return ObstacleSpec(
+        id=f"foam{k + 1}", kind="foam", over=over.id,
+        size=(round(side, 3), round(side, 3), round(float(rng.uniform(0.015, 0.025)), 3)), mass=0.02,
+    )
+
+
+def _more_obstacles(
+    rng: np.random.Generator, fasteners: list[FastenerSpec], obstacles: list[ObstacleSpec],
+    conditions: DriftedConditions, recipe: PackRecipe,
+) -> list[ObstacleSpec]:
+    """Lay more obstacles over free top-cover heads, up to the drift's share; none touching another."""
+    covered = {h for o in obstacles for h in o.heads}
+    top = [f for f in fasteners if f.cover == TOP.id and f.fault is not FaultKind.MISSING]
+    free = [f for f in top if f.id not in covered]
+    # of the heads the recipe left free, this share more gets one (so the expected share is the drift's)
+    more = (conditions.obstacle_share - recipe.obstacle_share) / max(1e-9, 1.0 - recipe.obstacle_share)
+    picks = rng.random(len(free)) < more
+    heads = {f.id: f.at for f in fasteners}
+    laid: list[ObstacleSpec] = []
+    for f in (f for f, pick in zip(free, picks, strict=True) if pick):
+        candidate = _obstacle(rng, len(obstacles) + len(laid), f, recipe)
+        if all(_apart_from(candidate, other, heads) for other in (*obstacles, *laid)):
+            laid.append(candidate)
+    return laid
+
+
+def _apart_from(a: ObstacleSpec, b: ObstacleSpec, heads: Mapping[str, tuple[float, float]]) -> bool:
+    """Return whether two single-head obstacles' footprints on the top cover keep ``OBSTACLE_GAP``."""
+    (pa, ra), (pb, rb) = _footprint(a, heads), _footprint(b, heads)
+    gaps = np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)
+    return bool(gaps.min() >= ra + rb + OBSTACLE_GAP)
+
+
+def _footprint(o: ObstacleSpec, heads: Mapping[str, tuple[float, float]]) -> tuple[np.ndarray, float]:
+    """Return points along the obstacle's axis (every 5 mm, plate coordinates) and its radius about them."""
+    centre = np.asarray(heads[o.heads[0]]) + np.asarray(o.offset)
+    if o.kind == "foam":  # a square block without yaw: its half diagonal about the centre
+        return centre[None, :], math.hypot(o.size[0], o.size[1]) / 2
+    angle = math.radians(o.yaw_deg or 0.0)
+    along = np.linspace(-o.size[0] / 2, o.size[0] / 2, max(2, math.ceil(o.size[0] / 0.005) + 1))
+    return centre + along[:, None] * np.array([math.cos(angle), math.sin(angle)]), o.size[1]
