@@ -41,6 +41,11 @@ def campaign(
     generate: Annotated[int, typer.Option(help="also run N generated packs", min=0)] = 0,
     family_seed: Annotated[int, typer.Option(help="family seed of the generated packs")] = 0,
     pack_fasteners: Annotated[str, typer.Option(help="fasteners per generated pack, MIN-MAX")] = "4-64",
+    drift: Annotated[float, typer.Option(
+        help="condition drift of the generated packs, 0-1: 0 today's packs; higher moves the camera's light, "
+             "depth and force noise, cover colours, clutter and friction away from what the models were "
+             "trained on (docs/campaigns.md)", min=0.0, max=1.0,
+    )] = 0.0,
     seeds: Annotated[int, typer.Option(help="seeds per scenario", min=1)] = 1,
     first_seed: Annotated[int, typer.Option(help="the first seed (seeds are consecutive)")] = 0,
     workers: Annotated[
@@ -55,11 +60,16 @@ def campaign(
     name: Annotated[str, typer.Option(help="campaign label stored with each task")] = "campaign",
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
-    """Run scenarios × seeds in parallel; store each fastener's truth beside its outcome; report."""
+    """Run scenarios × seeds in parallel; store each fastener's truth beside its outcome; report.
+
+    --drift keeps a generated pack's fasteners and moves its light, noise, colours, clutter and friction.
+    """
     from domain.errors import UnfastenError
 
     try:
-        tasks = _tasks(scenarios or [], generate, family_seed, pack_fasteners, seeds, first_seed, grounding)
+        tasks = _tasks(
+            scenarios or [], generate, family_seed, pack_fasteners, drift, seeds, first_seed, grounding
+        )
         if not tasks and report is None:
             raise UnfastenError("nothing to run: give scenarios or --generate N (or --report DIR alone)")
         from api.campaign.results_store import open_store
@@ -79,6 +89,7 @@ def _tasks(
     generate: int,
     family_seed: int,
     pack_fasteners: str,
+    drift: float,
     seeds: int,
     first_seed: int,
     grounding: str,
@@ -93,7 +104,7 @@ def _tasks(
     worlds = named_scenarios(names)
     if generate:
         worlds += generated_scenarios(
-            generate, family_seed, PackRecipe(fasteners=fastener_range(pack_fasteners))
+            generate, family_seed, PackRecipe(fasteners=fastener_range(pack_fasteners), drift=drift)
         )
     return tasks_for(worlds, seed_range(seeds, first_seed), grounding)
 

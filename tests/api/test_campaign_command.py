@@ -76,3 +76,16 @@ def test_the_command_module_loads_no_simulator_store_ray_or_plotly() -> None:
     code = f"import sys, api.cli; print([m for m in {heavy!r} if m in sys.modules])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_drift_makes_generated_packs_new_tasks_and_a_level_outside_0_to_1_exits_2(tmp_path: Path) -> None:
+    from api.commands.campaign import _tasks
+
+    nominal = _tasks([], 2, 0, "4-8", 0.0, 1, 0, "geometric")
+    drifted = _tasks([], 2, 0, "4-8", 0.5, 1, 0, "geometric")
+    assert sorted(t.scenario_name for t in drifted) == ["gen-0-0000-drift0.5", "gen-0-0001-drift0.5"]
+    assert not {t.key for t in nominal} & {t.key for t in drifted}
+    result = runner.invoke(app, ["campaign", "--store", str(tmp_path / "c.sqlite"), "--generate", "1",
+                                 "--drift", "1.5"])
+    assert result.exit_code == 2, result.output
+    assert "--drift" in result.stderr
