@@ -16,6 +16,7 @@ from collections.abc import Callable, Iterator, MutableMapping, Set
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 
+from api.perception_audit import TruthTrail
 from api.run_header import run_header
 from domain.errors import BackendError, check_registry
 from domain.executor import Executor
@@ -65,6 +66,7 @@ class RunResult:
     trace: Trace
     truth: WorldTruth | None = None
     record: RunRecord | None = None  # what the decisions were made from (docs/replay.md)
+    truths: tuple[WorldTruth, ...] = ()  # a simulated world's truth at each step (api/perception_audit.py)
 
     def world_truth(self) -> WorldTruth:
         """Return the simulated world's ground truth; a run on a cell without one has none to give."""
@@ -198,9 +200,12 @@ def run_scenario(
             truth = {fid: list(t.pose.position) for fid, t in start.fasteners.items()}
             config = dataclasses.replace(config, pack={**config.pack, "truth": truth})
         recording = RecordingExecutor(cell.executor, header, cell.state_hash)
-        executor = recording if observer is None else AnnouncingExecutor(recording, observer)
+        trail = None if cell.truth is None else TruthTrail(recording, cell.truth)
+        inner: Executor = recording if trail is None else trail
+        executor = inner if observer is None else AnnouncingExecutor(inner, observer)
         trace = replan_loop(executor, config, observer, should_stop, grounder=loop_grounder).run()
-        return RunResult(trace, None if cell.truth is None else cell.truth(), recording.record)
+        truths = () if trail is None else tuple(trail.truths)
+        return RunResult(trace, None if cell.truth is None else cell.truth(), recording.record, truths)
 
 
 class AnnouncingExecutor:

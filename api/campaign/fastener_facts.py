@@ -8,7 +8,7 @@ every other one should be handed over with a true reason.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from domain.tool_rack import capable_tools
@@ -41,11 +41,22 @@ class FastenerFact:
     reinserts: int
     sim_seconds: float
     cycle_seconds: float
+    task_key: str = ""  # the task it belongs to, as the store gives it back
 
     @property
     def false_removal(self) -> bool:
         """Return whether it was reported removed while the truth says it is not in the bin."""
         return self.outcome == FastenerOutcome.REMOVED.value and not self.in_bin
+
+
+@dataclass(frozen=True)
+class Perception:
+    """A run's perception figures (docs/cross-validation.md, Counting)."""
+
+    misjudgments: int = 0  # decided facts the next step's evidence contradicted (every run has these)
+    truth_misjudgments: int = 0  # decided facts the simulator's truth contradicted, per step
+    disagreements: int = 0  # facts two modalities decided oppositely (each when it began)
+    sensing_actions: int = 0  # locate, probe and explore dispatched
 
 
 @dataclass(frozen=True)
@@ -62,6 +73,7 @@ class TaskResult:
     worker: str
     started_at: float  # epoch seconds
     facts: tuple[FastenerFact, ...]
+    perception: Perception = field(default_factory=lambda: Perception())
 
 
 def facts_of(scenario: Scenario, result: RunResult) -> tuple[FastenerFact, ...]:

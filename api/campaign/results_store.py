@@ -16,7 +16,7 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.exc import ArgumentError, NoSuchModuleError, SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
-from api.campaign.fastener_facts import FastenerFact, TaskResult
+from api.campaign.fastener_facts import FastenerFact, Perception, TaskResult
 from api.campaign.tasks import CampaignTask
 from api.storage.database import make_engine, upgrade
 from api.storage.records import utc
@@ -44,6 +44,7 @@ class TaskRecord:
     sim_seconds: float
     started_at: datetime
     finished_at: datetime
+    perception: Perception = Perception()
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,9 @@ class CampaignStore:
         row.steps, row.replans, row.fasteners = result.steps, result.replans, len(result.facts)
         row.sim_seconds, row.wall_seconds = result.sim_seconds, result.wall_seconds
         row.started_at = datetime.fromtimestamp(result.started_at, UTC)
+        seen = result.perception
+        row.misjudgments, row.truth_misjudgments = seen.misjudgments, seen.truth_misjudgments
+        row.disagreements, row.sensing_actions = seen.disagreements, seen.sensing_actions
         with self._session.begin() as session:
             _forget(session, task.key)
             session.add(row)
@@ -199,6 +203,7 @@ def _task_record(r: CampaignTaskRow) -> TaskRecord:
         r.sim_seconds,
         utc(r.started_at) or r.started_at,
         utc(r.finished_at) or r.finished_at,
+        Perception(r.misjudgments, r.truth_misjudgments, r.disagreements, r.sensing_actions),
     )
 
 
@@ -221,4 +226,5 @@ def _fact(r: CampaignFastenerRow) -> FastenerFact:
         reinserts=r.reinserts,
         sim_seconds=r.sim_seconds,
         cycle_seconds=r.cycle_seconds,
+        task_key=r.task_key,
     )

@@ -34,6 +34,16 @@ class Headline:
     false_removals: int
     wall_minutes: float
     sim_minutes: float
+    packs_done: int = 0  # tasks whose every sound, reachable fastener was removed, none falsely
+    misjudgments: int = 0
+    truth_misjudgments: int = 0
+    disagreements: int = 0
+    sensing_actions: int = 0
+    packs: int = 0  # done tasks (the perception figures are per pack of these)
+
+    def per_pack(self, count: int) -> float:
+        """Return ``count`` per done task."""
+        return count / self.packs if self.packs else 0.0
 
     @property
     def sound_reachable_removed_pct(self) -> float:
@@ -65,7 +75,24 @@ class Headline:
             ("FALSE REMOVALS (reported removed, not in the bin)", f"{self.false_removals}"),
             ("throughput (campaign wall)", f"{self.fasteners_per_minute:.1f} fasteners/min"),
             ("cell pace (sim time)", f"{self.fasteners_per_sim_minute:.2f} fasteners/min"),
+            ("packs done (every sound fastener removed, none falsely)", self.packs_done_text()),
+            ("perception misjudgments per pack (the next step's evidence)",
+             f"{self.per_pack(self.misjudgments):.2f}"),
+            ("misjudged facts per pack (the simulator's truth, per step)",
+             f"{self.per_pack(self.truth_misjudgments):.2f}"),
+            ("disagreements per pack (two modalities)", f"{self.per_pack(self.disagreements):.2f}"),
+            ("sensing actions per fastener", f"{self.sensing_per_fastener:.2f}"),
         ]
+
+    @property
+    def sensing_per_fastener(self) -> float:
+        """Return locate, probe and explore dispatches per fastener."""
+        return self.sensing_actions / self.fasteners if self.fasteners else 0.0
+
+    def packs_done_text(self) -> str:
+        """Return ``95.0 % (19/20)``."""
+        share = 100.0 * self.packs_done / self.packs if self.packs else 0.0
+        return f"{share:.1f} % ({self.packs_done}/{self.packs})"
 
     def sound_reachable_pct_text(self) -> str:
         """Return ``97.5 % (39/40)``."""
@@ -87,6 +114,12 @@ class Headline:
             "false_removals": self.false_removals,
             "fasteners_per_minute": round(self.fasteners_per_minute, 3),
             "fasteners_per_sim_minute": round(self.fasteners_per_sim_minute, 3),
+            "packs": self.packs,
+            "packs_done": self.packs_done,
+            "misjudgments_per_pack": round(self.per_pack(self.misjudgments), 3),
+            "truth_misjudgments_per_pack": round(self.per_pack(self.truth_misjudgments), 3),
+            "disagreements_per_pack": round(self.per_pack(self.disagreements), 3),
+            "sensing_actions_per_fastener": round(self.sensing_per_fastener, 3),
         }
 
 
@@ -130,6 +163,9 @@ def headline(tasks: Sequence[TaskRecord], facts: Sequence[FastenerFact]) -> Head
     """Return the headline numbers."""
     done = [t for t in tasks if t.status == DONE]
     sound = [f for f in facts if f.sound_reachable]
+    facts_of: dict[str, list[FastenerFact]] = {}
+    for f in facts:
+        facts_of.setdefault(f.task_key, []).append(f)
     return Headline(
         tasks=len(tasks),
         tasks_failed=len(tasks) - len(done),
@@ -142,6 +178,19 @@ def headline(tasks: Sequence[TaskRecord], facts: Sequence[FastenerFact]) -> Head
         false_removals=sum(f.false_removal for f in facts),
         wall_minutes=busy_seconds(done) / 60.0,
         sim_minutes=sum(t.sim_seconds for t in done) / 60.0,
+        packs_done=sum(_pack_done(facts_of[t.key]) for t in done if t.key in facts_of),
+        misjudgments=sum(t.perception.misjudgments for t in done),
+        truth_misjudgments=sum(t.perception.truth_misjudgments for t in done),
+        disagreements=sum(t.perception.disagreements for t in done),
+        sensing_actions=sum(t.perception.sensing_actions for t in done),
+        packs=len(done),
+    )
+
+
+def _pack_done(facts: Sequence[FastenerFact]) -> bool:
+    """Return whether every sound, reachable fastener of one task was removed, and none falsely."""
+    return all(f.outcome == "removed" for f in facts if f.sound_reachable) and not any(
+        f.false_removal for f in facts
     )
 
 

@@ -21,7 +21,8 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"
 
 def run_task(task: CampaignTask) -> TaskResult:
     """Run ``task`` on the PyBullet cell with its groundings; return the run's end and fastener facts."""
-    from api.campaign.fastener_facts import facts_of  # the simulator and planner load here
+    from api.campaign.fastener_facts import Perception, facts_of  # the simulator and planner load here
+    from api.perception_audit import truth_misjudgments
     from api.run_program import run_scenario
 
     scenario = task.scenario()
@@ -40,6 +41,12 @@ def run_task(task: CampaignTask) -> TaskResult:
         worker=worker_name(),
         started_at=started,
         facts=facts_of(scenario, result),
+        perception=Perception(
+            misjudgments=trace.misjudgments,
+            truth_misjudgments=len(truth_misjudgments(trace, result.truths)),
+            disagreements=trace.disagreements,
+            sensing_actions=trace.sensing_actions,
+        ),
     )
 
 

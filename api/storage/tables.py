@@ -114,6 +114,12 @@ class CampaignTaskRow(Base):
     wall_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
     finished_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
+    # perception (docs/cross-validation.md): facts the next step's evidence contradicted, decided facts
+    # the simulator's truth contradicted (per step), disagreements of two modalities, sensing actions
+    misjudgments: Mapped[int] = mapped_column(Integer, default=0, server_default="0")
+    truth_misjudgments: Mapped[int] = mapped_column(Integer, default=0, server_default="0")
+    disagreements: Mapped[int] = mapped_column(Integer, default=0, server_default="0")
+    sensing_actions: Mapped[int] = mapped_column(Integer, default=0, server_default="0")
 
 
 class CampaignFastenerRow(Base):
