@@ -36,7 +36,8 @@ def print_summary(trace: Trace, console: Console, trace_path: str = "") -> None:
     pending = len(trace.fasteners) - trace.removed - trace.handed_over
     line = (
         f"{trace.removed} removed, {trace.handed_over} handed over, {pending} pending"
-        f" · {len(trace.steps)} steps, {trace.replans} replans, {trace.misjudgments} perception misjudgments"
+        f" · {len(trace.steps)} steps, {trace.replans} replans, {trace.misjudgments} perception misjudgments,"
+        f" {trace.disagreements} disagreements"
         f" · sim {trace.sim_seconds:.1f} s, wall {trace.wall_seconds:.1f} s"
     )
     console.print(line + (f" · {trace.message}" if trace.message else ""), highlight=False)

@@ -371,12 +371,19 @@ def misjudgments(steps: Sequence[TraceStep]) -> list[tuple[int, str]]:
 
 
 def disagreements(steps: Sequence[TraceStep]) -> list[tuple[int, str, str]]:
-    """Return (step, fact, who said what) for each disagreement of two modalities, when it began."""
+    """Return (step, fact, who said what) for each disagreement of two modalities, when it began.
+
+    Facts grounded from the same two answers (target-clear and the obstructs of its named obstacle)
+    share one disagreement: it is counted once, under the first of them.
+    """
     found = []
-    held: set[str] = set()
+    held: set[tuple[str, str]] = set()
     for step in steps:
-        now = {b.fact: b.disagreement for b in step.state if b.disagreement}
-        found += [(step.index, fact, text) for fact, text in sorted(now.items()) if fact not in held]
+        now: dict[tuple[str, str], str] = {}
+        for b in sorted(step.state, key=lambda b: b.fact):
+            if b.disagreement:
+                now.setdefault((b.fact.strip("()").split()[-1], b.disagreement), b.fact)
+        found += [(step.index, fact, key[1]) for key, fact in now.items() if key not in held]
         held = set(now)
     return found
 

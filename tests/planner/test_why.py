@@ -64,3 +64,24 @@ def test_a_grounded_fact_the_next_step_contradicts_is_a_misjudgment():
     plain = [_step(0, [("(located s1)", True, True, "")]), _step(1, [])]  # a plain reading, no grounding
     assert misjudgments(meant) == misjudgments(unsure) == misjudgments(plain) == []
     assert TRACE.misjudgments == len(misjudgments(TRACE.steps))
+
+
+def test_a_fact_held_in_disagreement_or_changed_by_a_look_is_a_misjudgment_too():
+    from planner.replan_loop import disagreements, misjudgments
+    from planner.trace import FactBelief
+
+    clear = ("(target-clear s1)", True, True, "target-clear v2")
+    held = _step(1, [])
+    held = held.model_copy(update={"state": [FactBelief(
+        fact="(target-clear s1)", value=False, confidence=0.5, known=False,
+        source="target-clear v2 + touch v1",
+        disagreement="image says clear at 0.99 (target-clear v2), touch says obstructed at 0.99 (touch v1)",
+    )]})
+    assert misjudgments([_step(0, [clear]), held]) == [(0, "(target-clear s1)")]
+    began = [(1, "(target-clear s1)", held.state[0].disagreement)]
+    assert disagreements([_step(0, [clear]), held, held]) == began
+    looked = _step(0, [clear], expected=["(target-clear s1)"]).model_copy(update={"action": "(locate s1)"})
+    # a look's effect is what it finds out, not a change it makes
+    assert misjudgments([looked, _step(1, [])]) == [(0, "(target-clear s1)")]
+    done = _step(1, [("(done s1)", True, True, ""), ("(removed s1)", True, True, "")])
+    assert misjudgments([_step(0, [("(clamped s1)", True, True, "contact-net v1")]), done]) == []
