@@ -11,9 +11,14 @@ import os
 import signal
 import socket
 import time
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from api.campaign.fastener_facts import TaskResult
 from api.campaign.tasks import CampaignTask
+
+if TYPE_CHECKING:
+    from api.run_program import RunResult
 
 # torch and BLAS would each take every core per worker; W workers on W cores want one thread each
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
@@ -30,6 +35,8 @@ def run_task(task: CampaignTask) -> TaskResult:
     clock = time.perf_counter()
     result = run_scenario(scenario, task.seed, grounding=task.grounding)
     trace = result.trace
+    if task.records:
+        keep(task, result)
     return TaskResult(
         key=task.key,
         run_status=trace.status.value,
@@ -48,6 +55,18 @@ def run_task(task: CampaignTask) -> TaskResult:
             sensing_actions=trace.sensing_actions,
         ),
     )
+
+
+def keep(task: CampaignTask, result: RunResult) -> None:
+    """Write the run's trace and, beside it, its record into the task's records folder."""
+    from api.trace_summary import write_trace
+    from planner.run_record import record_path
+
+    folder = Path(task.records)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = write_trace(result.trace, folder / task.record_name)
+    if result.record is not None:
+        result.record.write(record_path(path))
 
 
 def worker_name() -> str:

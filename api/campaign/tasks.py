@@ -24,6 +24,14 @@ class CampaignTask:
     seed: int
     grounding: str
     fasteners: int = 0  # how many the scenario has: the runner starts the largest tasks first
+    # a folder the worker writes the run's trace and record into (for learning from runs,
+    # docs/learning.md); not part of the key: where a run is kept does not change the run
+    records: str = ""
+
+    @property
+    def record_name(self) -> str:
+        """Return the trace file's name: scenario, seed, groundings and the key's head."""
+        return f"{self.scenario_name}-seed{self.seed}-{self.grounding}-{self.key[:8]}.json"
 
     @property
     def key(self) -> str:
@@ -45,13 +53,17 @@ def scenario_hash(scenario: Scenario) -> str:
     return hashlib.sha256(scenario.model_dump_json().encode()).hexdigest()
 
 
-def tasks_for(scenarios: Iterable[Scenario], seeds: Sequence[int], grounding: str) -> list[CampaignTask]:
-    """Return one task per scenario and seed, scenario-major."""
+def tasks_for(
+    scenarios: Iterable[Scenario], seeds: Sequence[int], grounding: str, records: str = ""
+) -> list[CampaignTask]:
+    """Return one task per scenario and seed, scenario-major (``records``: where runs are kept)."""
     tasks = []
     for scenario in scenarios:
         text, digest = scenario.model_dump_json(), scenario_hash(scenario)
         count = len(scenario.fasteners)
-        tasks += [CampaignTask(scenario.name, text, digest, seed, grounding, count) for seed in seeds]
+        tasks += [
+            CampaignTask(scenario.name, text, digest, seed, grounding, count, records) for seed in seeds
+        ]
     return tasks
 
 

@@ -6,6 +6,7 @@ stays fast (docs/campaigns.md).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -58,6 +59,10 @@ def campaign(
     store: Annotated[str, typer.Option(help="SQLAlchemy URL or SQLite file of the results")] = DEFAULT_STORE,
     grounding: Annotated[str, typer.Option(help="predicate groundings: neural or geometric")] = "neural",
     name: Annotated[str, typer.Option(help="campaign label stored with each task")] = "campaign",
+    records: Annotated[
+        Path | None,
+        typer.Option(help="keep each run's trace and record in DIR (to learn from: train --from-runs DIR)"),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Run scenarios × seeds in parallel; store each fastener's truth beside its outcome; report.
@@ -70,6 +75,8 @@ def campaign(
         tasks = _tasks(
             scenarios or [], generate, family_seed, pack_fasteners, drift, seeds, first_seed, grounding
         )
+        if records is not None:
+            tasks = [dataclasses.replace(t, records=str(records.resolve())) for t in tasks]
         if not tasks and report is None:
             raise UnfastenError("nothing to run: give scenarios or --generate N (or --report DIR alone)")
         from api.campaign.results_store import open_store
