@@ -157,7 +157,7 @@ class ReplanLoop:
             trace.replans += 1
             self._emit("replan", {"cause": cause or "plan changed", "step": len(trace.steps)})
         step_cause = cause if plan_changed else ""
-        self._note_look(fastener, action)
+        self._note_look(fastener, action, state, exhausted)
         obs, next_cause = self._dispatch(
             trace, obs, state, packed, plan_text, action, step_cause, fastener, exhausted
         )
@@ -176,17 +176,37 @@ class ReplanLoop:
         looks = self.config.budget.looks
         return f"{', '.join(undecided)} after {looks} looks in a row, and nothing to test it by acting"
 
-    def _note_look(self, fastener: str | None, action: GroundAction) -> None:
-        """Count ``action`` on its fastener: once more in a row, or the first of a new run."""
+    def _note_look(
+        self, fastener: str | None, action: GroundAction, state: State, exhausted: frozenset[Fact]
+    ) -> None:
+        """Count ``action`` on its fastener: once more in a row, or the first of a new run.
+
+        An action on the way to testing a fact that the run of looks left undecided (it needs the
+        assumed fact: mate before the socket's touch) does not end the run; the test's outcome
+        does, when it is grounded.
+        """
         if not fastener:
             return
         last = self._looks.get(fastener)
         if last is not None and last[0] == action:
             self._looks[fastener] = (action, last[1] + 1, last[2])
             return
+        if last is not None and self._on_a_test(action, state, exhausted):
+            return
         knowledge = set(self.planner.sensed_by.values())
         senses = frozenset(f for f in self.model.strips.effects(action).add if f.predicate in knowledge)
         self._looks[fastener] = (action, 1, senses)
+
+    def _on_a_test(self, action: GroundAction, state: State, exhausted: frozenset[Fact]) -> bool:
+        """Return whether ``action`` needs a fact assumed so that it be tested by acting."""
+        sensed_by, tested_by = self.planner.sensed_by, self.planner.tested_by
+        unknown = state.unknown_facts()
+        return any(
+            f in unknown
+            and f.predicate in tested_by
+            and unary(sensed_by.get(f.predicate, ""), f.args[-1]) in exhausted
+            for f in self.model.strips.effects(action).pre_pos
+        )
 
     def _exhausted(self) -> frozenset[Fact]:
         """Return the knowledge facts whose sensing action looked ``budget.looks`` times in a row."""

@@ -64,7 +64,8 @@ def keep(task: CampaignTask, result: RunResult) -> None:
 
     folder = Path(task.records)
     folder.mkdir(parents=True, exist_ok=True)
-    path = write_trace(result.trace, folder / task.record_name)
+    path = folder / task.record_name
+    write_trace(result.trace, path)
     if result.record is not None:
         result.record.write(record_path(path))
 
