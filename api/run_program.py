@@ -107,6 +107,7 @@ def replan_loop(
     return ReplanLoop(
         executor, chosen, SENSED_BY, config, model=model, observer=observer, should_stop=should_stop,
         templates=templates, tested_by=getattr(chosen, "tested_by", TESTED_BY),
+        tested_on=getattr(chosen, "tested_on", None),
     )
 
 

@@ -138,10 +138,12 @@ class PackPlanner:
         monolithic: bool = False,
         templates: MutableMapping[Signature, Template] | None = None,
         tested_by: Mapping[str, str] | None = None,
+        tested_on: Mapping[str, Collection[str]] | None = None,
     ) -> None:
         self.model = model
         self.sensed_by = dict(sensed_by)
         self.tested_by = dict(tested_by or {})
+        self.tested_on = {p: frozenset(kinds) for p, kinds in (tested_on or {}).items()}
         self.engine = engine
         self.time_limit = time_limit
         self.monolithic = monolithic
@@ -168,7 +170,7 @@ class PackPlanner:
 
     def initial_facts(self, state: State, exhausted: Collection[Fact] = ()) -> frozenset[Fact]:
         """Return the facts a plan of ``state`` starts from (unknown ones sensed, tested or closed)."""
-        return initial_facts(state, self.sensed_by, self.tested_by, exhausted)
+        return initial_facts(state, self.sensed_by, self.tested_by, exhausted, self.tested_on)
 
     def _plan_whole(
         self, state: State, facts: frozenset[Fact], targets: tuple[str, ...], start: float

@@ -85,14 +85,16 @@ def initial_facts(
     sensed_by: Mapping[str, str],
     tested_by: Collection[str] = (),
     exhausted: Collection[Fact] = (),
+    tested_on: Mapping[str, Collection[str]] | None = None,
 ) -> frozenset[Fact]:
     """Return the facts true in the planning problem: known-true facts minus unknown knowledge.
 
     An unknown fact whose knowledge fact is in ``exhausted`` leaves it true; if its predicate is
-    in ``tested_by``, the fact itself is assumed true (the module docstring says why). ``tested_by``
-    is in order of precedence: of one fastener's facts that could be assumed, only those of the
-    first predicate are, so that one test is planned at a time (a named obstacle is pushed before
-    the socket feels for what the image could not decide).
+    in ``tested_by`` (and, where ``tested_on`` names the fastener kinds its test applies to, the
+    fastener is one), the fact itself is assumed true (the module docstring says why). One test is
+    planned at a time: of one fastener's facts that could be assumed, those whose grounding leans
+    to true go first (a head the image thinks clear is felt for by the socket, one it thinks covered
+    is pushed), and among them the first predicate in ``tested_by``'s order.
     """
     true, unknown = state.known_and_unknown()
     sensing: list[Fact] = []
@@ -103,7 +105,7 @@ def initial_facts(
         knowledge = unary(k, fact.args[-1])
         if knowledge not in exhausted:
             sensing.append(knowledge)
-        elif fact.predicate in tested_by:
+        elif fact.predicate in tested_by and _applies(state, fact, tested_on):
             testable.setdefault(fact.args[-1], []).append(fact)
     facts = true.difference(sensing) if sensing else true
     if not testable:
@@ -111,9 +113,16 @@ def initial_facts(
     rank = {p: k for k, p in enumerate(tested_by)}
     assumed: list[Fact] = []
     for candidates in testable.values():
-        first = min(rank[f.predicate] for f in candidates)
-        assumed.extend(f for f in candidates if rank[f.predicate] == first)
+        leaning = [f for f in candidates if state.beliefs[f].value] or candidates
+        first = min(rank[f.predicate] for f in leaning)
+        assumed.extend(f for f in leaning if rank[f.predicate] == first)
     return facts.union(assumed)
+
+
+def _applies(state: State, fact: Fact, tested_on: Mapping[str, Collection[str]] | None) -> bool:
+    """Return whether the test of ``fact``'s predicate applies to its fastener's kind."""
+    kinds = (tested_on or {}).get(fact.predicate)
+    return kinds is None or state.fasteners.get(fact.args[-1]) in kinds
 
 
 def pack_objects(state: State) -> dict[str, str]:

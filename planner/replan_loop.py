@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Mapping, MutableMapping, Sequence
+from collections.abc import Callable, Collection, Mapping, MutableMapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -80,6 +80,7 @@ class ReplanLoop:
         should_stop: Callable[[], bool] | None = None,
         templates: MutableMapping[Signature, Template] | None = None,
         tested_by: Mapping[str, str] | None = None,
+        tested_on: Mapping[str, Collection[str]] | None = None,
     ) -> None:
         self.executor = executor
         self.ground = grounder
@@ -88,7 +89,7 @@ class ReplanLoop:
         check_registry("primitive", executor.action_names(), self.model.action_names)
         self.planner = PackPlanner(
             self.model, sensed_by, self.config.engine, self.config.time_limit, self.config.monolithic,
-            templates, tested_by,
+            templates, tested_by, tested_on,
         )
         self.observer = observer
         self.should_stop = should_stop or (lambda: False)
@@ -199,12 +200,11 @@ class ReplanLoop:
 
     def _on_a_test(self, action: GroundAction, state: State, exhausted: frozenset[Fact]) -> bool:
         """Return whether ``action`` needs a fact assumed so that it be tested by acting."""
-        sensed_by, tested_by = self.planner.sensed_by, self.planner.tested_by
+        tested_by = self.planner.tested_by
         unknown = state.unknown_facts()
+        assumed = self.planner.initial_facts(state, exhausted)
         return any(
-            f in unknown
-            and f.predicate in tested_by
-            and unary(sensed_by.get(f.predicate, ""), f.args[-1]) in exhausted
+            f in unknown and f in assumed and f.predicate in tested_by
             for f in self.model.strips.effects(action).pre_pos
         )
 

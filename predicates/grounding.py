@@ -60,6 +60,7 @@ class Grounding:
     false_threshold: float | None = None
     tested_by: str | None = None
     test_rank: int = 0  # of one fastener's facts to test by acting, the lowest rank's are tested first
+    tested_on: tuple[str, ...] = ()  # the fastener kinds the test applies to (empty: every kind)
 
     def needs(self, value: bool) -> float:
         """Return the confidence an answer ``value`` needs to be known."""
@@ -213,7 +214,7 @@ def groundings(
         "target-clear": Grounding(
             _clear(clearance, touch), threshold=clearance.clear_threshold, sensed_by="located",
             false_threshold=DEFAULT_THRESHOLD, tested_by="insert" if touch is not None else None,
-            test_rank=1,
+            test_rank=1, tested_on=("screw",),  # a nut may take the fingers: no socket's touch
         ),
         "obstructs": Grounding(
             _obstructs(clearance, touch), ("obstacle", "fastener"), sensed_by="located",
@@ -295,6 +296,7 @@ class Grounder:
         # before the socket's touch is asked to
         tested = sorted((g.test_rank, name) for name, g in registry.items() if g.tested_by)
         self.tested_by = {name: registry[name].tested_by or "" for _, name in tested}
+        self.tested_on = {name: g.tested_on for name, g in registry.items() if g.tested_by and g.tested_on}
 
     def __call__(self, obs: Observation) -> State:
         """Ground every predicate; keep the facts that are true or unknown."""
@@ -320,3 +322,4 @@ def grounder(mode: str = DEFAULT_MODE) -> Grounder:
 
 ground = Grounder(GROUNDINGS)
 TESTED_BY: dict[str, str] = ground.tested_by  # in order of precedence
+TESTED_ON: dict[str, tuple[str, ...]] = ground.tested_on

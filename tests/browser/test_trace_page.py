@@ -58,14 +58,17 @@ def test_viewer_shows_each_disagreement_and_how_it_was_resolved(page, tmp_path, 
     said = "image says clear at 0.99 (target-clear v2), touch says obstructed at 0.99 (touch v1)"
     held = FactBelief(fact="(target-clear s1)", value=False, confidence=0.5, known=False,
                       source="target-clear v2 + touch v1", disagreement=said)
-    known = FactBelief(fact="(target-clear s1)", value=True, confidence=0.99, known=True, source="target-clear v2")
+    known = FactBelief(
+        fact="(target-clear s1)", value=True, confidence=0.99, known=True, source="target-clear v2"
+    )
 
     def with_belief(step, belief):
         others = [b for b in step.state if b.fact != belief.fact]
         return step.model_copy(update={"state": [*others, belief]})
 
     steps = list(trace.steps)
-    steps[2], steps[3], steps[4] = with_belief(steps[2], held), with_belief(steps[3], held), with_belief(steps[4], known)
+    steps[2], steps[3] = with_belief(steps[2], held), with_belief(steps[3], held)
+    steps[4] = with_belief(steps[4], known)
     edited = trace.model_copy(update={"steps": steps, "disagreements": 1})
     path = write_trace(edited, tmp_path / "disagree.json")
     dom = dump_dom(f"{path.as_uri()}#step=5")

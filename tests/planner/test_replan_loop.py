@@ -233,3 +233,85 @@ def test_without_a_test_an_undecided_clearance_is_handed_over_after_the_second_l
     assert reason.startswith("(obstructs obstacle-s1 s1) true abstained at 0.60 by borderline v0, ")
     assert "(target-clear s1) false abstained at 0.60" in reason
     assert reason.endswith("after 2 looks in a row, and nothing to test it by acting")
+
+
+class Unclear(Borderline):
+    """A clearance grounding that leans clear but cannot decide any crop (P(clear) 0.9 < 0.965)."""
+
+    name = "unclear"
+
+    def clear_probability(self, evidence):
+        return 0.9
+
+
+class TouchedCell(ScriptedCell):
+    """A one-screw cell whose insert also says where the socket's guarded descent came to rest.
+
+    ``cable`` lies over the head, unnamed, and the camera cannot tell: the rim stops 9 mm over the
+    top until a push moves it. The mate's check of what lies there is the touch's business here.
+    """
+
+    def __init__(self, cable: bool = False) -> None:
+        rates = ScriptedRates(
+            partial_clamp=0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0
+        )
+        cell = ScriptedCell.random_pack(1, seed=1, rates=rates)
+        super().__init__(cell.cell.truths, rates, 2)
+        self.cable = cable
+
+    def _locate(self, args):
+        t = self.cell.truths["s1"]
+        return self._update(
+            "s1", pose=t.pose, pose_std_mm=0.3, clear_prob=0.5, clearance_evidence=clearance_crop(False)
+        )
+
+    def _mate(self, args):
+        self.cell.committed = "s1"
+        return self._update("s1", aim_error_mm=0.4)
+
+    def _insert(self, args):
+        from domain.evidence import ApproachEvidence
+
+        if self.cable:
+            felt = ApproachEvidence(0.009, 0.0003, 0.0064)
+            out = self._update("s1", approach_evidence=felt, obstacle_probs={"obstacle-s1": 0.97})
+            return dataclasses.replace(out, obstacles=("obstacle-s1",))
+        out = super()._insert(args)
+        return self._update("s1", approach_evidence=ApproachEvidence(-0.004, 0.0003, 0.0064))
+
+    def _push(self, args):
+        self.cable = False
+        return self._update("s1", approach_evidence=None, obstacle_probs={"obstacle-s1": 0.03})
+
+
+def run_touched(cell, touch=True):
+    from predicates.cross_validation import TouchRule
+
+    ground = Grounder(groundings(contact_classifier("geometric"), CachedClearance(Unclear()),
+                                 TouchRule() if touch else None))
+    return ReplanLoop(
+        cell, ground, SENSED_BY, LoopConfig(), tested_by=ground.tested_by, tested_on=ground.tested_on
+    ).run()
+
+
+def test_an_image_that_cannot_decide_is_tested_by_the_touch_and_the_run_of_looks_lasts_through_mate():
+    trace = run_touched(TouchedCell())
+    assert actions(trace, "s1") == ["locate", "locate", "mate", "insert", "unfasten", "deposit"]
+    insert = next(s for s in trace.steps if s.action == "(insert s1)")
+    assert "tests (target-clear s1)" in insert.why.summary or "tests" in next(
+        s for s in trace.steps if s.action == "(mate nut-runner s1)").why.summary
+    after = {b.fact: b for b in trace.steps[actions(trace, "s1").index("unfasten")].state}
+    assert after["(target-clear s1)"].known and after["(target-clear s1)"].source == "unclear v0 + touch v1"
+    assert trace.removed == 1
+
+
+def test_a_touch_on_something_over_the_head_withdraws_the_socket_and_pushes_it_off():
+    trace = run_touched(TouchedCell(cable=True))
+    assert actions(trace, "s1")[:5] == ["locate", "locate", "mate", "insert", "withdraw"]
+    rest = actions(trace, "s1")[5:]
+    assert "push" in rest and rest[-2:] == ["unfasten", "deposit"] and trace.removed == 1
+
+
+def test_without_the_touch_an_image_that_cannot_decide_is_handed_over():
+    trace = run_touched(TouchedCell(), touch=False)
+    assert actions(trace, "s1") == ["locate", "locate", "hand-over"] and trace.removed == 0

@@ -18,6 +18,7 @@ from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.grounding import (
     SENSED_BY,
     TESTED_BY,
+    TESTED_ON,
     Grounder,
     clearance_classifier,
     contact_classifier,
@@ -138,7 +139,7 @@ def test_a_recorded_undecided_crop_is_tested_by_a_push_after_the_second_look(rea
     state = grounder("neural")(obs)
     clear, obstructs = Fact("target-clear", (fid,)), Fact("obstructs", (f"obstacle-{fid}", fid))
     assert {clear, obstructs} <= state.unknown_facts()
-    planner = PackPlanner(DomainModel(), SENSED_BY, tested_by=TESTED_BY)
+    planner = PackPlanner(DomainModel(), SENSED_BY, tested_by=TESTED_BY, tested_on=TESTED_ON)
     own = [str(a) for a in planner.plan(state).plan if fid in a.args]
     assert own[0] == f"(locate {fid})"
     own = [str(a) for a in planner.plan(state, exhausted={Fact("located", (fid,))}).plan if fid in a.args]

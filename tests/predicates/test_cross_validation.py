@@ -124,7 +124,7 @@ def committed(state: State) -> State:
 
 
 def plan_of(state, ground, exhausted=()):
-    planner = PackPlanner(DomainModel(), SENSED_BY, tested_by=ground.tested_by)
+    planner = PackPlanner(DomainModel(), SENSED_BY, tested_by=ground.tested_by, tested_on=ground.tested_on)
     return [str(a) for a in planner.plan(state, exhausted=set(exhausted)).plan]
 
 
@@ -145,8 +145,29 @@ def test_an_undecided_image_is_tested_by_the_touch_after_two_looks():
     assert plan_of(solo(observe(None)), solo, {LOCATED}) == []  # nothing tests it: hand-over
 
 
-def test_a_named_obstacle_is_pushed_before_the_touch_is_asked():
-    ground = ground_with(FakeUndecided)
+class FakeLeaningCovered(FakeSureClear):
+    """A fake image model that leans to "obstructed" but abstains (0.7 < 0.8)."""
+
+    name = "fake-leaning-covered"
+
+    def clear_probability(self, evidence):
+        return 0.3
+
+
+def test_a_named_obstacle_the_image_leans_to_is_pushed_a_head_it_thinks_clear_is_felt_for():
+    ground = ground_with(FakeLeaningCovered)
     state = ground(observe(None, named=True))
     assert {CLEAR, OBSTRUCTS} <= state.unknown_facts()
     assert plan_of(state, ground, {LOCATED})[0] == "(push obstacle-s1 s1)"
+    ground = ground_with(FakeUndecided)
+    state = ground(observe(None, named=True))
+    assert {CLEAR, OBSTRUCTS} <= state.unknown_facts()
+    assert plan_of(state, ground, {LOCATED})[:2] == ["(mate nut-runner s1)", "(insert s1)"]
+
+
+def test_a_nut_is_not_tested_by_a_touch_it_may_never_get():
+    ground = ground_with(FakeUndecided)
+    obs = observe(None)
+    nut = obs.fasteners["s1"].updated(kind=FastenerKind.NUT)
+    state = ground(obs.with_readings(nut))
+    assert CLEAR in state.unknown_facts() and plan_of(state, ground, {LOCATED}) == []
