@@ -213,7 +213,15 @@ def active_probe(ctx: Context, geo: Geometry, window: ForceWindow | None = None)
     cfg = ctx.config.nut_runner
     start = ctx.backend.tool_pose()
     rim = rim_height(ctx, geo)
+    held = ctx.backend.sleeve_force()
     turned = turn_test(ctx)
+    if ctx.backend.sleeve_force() < held - ctx.config.contact.drop:
+        # the socket turned until its ribs met the flats and dropped over the head: the sleeve let
+        # go of the rim. Press it back to F* and measure where it stands now, as a fumble would
+        press(ctx, geo)
+        start = ctx.backend.tool_pose()
+        rim = rim_height(ctx, geo)
+        turned = turn_test(ctx)
     rot = rotation_matrix(start.orientation)
     base_force = ctx.backend.sleeve_force()
     rises: list[float] = []
