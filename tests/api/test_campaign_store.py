@@ -62,3 +62,23 @@ def test_a_bad_url_is_a_campaign_error(url: str) -> None:
 def test_an_unreachable_database_is_a_campaign_error() -> None:
     with pytest.raises(CampaignError, match="cannot open the store"):
         open_store("postgresql+psycopg://nobody@127.0.0.1:1/none?connect_timeout=2")
+
+
+def test_perception_figures_are_kept_per_task_and_summed(campaign_store: CampaignStore) -> None:
+    import dataclasses
+
+    from api.campaign.fastener_facts import Perception
+    from api.campaign.summary import summarise
+
+    single, seized = library_tasks("m10_single", "m10_seized")
+    seen = Perception(misjudgments=1, truth_misjudgments=4, disagreements=2, sensing_actions=3)
+    campaign_store.save("c", single, dataclasses.replace(result(single, fact()), perception=seen))
+    missed = fact(outcome="handed-over", in_bin=False, reason="locate tried 4 times")
+    campaign_store.save("c", seized, result(seized, missed))
+    rows = campaign_store.rows()
+    assert {t.scenario: t.perception for t in rows.tasks}["m10_single"] == seen
+    assert {f.task_key for f in rows.fasteners} == {single.key, seized.key}
+    headline = summarise(rows).headline
+    assert (headline.packs, headline.packs_done) == (2, 1)  # the sound screw handed over spoils its pack
+    assert headline.per_pack(headline.truth_misjudgments) == 2.0 and headline.sensing_per_fastener == 1.5
+    assert dict(headline.rows())["packs done (every sound fastener removed, none falsely)"] == "50.0 % (1/2)"
