@@ -14,7 +14,9 @@ nothing fail the skill (grasp again). A stopped stroke is released before the
 gripper goes back, so the nut is not turned back against its thread. A lift
 counts as free only when it pulled the nut along, not when the fingers slid
 up a nut still on its thread (the wrist then still feels the pull at the end
-of the lift); a nut the part-presence sensor feels in the fingers is free.
+of the lift), and only once the strokes have travelled half the drawing's
+engaged length (on slippery flats the fingers slide without pulling, so the
+travel checks the lift); a nut the part-presence sensor feels in the fingers is free.
 
 The thread's hand: the drawing gives none, so the right hand is tried first;
 strokes that stall before the nut has turned at all are tried in the left
@@ -50,6 +52,11 @@ TURN_FORCE = 60.0  # N at the wrist that stops a turn (a stuck nut)
 SLIP_SHARE = 0.5  # of the way from flats (s) to corners (e) that the half-way opening may reach
 LOST_WIDTH = 0.0015  # m inside the flats at which the closed fingers hold nothing
 MAX_LENGTH_DIAMETERS = 2.5
+# share of the engaged length the strokes must have travelled before a free lift is believed: a lift
+# of fingers that slid on a nut of low friction (heads at 0.2, the drift of docs/campaigns.md) passed
+# after one stroke of an M10's 5 mm; a loose nut (drawn with its full length) turns in the fingers
+# until then, or leaves the stud and the part-presence sensor says so
+LIFT_TRUSTED_SHARE = 0.5
 
 
 class Stroke(Enum):
@@ -139,7 +146,10 @@ def _unscrew(ctx: Context, reading: FastenerReading, hand: float) -> _Attempt:
         travel += rise
         grip = _turned(grip, hand * THETA, rise, pivot)
         pivot = pivot + rise * axis_of(grip)
-        if _lift_test(ctx):  # still grasped: a nut that left its stud comes along
+        # still grasped: a nut that left its stud comes along. The lift and the travel are two
+        # senses of one fact: fingers sliding up a nut whose flats are slippery also lift freely,
+        # so a lift is believed once the strokes have travelled a share of the drawing's length
+        if travel >= LIFT_TRUSTED_SHARE * length and _lift_test(ctx):
             return _Attempt(_free(reading, travel, f"free after {turned} strokes {named}-hand"), True)
         # release and grasp again where the stroke ended; the paper turns back first because of
         # the arm's wrist limits, the stage has none
