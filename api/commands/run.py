@@ -39,11 +39,14 @@ class _Progress:
             self.progress.advance(self.task)
 
 
-def summary(trace: Trace, facts: Sequence[FastenerFact] = ()) -> dict[str, object]:
+def summary(
+    trace: Trace, facts: Sequence[FastenerFact] = (), truth_misjudged: int | None = None
+) -> dict[str, object]:
     """Return the ``--json`` summary of a run (``status`` is the run's, as in every ``--json``).
 
     With the simulator's ``facts``, each fastener also carries its truth (thread state, fault, in
-    the bin) and the summary counts the false removals: reported removed, not in the bin.
+    the bin) and the summary counts the false removals: reported removed, not in the bin, and
+    (``truth_misjudged``) the decided facts the truth contradicted (docs/cross-validation.md).
     """
     truth = {f.fastener_id: f for f in facts}
     fasteners: list[dict[str, object]] = []
@@ -62,10 +65,15 @@ def summary(trace: Trace, facts: Sequence[FastenerFact] = ()) -> dict[str, objec
     }
     if facts:
         out["false_removals"] = sum(f.false_removal for f in facts)
+    if truth_misjudged is not None:
+        out["truth_misjudgments"] = truth_misjudged
     return out | {
         "removed": trace.removed,
         "handed_over": trace.handed_over,
         "replans": trace.replans,
+        "misjudgments": trace.misjudgments,
+        "disagreements": trace.disagreements,
+        "sensing_actions": trace.sensing_actions,
         "sim_seconds": trace.sim_seconds,
         "wall_seconds": trace.wall_seconds,
     }
@@ -92,6 +100,7 @@ def run(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from api.campaign.fastener_facts import facts_of
+    from api.perception_audit import truth_misjudgments
     from api.telemetry_files import TelemetryFiles, telemetry_dir
     from api.trace_summary import print_summary, write_trace
     from domain.errors import UnfastenError, lookup
@@ -121,7 +130,8 @@ def run(
         result.record.write(record_path(path))  # what `unfasten replay` re-decides from
     facts = facts_of(world, result) if result.truth is not None else ()
     if as_json:
-        typer.echo(json.dumps(summary(trace, facts)))
+        misjudged = len(truth_misjudgments(trace, result.truths)) if result.truths else None
+        typer.echo(json.dumps(summary(trace, facts, misjudged)))
     else:
         console = Console(width=150)
         print_summary(trace, console, str(path))
