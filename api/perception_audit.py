@@ -35,7 +35,10 @@ def _covered(truth: WorldTruth, args: tuple[str, ...]) -> bool | None:
 
 
 def _coupled(truth: WorldTruth, args: tuple[str, ...]) -> bool | None:
-    return truth.coupled == args[-1] if is_spindle(truth.tool) else None
+    """The socket turns the head (locked onto it), or holds the screw it turned off."""
+    if not is_spindle(truth.tool):
+        return None
+    return args[-1] in (truth.coupled, truth.holding)
 
 
 def _uncoupled(truth: WorldTruth, args: tuple[str, ...]) -> bool | None:

@@ -37,3 +37,10 @@ def test_abstentions_plain_readings_and_facts_without_truth_are_not_judged():
     gripped = ("(secured s1)", True, True, "contact-net v1")  # the fingers hold it: no socket to couple
     trace = Trace(steps=[step(0, unsure, plain, gripped)])
     assert truth_misjudgments(trace, [truth(over=("cable1",), tool=ToolName.GRIPPER)]) == []
+
+
+def test_a_screw_the_socket_holds_after_turning_it_off_is_still_clamped():
+    clamped = ("(clamped s1)", True, True, "contact-net v1")
+    held = truth()
+    held = WorldTruth(0.0, held.fasteners, {}, ToolName.NUT_RUNNER, HEAD, "M10", "s1", (), None)
+    assert truth_misjudgments(Trace(steps=[step(0, clamped)]), [held]) == []
