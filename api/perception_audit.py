@@ -35,7 +35,7 @@ def _covered(truth: WorldTruth, args: tuple[str, ...]) -> bool | None:
 
 
 def _coupled(truth: WorldTruth, args: tuple[str, ...]) -> bool | None:
-    """The socket turns the head (locked onto it), or holds the screw it turned off."""
+    """Return whether the socket turns the head (locked onto it) or holds the screw it turned off."""
     if not is_spindle(truth.tool):
         return None
     return args[-1] in (truth.coupled, truth.holding)
