@@ -18,9 +18,11 @@ def test_run_json_summary_and_trace_file(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     summary = json.loads(result.stdout.strip().splitlines()[-1])
     assert set(summary) == {
-        "status", "scenario", "seed", "fasteners", "false_removals", "removed", "handed_over", "replans",
-        "sim_seconds", "wall_seconds",
+        "status", "scenario", "seed", "fasteners", "false_removals", "truth_misjudgments", "removed",
+        "handed_over", "replans", "misjudgments", "disagreements", "sensing_actions", "sim_seconds",
+        "wall_seconds",
     }
+    assert summary["truth_misjudgments"] == 0 and summary["sensing_actions"] >= 1
     assert (summary["status"], summary["scenario"], summary["seed"]) == ("completed", "m10_single", 1)
     (fastener,) = summary["fasteners"]
     assert set(fastener) == {"id", "kind", "size", "outcome", "steps", "sim_seconds", "reason", "truth"}
