@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence, Set
 from domain.executor import Executor
 from domain.observation import Observation
 from domain.outcome import Outcome
+from domain.state import Fact
 from domain.tool_rack import is_spindle
 from planner.trace import Trace
 from sim.truth import WorldTruth
@@ -70,11 +71,11 @@ def truth_misjudgments(trace: Trace, truths: Sequence[WorldTruth]) -> list[tuple
         for belief in step.state:
             if not (belief.source and belief.known):
                 continue
-            predicate, *args = belief.fact.strip("()").split()
-            judge = TRUTH_OF.get(predicate)
+            fact = Fact.parse(belief.fact)
+            judge = TRUTH_OF.get(fact.predicate)
             if judge is None:
                 continue
-            true = judge(truth, tuple(args))
+            true = judge(truth, fact.args)
             if true is not None and true != belief.value:
                 found.append((step.index, belief.fact))
     return found

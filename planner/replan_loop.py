@@ -201,12 +201,11 @@ class ReplanLoop:
     def _on_a_test(self, action: GroundAction, state: State, exhausted: frozenset[Fact]) -> bool:
         """Return whether ``action`` needs a fact assumed so that it be tested by acting."""
         tested_by = self.planner.tested_by
-        unknown = state.unknown_facts()
-        assumed = self.planner.initial_facts(state, exhausted)
-        return any(
-            f in unknown and f in assumed and f.predicate in tested_by
-            for f in self.model.strips.effects(action).pre_pos
-        )
+        needed = [f for f in self.model.strips.effects(action).pre_pos if f.predicate in tested_by]
+        if not needed:  # most actions: no need to build the plan's facts again
+            return False
+        unknown, assumed = state.unknown_facts(), self.planner.initial_facts(state, exhausted)
+        return any(f in unknown and f in assumed for f in needed)
 
     def _exhausted(self) -> frozenset[Fact]:
         """Return the knowledge facts whose sensing action looked ``budget.looks`` times in a row."""
@@ -355,7 +354,7 @@ class ReplanLoop:
         trace.misjudgments = len(misjudgments(trace.steps))
         trace.disagreements = len(disagreements(trace.steps))
         trace.sensing_actions = sum(
-            1 for s in trace.steps if s.action and s.action.strip("()").split()[0] in SENSING_ACTIONS
+            1 for s in trace.steps if s.action and GroundAction.parse(s.action).name in SENSING_ACTIONS
         )
         trace.wall_seconds = wall
 
@@ -372,8 +371,8 @@ def misjudgments(steps: Sequence[TraceStep]) -> list[tuple[int, str]]:
     """
     found = []
     for before, after in zip(steps, steps[1:], strict=False):
-        name = before.action.strip("()").split()[0] if before.action else ""
-        effects = set() if name in SENSING_ACTIONS else {c.fact for c in before.expected}
+        sensing = before.action is not None and GroundAction.parse(before.action).name in SENSING_ACTIONS
+        effects = set() if sensing else {c.fact for c in before.expected}
         now = {b.fact: b for b in after.state}
         for belief in before.state:
             if not (belief.source and belief.known) or belief.fact in effects:
@@ -402,7 +401,7 @@ def disagreements(steps: Sequence[TraceStep]) -> list[tuple[int, str, str]]:
         now: dict[tuple[str, str], str] = {}
         for b in sorted(step.state, key=lambda b: b.fact):
             if b.disagreement:
-                now.setdefault((b.fact.strip("()").split()[-1], b.disagreement), b.fact)
+                now.setdefault((Fact.parse(b.fact).args[-1], b.disagreement), b.fact)
         found += [(step.index, fact, key[1]) for key, fact in now.items() if key not in held]
         held = set(now)
     return found
@@ -410,7 +409,7 @@ def disagreements(steps: Sequence[TraceStep]) -> list[tuple[int, str, str]]:
 
 def _finished(state: Mapping[str, FactBelief], fact: str) -> bool:
     """Return whether the fastener a fact is about is done (removed or handed over) in ``state``."""
-    fastener = fact.strip("()").split()[-1]
+    fastener = Fact.parse(fact).args[-1]
     return any(f"({p} {fastener})" in state for p in ("done", "removed", "handed-over"))
 
 
