@@ -12,9 +12,10 @@
 ; The tool works on one fastener at a time: mate/explore commit it, deposit
 ; or retract free it, and only an idle tool may locate, push or be changed.
 ; The finger path (nuts within the fingers' torque): locate -> explore -> grasp
-; -> unfasten -> deposit. Which tool may turn which fastener is a static fact of
-; the drawing, (turns ?t ?f), from its expected torque and the rack's capacities
-; (domain/tool_rack.py); mate and explore choose the tool. Obstacles are cleared
+; -> unfasten -> deposit. Which tool may turn which fastener is a fact of the
+; drawing, (turns ?t ?f), from its expected torque and the rack's capacities
+; (domain/tool_rack.py); mate and explore choose the tool. Fingers that slip
+; round a nut leave it to a socket: release opens them and backs off. Obstacles are cleared
 ; by push. A fastener that cannot be removed (or that no tool can turn) is
 ; handed over to a person (it then counts as done, never removed).
 ;
@@ -138,7 +139,7 @@
   (:action grasp
     :parameters (?n - fastener)
     :precondition (and (is-nut ?n) (committed ?n) (explored ?n) (not (grasped ?n))
-                       (not (needs-person ?n)))
+                       (turns gripper ?n) (not (needs-person ?n)))
     :effect (and (grasped ?n) (secured ?n)))
 
   (:action unfasten
@@ -169,6 +170,14 @@
     :effect (and (not (committed ?f)) (tool-idle) (not (aimed ?f)) (not (engaged ?f))
                  (not (secured ?f)) (not (clamped ?f)) (not (part-clamped ?f)) (not (lost ?f))
                  (not (repositioned ?f)) (not (grasped ?f))))
+
+  ; open the fingers and back off a nut they no longer turn (they slipped round it), so that
+  ; a socket of the rack can
+  (:action release
+    :parameters (?n - fastener)
+    :precondition (and (committed ?n) (mounted gripper) (not (turns gripper ?n)) (hand-empty)
+                       (not (needs-person ?n)))
+    :effect (and (not (committed ?n)) (tool-idle) (not (grasped ?n)) (not (secured ?n))))
 
   (:action hand-over
     :parameters (?f - fastener)

@@ -66,6 +66,8 @@ class FastenerReading:
     force_estimate: Pose | None = None
     explored_std_mm: float | None = None
     grasp_prob: float | None = None
+    # the fingers slipped round this nut both ways (or after turning it): only a socket turns it
+    fingers_slipped: bool = False
     travel_mm: float | None = None
     engaged_length_mm: float | None = None
     in_bin: bool = False

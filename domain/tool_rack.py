@@ -117,13 +117,26 @@ def capable_tools(kind: str, size: str, expected_torque: float | None) -> tuple[
     return tuple(t.name for t in TOOL_RACK.values() if kind in t.kinds and t.capacity(size) >= need)
 
 
-def tools_for(kind: str, size: str, expected_torque: float | None) -> tuple[str, ...]:
+def tools_for(
+    kind: str, size: str, expected_torque: float | None, *, fingers_slipped: bool = False
+) -> tuple[str, ...]:
     """Return the tools the planner may turn a fastener with: the ``(turns ?t ?f)`` facts.
 
     A nut whose expected torque the fingers give takes the finger path only (the tactile paper's
     path; no socket has to clear its stud); a torqued nut takes a deep socket. Empty when the
     torque is beyond every tool: the fastener is handed over before anything is tried.
+
+    ``fingers_slipped``: the fingers have slipped round this nut (flats more slippery than the
+    pads' rated friction, or a nut tighter than the drawing says). What the fingers give was then
+    measured, not taken from the drawing, and the tools left are those with a socket, whose grip
+    does not depend on friction.
     """
+    if fingers_slipped and kind == "nut":
+        need = (expected_torque or 0.0) * (1.0 - 1e-9)
+        return tuple(
+            t.name for t in TOOL_RACK.values()
+            if kind in t.kinds and t.spindle and size in t.sizes and t.capacity(size) >= need
+        )
     capable = capable_tools(kind, size, expected_torque)
     if kind == "nut" and "gripper" in capable:
         return ("gripper",)

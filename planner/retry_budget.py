@@ -21,6 +21,7 @@ DEFAULT_PER_ACTION: Mapping[str, int] = {
     "deposit": 3,
     "retract": 3,
     "withdraw": 3,
+    "release": 3,
     "hand-over": 3,
     "change-tool": 6,
 }

@@ -169,9 +169,15 @@ def _aimed(obs: Observation, args: tuple[str, ...]) -> Belief:
 
 
 def _turns(obs: Observation, args: tuple[str, ...]) -> Belief:
-    """Ground turns(t, f) from the drawing's expected torque and the rack's capacities (static)."""
+    """Ground turns(t, f) from the drawing's expected torque and the rack's capacities.
+
+    Static but for one piece of evidence: fingers that slipped round a nut leave it to a socket.
+    """
     reading = obs.fasteners[args[1]]
-    return _flag(args[0] in tools_for(reading.kind.value, reading.size, reading.expected_torque))
+    tools = tools_for(
+        reading.kind.value, reading.size, reading.expected_torque, fingers_slipped=reading.fingers_slipped
+    )
+    return _flag(args[0] in tools)
 
 
 def _grasped(obs: Observation, args: tuple[str, ...]) -> Belief:

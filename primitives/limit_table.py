@@ -68,6 +68,7 @@ SKILL_LIMITS: Mapping[str, SkillLimit] = MappingProxyType({
     "deposit": FREE,
     "retract": FREE,
     "withdraw": FREE,
+    "release": FREE,
     "hand-over": FREE,
 })
 

@@ -32,6 +32,7 @@ from primitives.skills.mate import Mate
 from primitives.skills.probe import Probe
 from primitives.skills.push import Push
 from primitives.skills.reinsert import ReInsert
+from primitives.skills.release import Release
 from primitives.skills.retract import Retract
 from primitives.skills.search import Search
 from primitives.skills.unfasten import Unfasten
@@ -54,12 +55,13 @@ PRIMITIVES: Mapping[str, type[Primitive]] = MappingProxyType(
         "deposit": Deposit,
         "retract": Retract,
         "withdraw": Withdraw,
+        "release": Release,
         "hand-over": HandOver,
     }
 )
 
 COMMITS = frozenset({"mate", "explore"})
-RELEASES = frozenset({"deposit", "retract", "withdraw"})
+RELEASES = frozenset({"deposit", "retract", "withdraw", "release"})
 
 
 class RobotExecutor:

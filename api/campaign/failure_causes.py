@@ -28,6 +28,7 @@ PHASE_OF_ACTION = {
     "change-tool": OTHER,
     "retract": OTHER,
     "withdraw": EXPLORE,
+    "release": UNFASTEN,
     "hand-over": OTHER,
 }
 REPORTED_CLASSES = (

@@ -30,6 +30,7 @@ TWELVE_POINT = math.pi / 6  # the socket fits the head every 30°
 RIGID_MARGIN = 20.0  # N above the expected wrist force that means a rigid contact, not the sleeve
 SEAT_ANGLE = math.radians(5.0)  # the slight rotation that seats the socket
 TURN_TEST_S = 0.08  # s of the low-torque turn test
+TURN_TEST_SHARE = 0.1  # of the drawing's breakaway torque the turn test may apply at most
 STALL_ANGLE = math.radians(1.0)  # a coupled socket does not turn at all; a rubbing rib slips
 
 
@@ -61,6 +62,7 @@ class Geometry:
     socket_depth: float
     socket_radius: float  # outer radius of the ribs (r_S of eq. 12)
     head_radius: float  # mean of apothem and corner radius (r_B of eq. 12)
+    turn_torque: float = 0.4  # N·m of the probe's turn test: below what the fastener breaks away at
 
 
 def _deep(ctx: Context) -> bool:
@@ -94,7 +96,20 @@ def geometry(ctx: Context, reading: FastenerReading, target: Pose | None = None)
         socket_depth=(dims.m if _deep(ctx) else dims.k) - cfg.socket_inset,
         socket_radius=ring + cfg.rib_radius,
         head_radius=0.5 * (dims.s / 2 + dims.corner_radius),
+        turn_torque=turn_torque(cfg.engage_torque, reading.expected_torque),
     )
+
+
+def turn_torque(engage: float, expected: float | None) -> float:
+    """Return the turn test's torque limit: the engaging torque, or less on a fastener that gives less.
+
+    A socket over the flats of a head that breaks away below the engaging torque (a hand-tight
+    nut, 0.15 N·m) would turn it, and the turn read as a socket not over the flats; the test
+    then turns with a share of the drawing's breakaway torque, which a head on its thread holds.
+    """
+    if expected is None:
+        return engage
+    return min(engage, TURN_TEST_SHARE * expected)
 
 
 def aligned_pose(ctx: Context, geo: Geometry, centre: FloatArray, height: float) -> Pose:
@@ -177,8 +192,8 @@ def seat(ctx: Context) -> None:
     ctx.backend.wait(0.01)
 
 
-def turn_test(ctx: Context) -> tuple[float, float]:
-    """Turn the socket both ways with a small torque limit; return the angle it went each way (rad).
+def turn_test(ctx: Context, torque: float) -> tuple[float, float]:
+    """Turn the socket both ways with at most ``torque``; return the angle it went each way (rad).
 
     A socket over the flats cannot turn either way; a rib rubbing on a corner slips one way.
     """
@@ -186,7 +201,7 @@ def turn_test(ctx: Context) -> tuple[float, float]:
     angles: list[float] = []
     for direction, seconds in ((1.0, TURN_TEST_S), (-1.0, 2 * TURN_TEST_S)):
         before = ctx.backend.spindle().angle
-        ctx.guard.spindle(direction * cfg.engage_speed * 2, cfg.engage_torque)
+        ctx.guard.spindle(direction * cfg.engage_speed * 2, torque)
         ctx.backend.wait(seconds)
         angles.append(ctx.backend.spindle().angle - before)
     ctx.guard.spindle(0.0, cfg.engage_torque)
@@ -214,14 +229,14 @@ def active_probe(ctx: Context, geo: Geometry, window: ForceWindow | None = None)
     start = ctx.backend.tool_pose()
     rim = rim_height(ctx, geo)
     held = ctx.backend.sleeve_force()
-    turned = turn_test(ctx)
+    turned = turn_test(ctx, geo.turn_torque)
     if ctx.backend.sleeve_force() < held - ctx.config.contact.drop:
         # the socket turned until its ribs met the flats and dropped over the head: the sleeve let
         # go of the rim. Press it back to F* and measure where it stands now, as a fumble would
         press(ctx, geo)
         start = ctx.backend.tool_pose()
         rim = rim_height(ctx, geo)
-        turned = turn_test(ctx)
+        turned = turn_test(ctx, geo.turn_torque)
     rot = rotation_matrix(start.orientation)
     base_force = ctx.backend.sleeve_force()
     rises: list[float] = []

@@ -19,6 +19,7 @@ from domain.iso_hex import hex_size
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 from primitives.motion.approach import coaxial
+from primitives.motion.finger_settling import settle_fingers
 from primitives.motion.transit import transit
 from primitives.primitive import Context, Primitive
 from primitives.skills.explore import (
@@ -56,7 +57,7 @@ class Grasp(Primitive):
         force = ctx.config.nut_grip_force(reading.size, reading.expected_torque)
         ctx.guard.grip(opening, force)
         transit(ctx.guard, coaxial(top, normal, yaw, 0.01), approach=0.03)
-        ctx.backend.wait(0.15)
+        settle_fingers(ctx, 0.15)
         down = ctx.guard.move(coaxial(top, normal, yaw, -0.5 * dims.m), speed=0.02, force_limit=CONTACT_N)
         if down.stopped_by_force:
             # either open finger may have met it: keep both places, the next grasp takes other flats
@@ -69,8 +70,7 @@ class Grasp(Primitive):
             why = f"the open fingers came down on something above {fid} ({peak:.0f} N)"
             return Outcome(OutcomeStatus.FAILED, reason=why)
         ctx.guard.grip(0.0, force)
-        ctx.backend.wait(0.3)
-        state = ctx.backend.gripper()
+        state = settle_fingers(ctx, 0.3)
         ctx.recorder.sample(grip_width=state.width, grip_force=state.force)
         error = abs(state.width - dims.s)
         prob = float(np.clip(1.0 - error / WIDTH_TOLERANCE, 0.02, 0.98))

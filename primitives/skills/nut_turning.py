@@ -40,6 +40,7 @@ from domain.iso_hex import hex_size, thread_pitch
 from domain.observation import FastenerReading, Fault
 from domain.outcome import Outcome, OutcomeStatus
 from primitives.motion.approach import axis_of
+from primitives.motion.finger_settling import settle_fingers
 from primitives.primitive import Context
 
 THETA = math.pi / 3
@@ -71,10 +72,11 @@ class Stroke(Enum):
 
 @dataclass(frozen=True)
 class _Attempt:
-    """How turning one way ended: the outcome, and whether the nut had turned at all."""
+    """How turning one way ended: the outcome, whether the nut had turned at all, and whether slipping."""
 
     outcome: Outcome
     turned: bool
+    slipped: bool = False  # the strokes stalled with the fingers slipping round the nut
 
 
 def _turned(pose: Pose, angle: float, rise: float, pivot: np.ndarray | None = None) -> Pose:
@@ -98,16 +100,33 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
     if _lost(ctx, reading):
         return _not_held(ctx, reading, 0.0)
     right = _unscrew(ctx, reading, RIGHT)
+    if right.turned and right.slipped:
+        return _slipping(ctx, reading, "right-hand after it had turned", (right,))
     if right.turned or not _seized(right.outcome):
         return _released(ctx, reading, right.outcome)
     left = _unscrew(ctx, reading, LEFT)  # the last stalled stroke left the nut grasped again
+    if left.slipped or right.slipped:
+        return _slipping(ctx, reading, "either way", (right, left))
     if left.turned or not _seized(left.outcome):
         return _released(ctx, reading, left.outcome)
-    why = (
-        f"seized: the grasped nut does not turn either way (stalled at {TURN_FORCE:.0f} N at the wrist"
-        f" or slipping in {ctx.config.nut_grip_force(reading.size, reading.expected_torque):.0f} N fingers)"
-    )
+    why = f"seized: the grasped nut does not turn either way (stalled at {TURN_FORCE:.0f} N at the wrist)"
     return _released(ctx, reading, _fault(reading, 0.0, Fault.SEIZED, why))
+
+
+def _slipping(ctx: Context, reading: FastenerReading, how: str, attempts: tuple[_Attempt, ...]) -> Outcome:
+    """Fail the unfasten, the fingers open: they slip round the nut, so only a socket can say more.
+
+    Slipping fingers do not tell a seized nut from flats more slippery than the pads' rated
+    friction (the grip force is sized for that friction, domain/tool_rack.py FingerGrip), so the
+    nut is not called seized: the reading says the fingers slipped, and the grounding of
+    ``turns`` then leaves the nut to the tools with a socket, whose breakaway torque says which.
+    """
+    force = ctx.config.nut_grip_force(reading.size, reading.expected_torque)
+    ctx.guard.grip(hex_size(reading.size).s + 0.008, force)
+    travel = sum(a.outcome.readings[0].travel_mm or 0.0 for a in attempts if a.outcome.readings)
+    why = f"the nut slips in the {force:.0f} N fingers {how}: a socket must turn it"
+    slipped = reading.updated(fingers_slipped=True, grasp_prob=0.02, travel_mm=travel)
+    return Outcome(OutcomeStatus.FAILED, reason=why, readings=(slipped,))
 
 
 def _unscrew(ctx: Context, reading: FastenerReading, hand: float) -> _Attempt:
@@ -139,7 +158,8 @@ def _unscrew(ctx: Context, reading: FastenerReading, hand: float) -> _Attempt:
             if stuck >= MAX_STUCK:
                 how = "stops at the wrist force limit" if stroke is Stroke.STOPPED else "slips in the fingers"
                 why = f"seized: the grasped nut does not turn {named}-hand (it {how})"
-                return _Attempt(_fault(reading, travel, Fault.SEIZED, why), turned > 0)
+                slipped = stroke is Stroke.SLIPPED
+                return _Attempt(_fault(reading, travel, Fault.SEIZED, why), turned > 0, slipped)
             continue
         stuck = 0
         turned += 1
@@ -202,10 +222,10 @@ def _regrip(ctx: Context, reading: FastenerReading, grip: Pose) -> None:
     """Release, go to ``grip`` and grasp again (Algorithm 2's release step)."""
     force = ctx.config.nut_grip_force(reading.size, reading.expected_torque)
     ctx.guard.grip(hex_size(reading.size).s + 0.008, force)
-    ctx.backend.wait(0.15)
+    settle_fingers(ctx, 0.15)
     ctx.guard.move(grip, speed=0.02, force_limit=1e4)
     ctx.guard.grip(0.0, force)
-    ctx.backend.wait(0.25)
+    settle_fingers(ctx, 0.25)
 
 
 def _lift_test(ctx: Context) -> bool:

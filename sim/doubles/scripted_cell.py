@@ -65,6 +65,7 @@ DURATION_S = {
     "deposit": 2.0,
     "retract": 0.8,
     "withdraw": 0.8,
+    "release": 0.8,
     "hand-over": 0.5,
 }
 
@@ -125,6 +126,7 @@ class ScriptedCell:
             "deposit": self._deposit,
             "retract": self._retract,
             "withdraw": self._retract,
+            "release": self._retract,
             "hand-over": self._hand_over,
         }
 

@@ -83,3 +83,11 @@ def test_the_grip_is_sized_on_the_drawings_torque_when_it_gives_one():
     assert FINGERS.force("M6") == pytest.approx(45.0)
     assert FINGERS.force("M6", 2.0) == FINGERS.force("M6")  # never more than the rated torque needs
     assert FINGERS.force("M12", 0.05) == FINGERS.min_force  # never under the lift test's floor
+
+
+def test_fingers_that_slipped_leave_a_hand_tight_nut_to_the_deep_socket() -> None:
+    assert tools_for("nut", "M10", 0.15, fingers_slipped=True) == ("deep-socket-runner",)
+    assert tools_for("nut", "M8", None, fingers_slipped=True) == ("deep-socket-runner",)
+    assert tools_for("nut", "M10", 200.0, fingers_slipped=True) == ()  # beyond the deep socket too
+    # a screw never took the fingers: the slip says nothing about it
+    assert tools_for("screw", "M10", 30.0, fingers_slipped=True) == ("nut-runner",)
