@@ -105,10 +105,12 @@ def turn_nut(ctx: Context, reading: FastenerReading) -> Outcome:
     if right.turned or not _seized(right.outcome):
         return _released(ctx, reading, right.outcome)
     left = _unscrew(ctx, reading, LEFT)  # the last stalled stroke left the nut grasped again
-    if left.slipped or right.slipped:
-        return _slipping(ctx, reading, "either way", (right, left))
+    if left.turned and left.slipped:
+        return _slipping(ctx, reading, "left-hand after it had turned", (right, left))
     if left.turned or not _seized(left.outcome):
         return _released(ctx, reading, left.outcome)
+    if left.slipped or right.slipped:
+        return _slipping(ctx, reading, "either way", (right, left))
     why = f"seized: the grasped nut does not turn either way (stalled at {TURN_FORCE:.0f} N at the wrist)"
     return _released(ctx, reading, _fault(reading, 0.0, Fault.SEIZED, why))
 

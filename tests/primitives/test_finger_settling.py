@@ -1,0 +1,42 @@
+"""Waiting for the fingers: done once the opening stands still, never later than the fixed wait."""
+
+from types import SimpleNamespace
+
+import pytest
+
+from domain.robot_backend import GripperState
+from primitives.contact.sleeve_contact import turn_torque
+from primitives.motion.finger_settling import settle_fingers
+
+
+class FakeClosingGripper:
+    """A fake gripper closing at 0.1 m/s from ``start`` until it stands on ``stop`` (a nut's flats)."""
+
+    def __init__(self, start: float, stop: float) -> None:
+        self.start, self.stop, self.clock = start, stop, 0.0
+
+    def wait(self, seconds: float) -> None:
+        self.clock += seconds
+
+    def gripper(self) -> GripperState:
+        return GripperState(max(self.stop, self.start - 0.1 * self.clock), 15.0)
+
+
+def test_the_wait_ends_two_still_readings_after_the_fingers_stop():
+    backend = FakeClosingGripper(0.021, 0.013)  # 8 mm to close: 80 ms at 0.1 m/s
+    state = settle_fingers(SimpleNamespace(backend=backend), 0.25)  # type: ignore[arg-type]
+    assert state.width == pytest.approx(0.013)
+    assert 0.08 <= backend.clock <= 0.11
+
+
+def test_fingers_still_moving_are_waited_for_no_longer_than_the_fixed_wait():
+    backend = FakeClosingGripper(0.08, 0.0)  # 80 mm: 0.8 s
+    state = settle_fingers(SimpleNamespace(backend=backend), 0.25)  # type: ignore[arg-type]
+    assert backend.clock == pytest.approx(0.25) and state.width > 0.05
+
+
+@pytest.mark.parametrize(
+    ("expected", "torque"), [(None, 0.4), (30.0, 0.4), (4.0, 0.4), (0.15, 0.015)]
+)
+def test_the_turn_test_stays_below_what_a_hand_tight_fastener_breaks_away_at(expected, torque):
+    assert turn_torque(0.4, expected) == pytest.approx(torque)
