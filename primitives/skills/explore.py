@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.errors import ProtectiveStopError
 from domain.frames import frame_from_normal, pose_at, rotation_matrix
 from domain.geometry import Pose
 from domain.iso_hex import ISO_SIZES, hex_size
@@ -97,6 +98,17 @@ class Explore(Primitive):
     tool = ToolName.GRIPPER
 
     def _run(self, ctx: Context) -> Outcome:
+        try:
+            return self._explore(ctx)
+        except ProtectiveStopError:
+            # the fingers met something hard going in, round or back out (a neighbour, a cable
+            # beside the nut): the next explore keeps out of where they stopped, else it would
+            # probe the same directions and stop the same way
+            here = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
+            note_finger_block(ctx, ctx.args[0], here)
+            raise
+
+    def _explore(self, ctx: Context) -> Outcome:
         reading = ctx.reading(ctx.args[0])
         if reading.pose is None:
             return Outcome(OutcomeStatus.FAILED, reason=f"{reading.fastener_id} is not located")

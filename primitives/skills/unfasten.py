@@ -44,6 +44,7 @@ FOLLOW = 0.9  # retract at this fraction of the thread's speed
 DECLARE_CONFIDENCE = 0.9  # a verdict below this is "unsure": keep turning (within the hard limits)
 HARD_STALL_SECONDS = 2.0  # at the limit without rotation this long is seized, whatever the judge says
 MAX_LENGTH_DIAMETERS = 2.5  # longest engaged thread assumed when the drawing gives none
+UNCOUPLED_TRAVEL = 0.5  # of a pitch: less rise than this over θ_t means the socket did not turn the head
 
 FloatArray = NDArray[np.float64]
 
@@ -115,7 +116,14 @@ def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
         if ended is not None:
             return ended
     ctx.guard.spindle(0.0, turning.limit)
-    partial = reading.updated(travel_mm=turning.log.travel * 1000)
+    travel = turning.log.travel
+    partial = reading.updated(travel_mm=travel * 1000)
+    if travel < UNCOUPLED_TRAVEL * turning.pitch:
+        # θ_t turned and the head did not rise: the socket turned without it (a rib over a corner
+        # that the probe took for seated). What the probe measured no longer holds: the socket is
+        # measured again, or inserted again once it has lifted off the head with the retraction
+        why = f"not free after θ_t: the head rose {travel * 1000:.1f} mm, the socket turned without it"
+        return Outcome(OutcomeStatus.FAILED, reason=why, readings=(partial.updated(contact_evidence=None),))
     return Outcome(OutcomeStatus.FAILED, reason="not free after θ_t", readings=(partial,))
 
 
