@@ -1,4 +1,4 @@
-"""Waiting for the fingers: done once the opening stands still, never later than the fixed wait."""
+"""Waits that end on what is measured (fingers at rest), and the turn test's torque."""
 
 from types import SimpleNamespace
 
