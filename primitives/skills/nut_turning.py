@@ -21,9 +21,12 @@ travel checks the lift); a nut the part-presence sensor feels in the fingers is 
 The thread's hand: the drawing gives none, so the right hand is tried first;
 strokes that stall before the nut has turned at all are tried in the left
 hand, as the screw path does (:func:`primitives.skills.unfasten.cooperated_motion`),
-and a nut that stalls both ways is seized. A nut whose strokes keep stalling
-after it has turned is seized; one whose lift keeps failing over more turns
-than its thread can have, stripped.
+and a nut that stalls at the wrist both ways is seized. A nut whose strokes keep
+stopping at the wrist after it has turned is seized; one whose lift keeps failing
+over more turns than its thread can have, stripped. Fingers that keep slipping
+round the nut (both ways, or after it turned) cannot tell a seized nut from
+slippery flats: the unfasten fails with the slip in the reading, and a socket
+of the rack takes the nut (domain/tool_rack.py, ``tools_for``).
 """
 
 from __future__ import annotations
