@@ -132,11 +132,8 @@ def tools_for(
     does not depend on friction.
     """
     if fingers_slipped and kind == "nut":
-        need = (expected_torque or 0.0) * (1.0 - 1e-9)
-        return tuple(
-            t.name for t in TOOL_RACK.values()
-            if kind in t.kinds and t.spindle and size in t.sizes and t.capacity(size) >= need
-        )
+        capable = capable_tools(kind, size, expected_torque or 0.0)
+        return tuple(t for t in capable if TOOL_RACK[t].spindle and size in TOOL_RACK[t].sizes)
     capable = capable_tools(kind, size, expected_torque)
     if kind == "nut" and "gripper" in capable:
         return ("gripper",)
