@@ -139,7 +139,7 @@
   (:action grasp
     :parameters (?n - fastener)
     :precondition (and (is-nut ?n) (committed ?n) (explored ?n) (not (grasped ?n))
-                       (turns gripper ?n) (not (needs-person ?n)))
+                       (turns gripper ?n) (target-clear ?n) (not (needs-person ?n)))
     :effect (and (grasped ?n) (secured ?n)))
 
   (:action unfasten

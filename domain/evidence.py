@@ -42,7 +42,7 @@ class ContactEvidence:
 
 @dataclass(frozen=True)
 class ApproachEvidence:
-    """Where the socket's guarded descent onto a located head came to rest: target-clear by touch.
+    """Where a guarded descent onto a located head came to rest: target-clear by touch.
 
     The descent stops when the sleeve force reaches its contact threshold (a few newtons), so it
     feels whatever lies over the head before pressing on it. ``rim_offset`` is the sleeve rim's
@@ -55,6 +55,10 @@ class ApproachEvidence:
     rim_offset: float
     pose_std: float
     protrusion: float
+    # the gripper's open fingers came down beside a nut's flats (grasp), not the socket over a head:
+    # nothing is there for them to rest on, so ``rim_offset`` is how far above their grasp depth
+    # the force guard stopped them (m), and any such stop is something lying beside the nut
+    fingers: bool = False
 
 
 #: Side (cells) of the square crop of :class:`ClearanceEvidence`, and its metric half-width (m).

@@ -19,7 +19,8 @@ leaves the other's belief as it was.
 The pairs grounded so far (docs/cross-validation.md):
 
 * **target-clear**: the camera crop (:mod:`predicates.clearance`) and the touch of the
-  socket's guarded descent (:class:`~domain.evidence.ApproachEvidence`, :class:`TouchRule`).
+  socket's guarded descent, or of the open fingers' (:class:`~domain.evidence.ApproachEvidence`,
+  :class:`TouchRule`).
 """
 
 from __future__ import annotations
@@ -103,10 +104,18 @@ class TouchRule:
     least ``over`` above it stood on something: the thinnest obstacle a pack holds, a 4 mm
     cable, stands 8 mm over the head (sim/pack_generator.py), a part-clamped rim on the top
     itself. Between the two the touch says nothing.
+
+    The gripper's open fingers come down beside a nut's flats to the grasp depth, force-guarded
+    in the same way (``ApproachEvidence.fingers``): the flats leave them nothing to rest on, so a
+    stop at least ``short`` above that depth met something lying beside the nut, where the
+    fingers must go: obstructed for the fingers, though nothing may lie over the top.
     """
 
     reached: float = 0.001  # m
     over: float = 0.003  # m
+    # m above the grasp depth at which the open fingers' stop says something lies beside the nut
+    # (the 4 N guard stops them on the first thing they meet; a sound grasp never stops)
+    short: float = 0.001
     sigmas: float = 2.0
     confidence: float = 0.99  # how sure a touch is of what it felt
 
@@ -119,6 +128,8 @@ class TouchRule:
             return None
         slack = self.sigmas * evidence.pose_std
         source = f"{self.name} v{self.version}"
+        if evidence.fingers:  # the fingers came down beside the flats: only a stop says anything
+            return Belief(False, self.confidence, source) if evidence.rim_offset >= self.short else None
         if evidence.rim_offset <= self.reached + slack:
             return Belief(True, self.confidence, source)
         if evidence.rim_offset >= self.over + slack:

@@ -20,6 +20,7 @@ class FastenerNotes:
     yaw: float | None = None  # rad, hex yaw about the normal (locate / explore)
     rim_contact: Pose | None = None  # tool pose where the sleeve last touched down (insert)
     inserts: int = 0
+    insert_stops: int = 0  # inserts that ended in a protective stop (their retries turn gently)
     last_sweep: tuple[float, ...] | None = None  # m, last fumble step before the sleeve dropped
     travel: float = 0.0  # m, axial travel so far (unfasten)
     angle: float = 0.0  # rad, spindle turns so far (unfasten)
@@ -28,6 +29,7 @@ class FastenerNotes:
     # world points where the gripper's fingers met something that is not the nut (a cable beside
     # it): explore and grasp keep their fingers out of them
     finger_blocked: list[tuple[float, float, float]] = field(default_factory=list)
+    grasp_stops: int = 0  # grasps whose open fingers came down on something (grasp)
 
 
 @dataclass

@@ -31,6 +31,9 @@ RIGID_MARGIN = 20.0  # N above the expected wrist force that means a rigid conta
 SEAT_ANGLE = math.radians(5.0)  # the slight rotation that seats the socket
 TURN_TEST_S = 0.08  # s of the low-torque turn test
 TURN_TEST_SHARE = 0.1  # of the drawing's breakaway torque the turn test may apply at most
+# N·m of the turns after a protective stop: 27 N of lever on an M6's corners, and still above a
+# rubbing rib's friction torque (10 N sleeve force × μ 0.8 × 10 mm = 0.08 N·m), so a rib still slips
+GENTLE_TORQUE = 0.15
 STALL_ANGLE = math.radians(1.0)  # a coupled socket does not turn at all; a rubbing rib slips
 
 
@@ -63,6 +66,7 @@ class Geometry:
     socket_radius: float  # outer radius of the ribs (r_S of eq. 12)
     head_radius: float  # mean of apothem and corner radius (r_B of eq. 12)
     turn_torque: float = 0.4  # N·m of the probe's turn test: below what the fastener breaks away at
+    seat_torque: float = 0.4  # N·m of the seating turn (the engaging torque)
 
 
 def _deep(ctx: Context) -> bool:
@@ -96,8 +100,26 @@ def geometry(ctx: Context, reading: FastenerReading, target: Pose | None = None)
         socket_depth=(dims.m if _deep(ctx) else dims.k) - cfg.socket_inset,
         socket_radius=ring + cfg.rib_radius,
         head_radius=0.5 * (dims.s / 2 + dims.corner_radius),
-        turn_torque=turn_torque(cfg.engage_torque, reading.expected_torque),
+        **turn_torques(cfg.engage_torque, reading.expected_torque, notes.insert_stops),
     )
+
+
+def turn_torques(engage: float, expected: float | None, stops: int) -> dict[str, float]:
+    """Return the seating turn's and the turn test's torque limits for a fastener.
+
+    After a protective stop on the fastener's insert (``stops``), both turn with at most
+    ``GENTLE_TORQUE``. A rim come down on the edge of a head, off its centre, is cammed sideways
+    by the turning socket against the stage, which does not give: on drifted packs the wrist
+    then read 81 N (an M12, in the turn test) and 104 N (an M6, in the seat) against the 80 N
+    limit, and each retry from the same estimate stopped in the same place. With the gentle
+    limit the spindle stalls against the cam sooner: the M12's retry read its contact (part)
+    and went on; the M6's seat still stopped (84 N), its spindle turning freely below even
+    that torque, so the cam there is the stage's stiffness, not the torque.
+    """
+    test = turn_torque(engage, expected)
+    if stops == 0:
+        return {"turn_torque": test, "seat_torque": engage}
+    return {"turn_torque": min(test, GENTLE_TORQUE), "seat_torque": min(engage, GENTLE_TORQUE)}
 
 
 def turn_torque(engage: float, expected: float | None) -> float:
@@ -177,16 +199,16 @@ def descend(ctx: Context, geo: Geometry, centre: FloatArray) -> float | None:
             break
     else:
         return None
-    seat(ctx)
+    seat(ctx, geo.seat_torque)
     return ctx.backend.sleeve_force()
 
 
-def seat(ctx: Context) -> None:
+def seat(ctx: Context, torque: float) -> None:
     """Give the 12-point socket a slight rotation (±SEAT_ANGLE and back) so that it drops over the flats."""
     cfg = ctx.config.nut_runner
     swing = SEAT_ANGLE / cfg.engage_speed
     for direction, seconds in ((1.0, swing), (-1.0, 2 * swing), (1.0, swing)):
-        ctx.guard.spindle(direction * cfg.engage_speed, cfg.engage_torque)
+        ctx.guard.spindle(direction * cfg.engage_speed, torque)
         ctx.backend.wait(seconds)
     ctx.guard.spindle(0.0, cfg.engage_torque)
     ctx.backend.wait(0.01)

@@ -6,6 +6,11 @@ something that is not the nut before (they come down 3 mm beside each flat, so
 the three pairs are equally good on a lone nut). The descent is force-guarded:
 fingers that come down on something stop there, and the grasp fails instead of
 pressing on; it remembers both finger places, so the next grasp takes other flats.
+Fingers that stop again on other flats met something lying beside the nut all
+round (a cable against its side): the grasp then says so as touch evidence
+(``ApproachEvidence.fingers``, read by ``predicates.cross_validation.TouchRule``)
+and names it ``obstacle-<nut>``, so that target-clear is known false for the
+fingers and a push is planned, as the socket's descent names what it stood on.
 """
 
 from __future__ import annotations
@@ -14,8 +19,10 @@ import math
 
 import numpy as np
 
+from domain.evidence import ApproachEvidence
 from domain.frames import frame_from_normal, rotation_matrix
 from domain.iso_hex import hex_size
+from domain.observation import FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
 from primitives.motion.approach import coaxial
@@ -66,9 +73,7 @@ class Grasp(Primitive):
             for side in (reach, -reach):
                 note_finger_block(ctx, reading.fastener_id, top + side * closing)
             ctx.guard.move(coaxial(top, normal, yaw, 0.01), speed=0.02, force_limit=1e4)
-            fid, peak = reading.fastener_id, down.max_force
-            why = f"the open fingers came down on something above {fid} ({peak:.0f} N)"
-            return Outcome(OutcomeStatus.FAILED, reason=why)
+            return _blocked(ctx, reading, top, normal, down.pose.position, down.max_force)
         ctx.guard.grip(0.0, force)
         state = settle_fingers(ctx, 0.3)
         ctx.recorder.sample(grip_width=state.width, grip_force=state.force)
@@ -79,6 +84,29 @@ class Grasp(Primitive):
             f"fingers {state.width * 1000:.1f} mm apart on {dims.s * 1000:.0f} mm flats, {state.force:.0f} N"
         )
         return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(updated,))
+
+
+def _blocked(
+    ctx: Context, reading: FastenerReading, top: np.ndarray, normal: np.ndarray,
+    stop: tuple[float, float, float], peak: float,
+) -> Outcome:
+    """Fail the grasp whose open fingers stopped on something; the second time, say so by touch."""
+    fid = reading.fastener_id
+    notes = ctx.memory.of(fid)
+    notes.grasp_stops += 1
+    depth = 0.5 * hex_size(reading.size).m
+    short = float((np.asarray(stop, dtype=np.float64) - top) @ normal) + depth  # m above the grasp depth
+    why = f"the open fingers came down on something above {fid} ({peak:.0f} N, {short * 1000:.1f} mm short)"
+    if notes.grasp_stops < 2:  # one pair of flats met it: the next grasp takes other flats
+        return Outcome(OutcomeStatus.FAILED, reason=why)
+    obstacle = f"obstacle-{fid}"
+    ctx.memory.obstacles[obstacle] = fid
+    protrusion = notes.protrusion or hex_size(reading.size).m
+    felt = ApproachEvidence(short, (reading.pose_std_mm or 0.0) / 1000.0, protrusion, fingers=True)
+    named = reading.updated(approach_evidence=felt, obstacle_probs={**reading.obstacle_probs, obstacle: 0.97})
+    why += f"; other flats too: something lies beside {fid}"
+    seen = tuple(sorted(ctx.memory.obstacles))
+    return Outcome(OutcomeStatus.FAILED, reason=why, readings=(named,), obstacles=seen)
 
 
 def closing_yaw(side_yaw: float, opening: float, around: list[Keepout]) -> float:

@@ -8,6 +8,7 @@ success / part / lost ground clamped, part-clamped and lost.
 
 from __future__ import annotations
 
+from domain.errors import ProtectiveStopError
 from domain.evidence import ApproachEvidence, ContactEvidence
 from domain.observation import ContactState, FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
@@ -48,7 +49,16 @@ def insert_at(ctx: Context, reading: FastenerReading, geo: Geometry, centre: obj
     import numpy as np
 
     ctx.memory.of(reading.fastener_id).inserts += 1
-    force = descend(ctx, geo, np.asarray(centre, dtype=np.float64))
+    try:
+        force = descend(ctx, geo, np.asarray(centre, dtype=np.float64))
+        return _classified(ctx, reading, geo, force)
+    except ProtectiveStopError:  # the retry turns the socket gently (sleeve_contact.GENTLE_TORQUE)
+        ctx.memory.of(reading.fastener_id).insert_stops += 1
+        raise
+
+
+def _classified(ctx: Context, reading: FastenerReading, geo: Geometry, force: float | None) -> Outcome:
+    """Classify the contact the descent came to (eq. 7 and the active probe); return the outcome."""
     if force is None:
         missed = reading.updated(sleeve_force=ctx.backend.sleeve_force(), contact_evidence=None)
         return Outcome(

@@ -15,6 +15,15 @@ strokes again from a fresh depth frame (up to STROKES): a foam block's corner
 left over the head would make target-clear undecidable for any later look. A
 stroke that meets a protective stop (the obstacle wedged against a neighbour or
 the tray) is remembered, and the next push of that fastener goes another way.
+
+A nut is taken by the fingers, which come down beside its flats to half its
+height: for a nut, what stands in the ring the open fingers come down in, above
+their grasp depth, is an obstacle too, though it may lie lower than the nut's top
+(a cable against its side, which the fingers' touch found). A stroke over the
+head would pass over such an obstacle, so it goes beside the head instead,
+clear of the corners, at the obstacle's middle height over the cover. The
+gripper's fingers are closed for every stroke: open, the leading finger would
+come down on the obstacle.
 """
 
 from __future__ import annotations
@@ -30,18 +39,21 @@ from domain.frames import frame_from_normal, rotation_matrix
 from domain.iso_hex import hex_size
 from domain.observation import FastenerKind, FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import ToolName
 from primitives.motion.approach import coaxial, measured_camera_mount, viewing_pose
 from primitives.motion.transit import transit
 from primitives.perception.camera_model import calibrated, focal, project, to_world
 from primitives.perception.head_measurement import HeadMeasurer
 from primitives.perception.plane_fit import deproject
 from primitives.primitive import Context, Primitive
+from primitives.skills.grasp import OPEN_MARGIN
 from primitives.skills.locate import SUSPECTED, Locate
 
 FloatArray = NDArray[np.float64]
 MARGIN = 0.03  # m pushed beyond the obstacle's far edge
 KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of another fastener
 TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
+GRIPPER_FINGER = 0.005  # m, the radius of the gripper's round fingers (sim/gripper.py's, a real part's)
 STROKES = 3  # pushes of one action at most
 BLOCKED_COS = 0.5  # a direction within 60° of one whose stroke was stopped is not taken again
 RESIDUE = SUSPECTED  # obstructed fraction of the footprint, measured after a stroke, that calls for another
@@ -50,6 +62,9 @@ FOOTPRINT = HeadMeasurer.footprint_radius  # m, where an obstacle would hit the 
 NEAR_FOOTPRINT = FOOTPRINT + 0.005  # m: the obstacle's height is read within this radius of the axis
 STUD = 0.4  # × across flats: a nut's stud stands up inside this radius (it is not an obstacle)
 OVER_HEAD_CLEARANCE = 0.0015  # m above the head top where a stroke passes over the head
+FINGER_FLOOR = 0.0005  # m above the grasp depth that an obstacle in the fingers' ring must stand
+SIDE_MARGIN = 0.002  # m kept between a stroke beside the head and the head's corners
+OVER_COVER = 0.0015  # m above the cover: the lowest a stroke beside the head goes
 
 
 class Push(Primitive):
@@ -67,18 +82,22 @@ class Push(Primitive):
         normal = rotation_matrix(reading.pose.orientation)[:, 2]
         outcome: Outcome | None = None
         strokes = 0
-        stud = STUD * hex_size(reading.size).s if reading.kind is FastenerKind.NUT else 0.0
+        nut = reading.kind is FastenerKind.NUT
+        stud = STUD * hex_size(reading.size).s if nut else 0.0
+        ring = finger_ring(reading) if nut else None
+        if ctx.backend.mounted_tool() is ToolName.GRIPPER:  # closed, the fingers are one compact pusher
+            ctx.guard.grip(0.0, ctx.config.grip_force)
         for _ in range(STROKES):
-            blob = self._obstacle_points(ctx, centre, normal, stud)
+            blob = self._obstacle_points(ctx, centre, normal, stud, ring)
             if blob is None or len(blob) < 10:
                 break
-            self._stroke(ctx, fid, centre, normal, blob, self._stroke_height(reading, centre, normal, blob))
+            self._stroke(ctx, fid, reading, centre, normal, blob)
             strokes += 1
             ctx.memory.obstacles.pop(obstacle, None)
             look = Locate(ctx.backend, ctx.config, ctx.memory)
             result = look.observe(ctx, reading, ctx.config.locate)
             outcome = look.report(ctx, reading, result)
-            if result.obstruction() <= RESIDUE:
+            if result.obstruction() <= RESIDUE and ring is None:  # the ring only the next frame shows
                 break
         if outcome is None:
             # no view of the head here: drop the old crop, which showed the obstacle still over it
@@ -104,6 +123,27 @@ class Push(Primitive):
             obstacles=tuple(sorted(ctx.memory.obstacles)),
         )
 
+    @classmethod
+    def stroke_path(
+        cls, reading: FastenerReading, centre: FloatArray, normal: FloatArray, direction: FloatArray,
+        blob: FloatArray, protrusion: float,
+    ) -> tuple[FloatArray, FloatArray, float]:
+        """Return the stroke's start and end on the head-top plane, and its height over the head top.
+
+        From 15 mm before the obstacle's near side to ``MARGIN`` beyond its far side, along
+        ``direction``; over the head at :meth:`_stroke_height`, or, for an obstacle lower than
+        ``ABOVE`` over the head top and not on the head, beside the head (:func:`_side`) at the
+        obstacle's middle over the cover (``protrusion`` below the head top).
+        """
+        along = (blob - centre) @ direction
+        top = float(np.max((blob - centre) @ normal))
+        start = centre + (float(np.min(along)) - 0.015) * direction
+        end = centre + (float(np.max(along)) + MARGIN) * direction
+        if top > ABOVE or _on_head(reading, centre, normal, blob):
+            return start, end, cls._stroke_height(reading, centre, normal, blob)
+        side = _side(reading, centre, normal, direction, blob)
+        return start + side, end + side, max(0.5 * (top - protrusion), OVER_COVER - protrusion)
+
     @staticmethod
     def _stroke_height(reading: FastenerReading, centre: FloatArray, normal: FloatArray,
                        blob: FloatArray) -> float:
@@ -126,15 +166,18 @@ class Push(Primitive):
         return max(OVER_HEAD_CLEARANCE, 0.5 * (top - dims.height(reading.kind.value)))  # over the cover
 
     def _stroke(
-        self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray,
-        height: float,
+        self, ctx: Context, fid: str, reading: FastenerReading, centre: FloatArray, normal: FloatArray,
+        blob: FloatArray,
     ) -> None:
-        """Come down beyond the obstacle's near side and push through it at ``height``, then lift off."""
+        """Come down beyond the obstacle's near side and push through it, then lift off.
+
+        Over the head at :meth:`_stroke_height`; an obstacle lying lower than the head top
+        beside it (in a nut's finger ring) is pushed by a stroke beside the head instead.
+        """
         direction = self._direction(ctx, fid, centre, normal, blob)
-        along = (blob - centre) @ direction
         top = float(np.max((blob - centre) @ normal))
-        start = centre + (float(np.min(along)) - 0.015) * direction
-        end = centre + (float(np.max(along)) + MARGIN) * direction
+        protrusion = ctx.memory.of(fid).protrusion or hex_size(reading.size).height(reading.kind.value)
+        start, end, height = self.stroke_path(reading, centre, normal, direction, blob, protrusion)
         yaw = math.atan2(
             float(direction @ frame_from_normal(normal)[:, 1]),
             float(direction @ frame_from_normal(normal)[:, 0]),
@@ -150,14 +193,17 @@ class Push(Primitive):
         ctx.sample_forces()
 
     def _obstacle_points(
-        self, ctx: Context, centre: FloatArray, normal: FloatArray, stud: float = 0.0
+        self, ctx: Context, centre: FloatArray, normal: FloatArray, stud: float = 0.0,
+        ring: tuple[float, float, float] | None = None,
     ) -> FloatArray | None:
         """Return the obstacle's world points above the head top, from one depth frame.
 
         Only what reaches the tool footprint counts: the connected regions of the image standing
         more than ``ABOVE`` over the head top that come within ``NEAR_FOOTPRINT`` of its axis. A
         neighbour's taller head or a nut's stud elsewhere in the view is another region (it would
-        raise the stroke over the obstacle); a nut's own stud (inside ``stud``) is left out.
+        raise the stroke over the obstacle); a nut's own stud (inside ``stud``) is left out. With
+        a nut's finger ``ring`` (inner and outer radius, and the height over the head top that
+        the fingers come down to), what stands above that height in the ring counts as well.
         """
         cfg = ctx.config.locate
         mount = measured_camera_mount(ctx.backend)
@@ -180,8 +226,13 @@ class Push(Primitive):
         height = rel @ normal
         radial = np.linalg.norm(rel - height[..., None] * normal, axis=-1)
         above = valid & (height > ABOVE) & (radial >= stud)
+        reach = NEAR_FOOTPRINT
+        if ring is not None:
+            inner, outer, floor = ring
+            above |= valid & (radial >= inner) & (radial <= outer) & (height > floor)
+            reach = max(reach, outer)
         regions, _ = ndimage.label(above, structure=np.ones((3, 3), dtype=bool))
-        touching = np.unique(regions[above & (radial <= NEAR_FOOTPRINT)])
+        touching = np.unique(regions[above & (radial <= reach)])
         keep = np.isin(regions, touching[touching > 0])
         return np.asarray(world[keep], dtype=np.float64)
 
@@ -211,3 +262,38 @@ class Push(Primitive):
             if score > best_score:
                 best, best_score = d, score
         return np.asarray(best, dtype=np.float64)
+
+
+def finger_ring(reading: FastenerReading) -> tuple[float, float, float]:
+    """Return where a nut's open fingers come down: inner and outer radius (m), and the grasp depth.
+
+    The depth is a height over the head top (negative: half the nut's height down), raised by
+    ``FINGER_FLOOR`` so that the cover and the nut's own flanks never count.
+    """
+    dims = hex_size(reading.size)
+    inner = (dims.s + OPEN_MARGIN) / 2
+    return inner, inner + 2 * GRIPPER_FINGER + 0.001, -0.5 * dims.m + FINGER_FLOOR
+
+
+def _on_head(reading: FastenerReading, centre: FloatArray, normal: FloatArray, blob: FloatArray) -> bool:
+    """Return whether some of the obstacle lies over the head itself (within the flats)."""
+    rel = blob - centre
+    radial = np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1)
+    return bool(np.any(radial < hex_size(reading.size).s / 2))
+
+
+def _side(
+    reading: FastenerReading, centre: FloatArray, normal: FloatArray, direction: FloatArray, blob: FloatArray
+) -> FloatArray:
+    """Return the offset across ``direction`` that takes a stroke past the head's corners.
+
+    Of the two sides, the one whose start, behind the obstacle, has the fewest of its points
+    near it: the tool comes down there.
+    """
+    across = np.cross(normal, direction)
+    offset = hex_size(reading.size).e / 2 + GRIPPER_FINGER + SIDE_MARGIN
+    rel = blob - centre
+    band = GRIPPER_FINGER + SIDE_MARGIN
+    near = [int(np.sum(np.abs(rel @ across - k * offset) < band)) for k in (1.0, -1.0)]
+    sign = 1.0 if near[0] <= near[1] else -1.0
+    return np.asarray(sign * offset * across, dtype=np.float64)

@@ -171,3 +171,32 @@ def test_a_nut_is_not_tested_by_a_touch_it_may_never_get():
     nut = obs.fasteners["s1"].updated(kind=FastenerKind.NUT)
     state = ground(obs.with_readings(nut))
     assert CLEAR in state.unknown_facts() and plan_of(state, ground, {LOCATED}) == []
+
+
+BESIDE_THE_NUT = ApproachEvidence(rim_offset=0.0011, pose_std=0.0001, protrusion=0.0068, fingers=True)
+
+
+@pytest.mark.parametrize(("short_mm", "says"), [(0.0, None), (0.5, None), (1.0, False), (5.4, False)])
+def test_the_fingers_touch_is_obstructed_by_any_stop_short_of_the_grasp_depth(short_mm, says):
+    evidence = ApproachEvidence(short_mm / 1000, 0.0001, 0.0068, fingers=True)
+    belief = TOUCH.clear(evidence)
+    assert (belief.value if belief is not None else None) == says
+
+
+def nut_committed(state: State) -> State:
+    """The state with the fingers committed to s1 (a nut) after its explore."""
+    beliefs = {f: b for f, b in state.beliefs.items() if f != Fact("tool-idle")}
+    for name in ("committed", "explored"):
+        beliefs[Fact(name, ("s1",))] = Belief(True)
+    return State(state.fasteners, state.obstacles, beliefs, state.thresholds, state.false_thresholds)
+
+
+def test_fingers_stopped_beside_a_nut_the_image_calls_clear_withdraw_look_then_push():
+    ground = ground_with(FakeSureClear)
+    obs = observe(BESIDE_THE_NUT, named=True, tool=ToolReading(ToolName.GRIPPER))
+    nut = obs.fasteners["s1"].updated(kind=FastenerKind.NUT)
+    state = ground(obs.with_readings(nut))
+    assert "touch says obstructed at 0.99 (touch v1)" in state.beliefs[CLEAR].disagreement
+    assert plan_of(nut_committed(state), ground)[0] == "(withdraw s1)"  # no grasp on a doubted nut
+    assert plan_of(state, ground)[0] == "(locate s1)"
+    assert plan_of(state, ground, {LOCATED})[0] == "(push obstacle-s1 s1)"

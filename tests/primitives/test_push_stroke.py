@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from domain.observation import FastenerKind, FastenerReading
-from primitives.skills.push import OVER_HEAD_CLEARANCE, Push
+from primitives.skills.push import OVER_HEAD_CLEARANCE, Push, finger_ring
 
 CENTRE = np.array([0.0, 0.0, 0.104])  # the head top, cover plane at z = 0.1
 NORMAL = np.array([0.0, 0.0, 1.0])
 M6 = FastenerReading("s1", FastenerKind.SCREW, "M6")
 
 
-def cable(centre_xy: tuple[float, float], bottom_z: float, radius: float = 0.0045) -> np.ndarray:
+def surface(centre_xy: tuple[float, float], bottom_z: float, radius: float) -> np.ndarray:
     """The camera-visible top surface of a cable along y: points of its upper half, 1 mm apart."""
     points = []
     for y in np.arange(-0.04, 0.04, 0.001):
@@ -21,7 +21,12 @@ def cable(centre_xy: tuple[float, float], bottom_z: float, radius: float = 0.004
             x = centre_xy[0] + radius * math.cos(a)
             z = bottom_z + radius + radius * math.sin(a)
             points.append((x, centre_xy[1] + y, z))
-    blob = np.asarray(points)
+    return np.asarray(points)
+
+
+def cable(centre_xy: tuple[float, float], bottom_z: float, radius: float = 0.0045) -> np.ndarray:
+    """What of that surface stands more than 3 mm over the head top."""
+    blob = surface(centre_xy, bottom_z, radius)
     return blob[blob[:, 2] > CENTRE[2] + 0.003]
 
 
@@ -50,3 +55,25 @@ def test_a_foam_block_on_a_nut_is_met_at_half_its_top():
     xs = np.arange(-0.02, 0.02, 0.002)
     blob = np.array([(x, y, top) for x in xs for y in xs])
     assert Push._stroke_height(nut, CENTRE, NORMAL, blob) == pytest.approx(0.011)
+
+
+def test_a_cable_against_a_nuts_side_is_pushed_beside_the_nut_at_its_middle():
+    # an M8 nut (13 mm flats, 15 mm corners, 6.8 mm tall) on the cover at z = 0.1; a 4.5 mm cable
+    # on the cover against its +x flat: lower than the nut's top, in the ring the fingers come down in
+    nut = FastenerReading("n1", FastenerKind.NUT, "M8")
+    top = np.array([0.0, 0.0, 0.1068])
+    inner, outer, floor = finger_ring(nut)
+    assert inner > 0.0075 and floor == pytest.approx(-0.0034 + 0.0005)  # beyond the corners, half down
+    seen = surface((0.0065 + 0.00225, 0.0), bottom_z=0.1, radius=0.00225)
+    assert seen[:, 2].max() < top[2]  # nothing over the top...
+    rel = seen - top
+    radial = np.linalg.norm(rel[:, :2], axis=1)
+    blob = seen[(radial >= inner) & (radial <= outer) & (rel[:, 2] > floor)]
+    assert len(blob) >= 10  # ...but it stands in the fingers' ring
+    direction = np.array([1.0, 0.0, 0.0])
+    start, end, height = Push.stroke_path(nut, top, NORMAL, direction, blob, 0.0068)
+    assert height == pytest.approx(0.5 * (0.0045 - 0.0068) - 0.0034, abs=3e-4)  # the cable's middle
+    assert height < 0.0 and height + 0.0068 >= 0.0015  # below the nut's top, above the cover
+    side = abs(start[1] - top[1])
+    assert side >= 0.0075 + 0.005 and abs(end[1] - top[1]) == pytest.approx(side)  # past the corners
+    assert end[0] > blob[:, 0].max() and start[0] < blob[:, 0].min()
