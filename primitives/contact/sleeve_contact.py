@@ -8,6 +8,7 @@ within 30°), the sliding force window F(n) of eq. 6 with C_c (eq. 8) and C_s
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -34,6 +35,12 @@ TURN_TEST_SHARE = 0.1  # of the drawing's breakaway torque the turn test may app
 # N·m of the turns after a protective stop: 27 N of lever on an M6's corners, and still above a
 # rubbing rib's friction torque (10 N sleeve force × μ 0.8 × 10 mm = 0.08 N·m), so a rib still slips
 GENTLE_TORQUE = 0.15
+# the float of a retry's turns: a head on springs of 10 N/mm, yielding at most 0.1 mm per 4 ms tick
+# (25 mm/s) once the lateral force passes 3 N (the probe's own lateral readings stay below that)
+FLOAT_STIFFNESS = 10_000.0  # N/m
+FLOAT_STEP = 0.0001  # m per tick
+FLOAT_TICK = 0.004  # s
+FLOAT_DEADBAND = 3.0  # N
 STALL_ANGLE = math.radians(1.0)  # a coupled socket does not turn at all; a rubbing rib slips
 
 
@@ -67,6 +74,7 @@ class Geometry:
     head_radius: float  # mean of apothem and corner radius (r_B of eq. 12)
     turn_torque: float = 0.4  # N·m of the probe's turn test: below what the fastener breaks away at
     seat_torque: float = 0.4  # N·m of the seating turn (the engaging torque)
+    floating: bool = False  # the socket's turns yield to the lateral force (after a protective stop)
 
 
 def _deep(ctx: Context) -> bool:
@@ -100,11 +108,20 @@ def geometry(ctx: Context, reading: FastenerReading, target: Pose | None = None)
         socket_depth=(dims.m if _deep(ctx) else dims.k) - cfg.socket_inset,
         socket_radius=ring + cfg.rib_radius,
         head_radius=0.5 * (dims.s / 2 + dims.corner_radius),
-        **turn_torques(cfg.engage_torque, reading.expected_torque, notes.insert_stops),
+        **dataclasses.asdict(turn_limits(cfg.engage_torque, reading.expected_torque, notes.insert_stops)),
     )
 
 
-def turn_torques(engage: float, expected: float | None, stops: int) -> dict[str, float]:
+@dataclass(frozen=True)
+class TurnLimits:
+    """How the socket's turns on a fastener go: the turn test's and the seat's torque, and the float."""
+
+    turn_torque: float
+    seat_torque: float
+    floating: bool = False
+
+
+def turn_limits(engage: float, expected: float | None, stops: int) -> TurnLimits:
     """Return the seating turn's and the turn test's torque limits for a fastener.
 
     After a protective stop on the fastener's insert (``stops``), both turn with at most
@@ -114,12 +131,14 @@ def turn_torques(engage: float, expected: float | None, stops: int) -> dict[str,
     limit, and each retry from the same estimate stopped in the same place. With the gentle
     limit the spindle stalls against the cam sooner: the M12's retry read its contact (part)
     and went on; the M6's seat still stopped (84 N), its spindle turning freely below even
-    that torque, so the cam there is the stage's stiffness, not the torque.
+    that torque, so the cam there is the stage's stiffness, not the torque. So the retry's turns
+    also float (:func:`_hold`): the stage yields to the lateral force as a floating nut-runner
+    head does on its springs.
     """
     test = turn_torque(engage, expected)
     if stops == 0:
-        return {"turn_torque": test, "seat_torque": engage}
-    return {"turn_torque": min(test, GENTLE_TORQUE), "seat_torque": min(engage, GENTLE_TORQUE)}
+        return TurnLimits(test, engage)
+    return TurnLimits(min(test, GENTLE_TORQUE), min(engage, GENTLE_TORQUE), floating=True)
 
 
 def turn_torque(engage: float, expected: float | None) -> float:
@@ -199,22 +218,22 @@ def descend(ctx: Context, geo: Geometry, centre: FloatArray) -> float | None:
             break
     else:
         return None
-    seat(ctx, geo.seat_torque)
+    seat(ctx, geo.seat_torque, geo.floating)
     return ctx.backend.sleeve_force()
 
 
-def seat(ctx: Context, torque: float) -> None:
+def seat(ctx: Context, torque: float, floating: bool = False) -> None:
     """Give the 12-point socket a slight rotation (±SEAT_ANGLE and back) so that it drops over the flats."""
     cfg = ctx.config.nut_runner
     swing = SEAT_ANGLE / cfg.engage_speed
     for direction, seconds in ((1.0, swing), (-1.0, 2 * swing), (1.0, swing)):
         ctx.guard.spindle(direction * cfg.engage_speed, torque)
-        ctx.backend.wait(seconds)
+        _hold(ctx, seconds, floating)
     ctx.guard.spindle(0.0, cfg.engage_torque)
     ctx.backend.wait(0.01)
 
 
-def turn_test(ctx: Context, torque: float) -> tuple[float, float]:
+def turn_test(ctx: Context, torque: float, floating: bool = False) -> tuple[float, float]:
     """Turn the socket both ways with at most ``torque``; return the angle it went each way (rad).
 
     A socket over the flats cannot turn either way; a rib rubbing on a corner slips one way.
@@ -224,10 +243,37 @@ def turn_test(ctx: Context, torque: float) -> tuple[float, float]:
     for direction, seconds in ((1.0, TURN_TEST_S), (-1.0, 2 * TURN_TEST_S)):
         before = ctx.backend.spindle().angle
         ctx.guard.spindle(direction * cfg.engage_speed * 2, torque)
-        ctx.backend.wait(seconds)
+        _hold(ctx, seconds, floating)
         angles.append(ctx.backend.spindle().angle - before)
     ctx.guard.spindle(0.0, cfg.engage_torque)
     return angles[0], angles[1]
+
+
+def _hold(ctx: Context, seconds: float, floating: bool) -> None:
+    """Wait ``seconds`` while the socket turns; floating, yield to the lateral force meanwhile.
+
+    Floating, every ``FLOAT_TICK`` the tool moves along the lateral force on the sleeve by
+    force / ``FLOAT_STIFFNESS`` (at most ``FLOAT_STEP``), as a nut-runner head floating on
+    springs would: a rim cammed sideways by its turn on a head's edge is let go that way
+    instead of being held against it.
+    """
+    if not floating:
+        ctx.backend.wait(seconds)
+        return
+    left = seconds
+    while left > 1e-9:
+        force = lateral_force(ctx)
+        size = float(np.linalg.norm(force))
+        tick = min(FLOAT_TICK, left)
+        if size > FLOAT_DEADBAND:
+            pose = ctx.backend.tool_pose()
+            shift = min(size / FLOAT_STIFFNESS, FLOAT_STEP) * force / size
+            goal = np.asarray(pose.position, dtype=np.float64) + shift
+            target = Pose((float(goal[0]), float(goal[1]), float(goal[2])), pose.orientation)
+            ctx.guard.move(target, speed=FLOAT_STEP / tick, force_limit=1e4)
+        else:
+            ctx.backend.wait(tick)
+        left -= tick
 
 
 def align_spindle(ctx: Context, geo: Geometry) -> None:
@@ -251,14 +297,14 @@ def active_probe(ctx: Context, geo: Geometry, window: ForceWindow | None = None)
     start = ctx.backend.tool_pose()
     rim = rim_height(ctx, geo)
     held = ctx.backend.sleeve_force()
-    turned = turn_test(ctx, geo.turn_torque)
+    turned = turn_test(ctx, geo.turn_torque, geo.floating)
     if ctx.backend.sleeve_force() < held - ctx.config.contact.drop:
         # the socket turned until its ribs met the flats and dropped over the head: the sleeve let
         # go of the rim. Press it back to F* and measure where it stands now, as a fumble would
         press(ctx, geo)
         start = ctx.backend.tool_pose()
         rim = rim_height(ctx, geo)
-        turned = turn_test(ctx, geo.turn_torque)
+        turned = turn_test(ctx, geo.turn_torque, geo.floating)
     rot = rotation_matrix(start.orientation)
     base_force = ctx.backend.sleeve_force()
     rises: list[float] = []

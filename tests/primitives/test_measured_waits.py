@@ -5,7 +5,7 @@ from types import SimpleNamespace
 import pytest
 
 from domain.robot_backend import GripperState
-from primitives.contact.sleeve_contact import GENTLE_TORQUE, turn_torque, turn_torques
+from primitives.contact.sleeve_contact import GENTLE_TORQUE, TurnLimits, turn_limits, turn_torque
 from primitives.motion.finger_settling import settle_fingers
 
 
@@ -42,7 +42,7 @@ def test_the_turn_test_stays_below_what_a_hand_tight_fastener_breaks_away_at(exp
     assert turn_torque(0.4, expected) == pytest.approx(torque)
 
 
-def test_after_a_protective_stop_the_seat_and_the_turn_test_turn_gently():
-    assert turn_torques(0.4, 200.0, 0) == {"turn_torque": 0.4, "seat_torque": 0.4}
-    assert turn_torques(0.4, 200.0, 1) == {"turn_torque": GENTLE_TORQUE, "seat_torque": GENTLE_TORQUE}
-    assert turn_torques(0.4, 0.15, 2)["turn_torque"] == pytest.approx(0.015)  # never more than before
+def test_after_a_protective_stop_the_seat_and_the_turn_test_turn_gently_and_float():
+    assert turn_limits(0.4, 200.0, 0) == TurnLimits(0.4, 0.4, floating=False)
+    assert turn_limits(0.4, 200.0, 1) == TurnLimits(GENTLE_TORQUE, GENTLE_TORQUE, floating=True)
+    assert turn_limits(0.4, 0.15, 2).turn_torque == pytest.approx(0.015)  # never more than before
