@@ -132,7 +132,7 @@ def turn_limits(engage: float, expected: float | None, stops: int) -> TurnLimits
     limit the spindle stalls against the cam sooner: the M12's retry read its contact (part)
     and went on; the M6's seat still stopped (84 N), its spindle turning freely below even
     that torque, so the cam there is the stage's stiffness, not the torque. So the retry's turns
-    also float (:func:`_hold`): the stage yields to the lateral force as a floating nut-runner
+    also float (:func:`hold`): the stage yields to the lateral force as a floating nut-runner
     head does on its springs.
     """
     test = turn_torque(engage, expected)
@@ -228,7 +228,7 @@ def seat(ctx: Context, torque: float, floating: bool = False) -> None:
     swing = SEAT_ANGLE / cfg.engage_speed
     for direction, seconds in ((1.0, swing), (-1.0, 2 * swing), (1.0, swing)):
         ctx.guard.spindle(direction * cfg.engage_speed, torque)
-        _hold(ctx, seconds, floating)
+        hold(ctx, seconds, floating)
     ctx.guard.spindle(0.0, cfg.engage_torque)
     ctx.backend.wait(0.01)
 
@@ -243,13 +243,13 @@ def turn_test(ctx: Context, torque: float, floating: bool = False) -> tuple[floa
     for direction, seconds in ((1.0, TURN_TEST_S), (-1.0, 2 * TURN_TEST_S)):
         before = ctx.backend.spindle().angle
         ctx.guard.spindle(direction * cfg.engage_speed * 2, torque)
-        _hold(ctx, seconds, floating)
+        hold(ctx, seconds, floating)
         angles.append(ctx.backend.spindle().angle - before)
     ctx.guard.spindle(0.0, cfg.engage_torque)
     return angles[0], angles[1]
 
 
-def _hold(ctx: Context, seconds: float, floating: bool) -> None:
+def hold(ctx: Context, seconds: float, floating: bool) -> None:
     """Wait ``seconds`` while the socket turns; floating, yield to the lateral force meanwhile.
 
     Floating, every ``FLOAT_TICK`` the tool moves along the lateral force on the sleeve by

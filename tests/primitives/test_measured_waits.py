@@ -1,12 +1,20 @@
-"""Waits that end on what is measured (fingers at rest), and the turn test's torque."""
+"""Waits that end on what is measured (fingers at rest), and the turn test's torque and float."""
 
 from types import SimpleNamespace
 
 import pytest
 
 from domain.robot_backend import GripperState
-from primitives.contact.sleeve_contact import GENTLE_TORQUE, TurnLimits, turn_limits, turn_torque
+from primitives.contact.sleeve_contact import (
+    FLOAT_STEP,
+    GENTLE_TORQUE,
+    TurnLimits,
+    hold,
+    turn_limits,
+    turn_torque,
+)
 from primitives.motion.finger_settling import settle_fingers
+from tests.primitives.fake_backend import FakeBackend
 
 
 class FakeClosingGripper:
@@ -46,3 +54,27 @@ def test_after_a_protective_stop_the_seat_and_the_turn_test_turn_gently_and_floa
     assert turn_limits(0.4, 200.0, 0) == TurnLimits(0.4, 0.4, floating=False)
     assert turn_limits(0.4, 200.0, 1) == TurnLimits(GENTLE_TORQUE, GENTLE_TORQUE, floating=True)
     assert turn_limits(0.4, 0.15, 2).turn_torque == pytest.approx(0.015)  # never more than before
+
+
+class FakeGuardMoves:
+    """A fake guard that moves the fake backend's tool where asked (no limits)."""
+
+    def __init__(self, backend: FakeBackend) -> None:
+        self.backend = backend
+
+    def move(self, target, *, speed=0.05, force_limit=None):
+        return self.backend.move_tool(target, speed=speed)
+
+
+def test_a_floating_turn_yields_to_the_lateral_force_and_a_held_one_does_not():
+    backend = FakeBackend()
+    backend.force = (20.0, 0.0, 5.0)  # N on the sleeve, tool frame (= world here): 20 N along +x
+    ctx = SimpleNamespace(backend=backend, guard=FakeGuardMoves(backend))
+    hold(ctx, 0.02, floating=False)
+    assert backend.moves == []
+    hold(ctx, 0.02, floating=True)  # five ticks of at most 0.1 mm along the force, none along the axis
+    assert backend.pose.position == pytest.approx((5 * FLOAT_STEP, 0.0, 0.3))
+    backend.force = (0.0, 2.0, 5.0)  # inside the dead band: the head holds still
+    moved = len(backend.moves)
+    hold(ctx, 0.02, floating=True)
+    assert len(backend.moves) == moved
