@@ -65,6 +65,7 @@ OVER_HEAD_CLEARANCE = 0.0015  # m above the head top where a stroke passes over 
 FINGER_FLOOR = 0.0005  # m above the grasp depth that an obstacle in the fingers' ring must stand
 SIDE_MARGIN = 0.002  # m kept between a stroke beside the head and the head's corners
 OVER_COVER = 0.0015  # m above the cover: the lowest a stroke beside the head goes
+NEIGHBOUR_MARGIN = 0.003  # m beyond a neighbour's corners that still belongs to its head in the depth
 
 
 class Push(Primitive):
@@ -88,7 +89,7 @@ class Push(Primitive):
         if ctx.backend.mounted_tool() is ToolName.GRIPPER:  # closed, the fingers are one compact pusher
             ctx.guard.grip(0.0, ctx.config.grip_force)
         for _ in range(STROKES):
-            blob = self._obstacle_points(ctx, centre, normal, stud, ring)
+            blob = self._obstacle_points(ctx, centre, normal, stud, ring, fid)
             if blob is None or len(blob) < 10:
                 break
             self._stroke(ctx, fid, reading, centre, normal, blob)
@@ -194,7 +195,7 @@ class Push(Primitive):
 
     def _obstacle_points(
         self, ctx: Context, centre: FloatArray, normal: FloatArray, stud: float = 0.0,
-        ring: tuple[float, float, float] | None = None,
+        ring: tuple[float, float, float] | None = None, fid: str = "",
     ) -> FloatArray | None:
         """Return the obstacle's world points above the head top, from one depth frame.
 
@@ -203,7 +204,9 @@ class Push(Primitive):
         neighbour's taller head or a nut's stud elsewhere in the view is another region (it would
         raise the stroke over the obstacle); a nut's own stud (inside ``stud``) is left out. With
         a nut's finger ``ring`` (inner and outer radius, and the height over the head top that
-        the fingers come down to), what stands above that height in the ring counts as well.
+        the fingers come down to), what stands above that height in the ring counts as well, but
+        for the heads of the fastener ``fid``'s neighbours (:meth:`_neighbours`), which a ring
+        in a dense pack reaches.
         """
         cfg = ctx.config.locate
         mount = measured_camera_mount(ctx.backend)
@@ -229,12 +232,39 @@ class Push(Primitive):
         reach = NEAR_FOOTPRINT
         if ring is not None:
             inner, outer, floor = ring
-            above |= valid & (radial >= inner) & (radial <= outer) & (height > floor)
+            beside = valid & (radial >= inner) & (radial <= outer) & (height > floor)
+            for place, radius in self._neighbours(ctx, fid):  # a neighbour's head is no obstacle
+                rel_n = world - place
+                across = rel_n - (rel_n @ normal)[..., None] * normal
+                beside &= np.linalg.norm(across, axis=-1) > radius
+            above |= beside
             reach = max(reach, outer)
         regions, _ = ndimage.label(above, structure=np.ones((3, 3), dtype=bool))
         touching = np.unique(regions[above & (radial <= reach)])
         keep = np.isin(regions, touching[touching > 0])
         return np.asarray(world[keep], dtype=np.float64)
+
+    @staticmethod
+    def _neighbours(ctx: Context, fid: str) -> list[tuple[FloatArray, float]]:
+        """Return the other fasteners' head centres still on the pack, with the radius their heads take.
+
+        Where a fastener was located its estimate is used, else the drawing's; the radius is its
+        corner radius plus ``NEIGHBOUR_MARGIN`` and the estimate's 1σ. The fingers' ring of a
+        nut in a dense pack reaches a neighbour's head (M6 nuts 25 mm apart beside an M10 head),
+        which the grasp keeps its fingers from (explore's ``keepouts``) and push must not stroke at.
+        """
+        found = []
+        for prior in ctx.backend.priors():
+            seen = ctx.observation.fasteners.get(prior.fastener_id)
+            if prior.fastener_id == fid or (seen is not None and seen.in_bin):
+                continue
+            if seen is not None and seen.pose is not None and seen.pose_std_mm is not None:
+                pose, std = seen.pose, seen.pose_std_mm * 1e-3
+            else:
+                pose, std = prior.nominal_pose, ctx.config.locate.prior_std
+            place = np.asarray(pose.position, dtype=np.float64)
+            found.append((place, hex_size(prior.size).corner_radius + NEIGHBOUR_MARGIN + std))
+        return found
 
     def _direction(
         self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray

@@ -1,11 +1,16 @@
-"""Push's stroke height: read over the tool footprint, at the middle of what lies on or beside the head."""
+"""Push's stroke: its height over the tool footprint, beside a nut for what lies in its finger ring."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from domain.geometry import Pose
+from domain.iso_hex import hex_size
 from domain.observation import FastenerKind, FastenerReading
+from domain.robot_backend import FastenerPrior
+from primitives.cell_config import CellConfig
 from primitives.skills.push import OVER_HEAD_CLEARANCE, Push, finger_ring
 
 CENTRE = np.array([0.0, 0.0, 0.104])  # the head top, cover plane at z = 0.1
@@ -77,3 +82,24 @@ def test_a_cable_against_a_nuts_side_is_pushed_beside_the_nut_at_its_middle():
     side = abs(start[1] - top[1])
     assert side >= 0.0075 + 0.005 and abs(end[1] - top[1]) == pytest.approx(side)  # past the corners
     assert end[0] > blob[:, 0].max() and start[0] < blob[:, 0].min()
+
+
+def test_a_neighbours_head_in_a_nuts_finger_ring_is_no_obstacle():
+    priors = (
+        FastenerPrior("n1", "nut", "M6", Pose((0.0, 0.0, 0.1052))),
+        FastenerPrior("s2", "screw", "M10", Pose((0.025, 0.0, 0.1064))),  # its corners 15.8 mm from n1
+        FastenerPrior("s3", "screw", "M10", Pose((0.0, 0.025, 0.1064))),
+    )
+    seen = Pose((0.0251, 0.0, 0.1064))
+    located = FastenerReading("s2", FastenerKind.SCREW, "M10", pose=seen, pose_std_mm=0.3)
+    taken = FastenerReading("s3", FastenerKind.SCREW, "M10", in_bin=True)
+    ctx = SimpleNamespace(
+        backend=SimpleNamespace(priors=lambda: priors),
+        observation=SimpleNamespace(fasteners={"s2": located, "s3": taken}),
+        config=CellConfig(),
+    )
+    (place, radius), = Push._neighbours(ctx, "n1")  # not itself, not what is in the bin
+    assert tuple(place) == pytest.approx((0.0251, 0.0, 0.1064))
+    assert radius == pytest.approx(hex_size("M10").corner_radius + 0.003 + 0.0003)
+    inner, outer, _ = finger_ring(FastenerReading("n1", FastenerKind.NUT, "M6"))
+    assert 0.025 - radius < outer  # the ring reaches the neighbour's head: without this, pushed at
