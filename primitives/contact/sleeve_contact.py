@@ -129,11 +129,11 @@ def turn_limits(engage: float, expected: float | None, stops: int) -> TurnLimits
     by the turning socket against the stage, which does not give: on drifted packs the wrist
     then read 81 N (an M12, in the turn test) and 104 N (an M6, in the seat) against the 80 N
     limit, and each retry from the same estimate stopped in the same place. With the gentle
-    limit the spindle stalls against the cam sooner: the M12's retry read its contact (part)
-    and went on; the M6's seat still stopped (84 N), its spindle turning freely below even
-    that torque, so the cam there is the stage's stiffness, not the torque. So the retry's turns
-    also float (:func:`hold`): the stage yields to the lateral force as a floating nut-runner
-    head does on its springs.
+    limit alone the spindle stalls against the cam sooner: the M12's retry read its contact
+    (part) and went on; the M6's seat still stopped (84 N), its spindle turning freely below
+    even that torque, so the cam there is the stage's stiffness, not the torque. So the retry's
+    turns also float (:func:`hold`): the stage yields to the lateral force as a floating
+    nut-runner head does on its springs, and both sockets then dropped over their heads.
     """
     test = turn_torque(engage, expected)
     if stops == 0:
