@@ -52,7 +52,7 @@ from domain.geometry import Pose
 from domain.iso_hex import ISO_SIZES, hex_size
 from domain.observation import FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
-from domain.robot_backend import ToolName
+from domain.robot_backend import FastenerPrior, ToolName
 from primitives.motion.approach import coaxial
 from primitives.motion.transit import transit
 from primitives.perception.nut_contour import ContourFit, fit_hex_contour, identify_nut
@@ -287,24 +287,31 @@ def keepouts(
 ) -> list[Keepout]:
     """Return the other fasteners near the probe plane, located where seen, else where the drawing says."""
     found = []
-    for prior in ctx.backend.priors():
-        if prior.fastener_id == reading.fastener_id:
-            continue
-        seen = ctx.observation.fasteners.get(prior.fastener_id)
-        if seen is not None and seen.in_bin:
-            continue
-        pose = seen.pose if seen is not None and seen.pose is not None else prior.nominal_pose
-        std = (
-            seen.pose_std_mm * 1e-3
-            if seen is not None and seen.pose is not None and seen.pose_std_mm is not None
-            else ctx.config.locate.prior_std
-        )
-        position = np.asarray(pose.position, dtype=np.float64)
+    for prior, position, std in neighbours(ctx, reading.fastener_id):
         if abs(float((position - top) @ normal)) > NEIGHBOUR_DEPTH:
             continue
         centre = in_plane(position, top, base)
         radius = hex_size(prior.size).corner_radius + FINGER_RADIUS + NEIGHBOUR_MARGIN + std
         found.append(Keepout(centre, radius))
+    return found
+
+
+def neighbours(ctx: Context, fastener_id: str) -> list[tuple[FastenerPrior, FloatArray, float]]:
+    """Return the other fasteners still on the pack: their drawing, head centre and its 1σ (m).
+
+    The centre is the located estimate where one was made, else the drawing's pose (with the
+    drawing's error as its 1σ).
+    """
+    found = []
+    for prior in ctx.backend.priors():
+        seen = ctx.observation.fasteners.get(prior.fastener_id)
+        if prior.fastener_id == fastener_id or (seen is not None and seen.in_bin):
+            continue
+        if seen is not None and seen.pose is not None and seen.pose_std_mm is not None:
+            pose, std = seen.pose, seen.pose_std_mm * 1e-3
+        else:
+            pose, std = prior.nominal_pose, ctx.config.locate.prior_std
+        found.append((prior, np.asarray(pose.position, dtype=np.float64), std))
     return found
 
 

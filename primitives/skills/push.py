@@ -46,6 +46,7 @@ from primitives.perception.camera_model import calibrated, focal, project, to_wo
 from primitives.perception.head_measurement import HeadMeasurer
 from primitives.perception.plane_fit import deproject
 from primitives.primitive import Context, Primitive
+from primitives.skills.explore import FINGER_RADIUS, neighbours
 from primitives.skills.grasp import OPEN_MARGIN
 from primitives.skills.locate import SUSPECTED, Locate
 
@@ -53,7 +54,6 @@ FloatArray = NDArray[np.float64]
 MARGIN = 0.03  # m pushed beyond the obstacle's far edge
 KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of another fastener
 TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
-GRIPPER_FINGER = 0.005  # m, the radius of the gripper's round fingers (sim/gripper.py's, a real part's)
 STROKES = 3  # pushes of one action at most
 BLOCKED_COS = 0.5  # a direction within 60° of one whose stroke was stopped is not taken again
 RESIDUE = SUSPECTED  # obstructed fraction of the footprint, measured after a stroke, that calls for another
@@ -253,18 +253,10 @@ class Push(Primitive):
         nut in a dense pack reaches a neighbour's head (M6 nuts 25 mm apart beside an M10 head),
         which the grasp keeps its fingers from (explore's ``keepouts``) and push must not stroke at.
         """
-        found = []
-        for prior in ctx.backend.priors():
-            seen = ctx.observation.fasteners.get(prior.fastener_id)
-            if prior.fastener_id == fid or (seen is not None and seen.in_bin):
-                continue
-            if seen is not None and seen.pose is not None and seen.pose_std_mm is not None:
-                pose, std = seen.pose, seen.pose_std_mm * 1e-3
-            else:
-                pose, std = prior.nominal_pose, ctx.config.locate.prior_std
-            place = np.asarray(pose.position, dtype=np.float64)
-            found.append((place, hex_size(prior.size).corner_radius + NEIGHBOUR_MARGIN + std))
-        return found
+        return [
+            (place, hex_size(prior.size).corner_radius + NEIGHBOUR_MARGIN + std)
+            for prior, place, std in neighbours(ctx, fid)
+        ]
 
     def _direction(
         self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray
@@ -302,7 +294,7 @@ def finger_ring(reading: FastenerReading) -> tuple[float, float, float]:
     """
     dims = hex_size(reading.size)
     inner = (dims.s + OPEN_MARGIN) / 2
-    return inner, inner + 2 * GRIPPER_FINGER + 0.001, -0.5 * dims.m + FINGER_FLOOR
+    return inner, inner + 2 * FINGER_RADIUS + 0.001, -0.5 * dims.m + FINGER_FLOOR
 
 
 def _on_head(reading: FastenerReading, centre: FloatArray, normal: FloatArray, blob: FloatArray) -> bool:
@@ -321,9 +313,9 @@ def _side(
     near it: the tool comes down there.
     """
     across = np.cross(normal, direction)
-    offset = hex_size(reading.size).e / 2 + GRIPPER_FINGER + SIDE_MARGIN
+    offset = hex_size(reading.size).e / 2 + FINGER_RADIUS + SIDE_MARGIN
     rel = blob - centre
-    band = GRIPPER_FINGER + SIDE_MARGIN
+    band = FINGER_RADIUS + SIDE_MARGIN
     near = [int(np.sum(np.abs(rel @ across - k * offset) < band)) for k in (1.0, -1.0)]
     sign = 1.0 if near[0] <= near[1] else -1.0
     return np.asarray(sign * offset * across, dtype=np.float64)
