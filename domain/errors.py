@@ -169,6 +169,14 @@ class ProtectiveStopError(SafetyLimitError):
         return (type(self), (self.stop,))
 
 
+class StalledRunError(UnfastenError):
+    """A run that cannot go on: the only plan left repeats an action whose tries are all spent.
+
+    The last resort failing is the usual cause: a hand-over whose every move the controller stops
+    (the tool wedged against the work). The run ends failed, with the action and its last outcome.
+    """
+
+
 class RecordError(UnfastenError):
     """A run record (the evidence beside a trace) that cannot be read; says where and what is wrong."""
 

@@ -14,7 +14,7 @@ from collections.abc import Callable, Collection, Mapping, MutableMapping, Seque
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from domain.errors import BackendError, check_registry
+from domain.errors import BackendError, StalledRunError, check_registry
 from domain.executor import Executor
 from domain.ground_action import GroundAction
 from domain.observation import Fault, Observation
@@ -120,6 +120,8 @@ class ReplanLoop:
                 trace.status, trace.message = RunStatus.STEP_LIMIT, f"stopped after {cfg.max_steps} steps"
         except BackendError as exc:
             trace.status, trace.message = RunStatus.FAILED, f"backend failed: {exc}"
+        except StalledRunError as exc:
+            trace.status, trace.message = RunStatus.FAILED, f"the run cannot go on: {exc}"
         self._summarise(trace, obs, time.perf_counter() - wall)
         self._emit(
             "run-finished",
@@ -150,6 +152,11 @@ class ReplanLoop:
         fastener = self._fastener_of(action, state)
         spent = self._charge(fastener, action, state)
         if spent and fastener:
+            reading = obs.fasteners.get(fastener)
+            if reading is not None and reading.fault is Fault.BUDGET and reading.fault_reason == spent:
+                # marked already, and the plan for it is the spent action again: nothing is left to do
+                last = trace.steps[-1].outcome_reason if trace.steps else ""
+                raise StalledRunError(f"{action} cannot be done: {spent} (last: {last or 'no outcome'})")
             marked = self._mark(obs, {fastener: spent}, Fault.BUDGET)
             self._emit("replan", {"cause": spent, "fastener": fastener})
             return marked, spent, previous, False

@@ -3,6 +3,7 @@ import dataclasses
 import pytest
 
 from domain.observation import Fault
+from domain.outcome import Outcome, OutcomeStatus
 from planner.replan_loop import LoopConfig, ReplanLoop
 from planner.retry_budget import RetryBudget
 from planner.trace import FastenerOutcome, RunStatus, Trace
@@ -120,6 +121,21 @@ def test_loop_detection_hands_over():
     budget = RetryBudget(per_action={}, per_fastener=40, repeat_limit=2)
     trace = run(ScriptedCell.random_pack(1, seed=7, rates=rates, stubborn={"s1"}), budget=budget)
     assert "loop: fumble" in outcome(trace, "s1").reason
+
+
+def test_a_hand_over_the_controller_always_stops_ends_the_run_failed_with_its_reason():
+    rates = ScriptedRates(partial_clamp=1.0, lost_contact=0, obstacle=0, seized=0, stripped=0, unsure_probe=0)
+    budget = RetryBudget(per_action={"fumble": 3, "hand-over": 3}, per_fastener=40, repeat_limit=10)
+    cell = ScriptedCell.random_pack(2, seed=7, rates=rates, stubborn={"s1"})
+    why = "hand-over stopped: contact force 174.3 N above limit 80 N"
+    stopped = Outcome(OutcomeStatus.LIMIT_STOP, reason=why)
+    cell.handlers["hand-over"] = lambda args: stopped
+    trace = run(cell, budget=budget)  # a loop that spun on the spent hand-over never returned
+    assert trace.status is RunStatus.FAILED
+    assert "the run cannot go on: (hand-over s1) cannot be done: hand-over tried" in trace.message
+    assert "174.3 N" in trace.message
+    assert actions(trace).count("hand-over") == 3
+    assert outcome(trace, "s1").outcome is not FastenerOutcome.REMOVED
 
 
 def test_step_limit_is_an_outcome():
