@@ -28,12 +28,18 @@ The contract every implementation guarantees:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Protocol, runtime_checkable
 
 from domain.geometry import CameraFrame, Pose, Wrench
 from domain.protective_stop import ProtectiveLimits
+
+TURN_SPEED = 2.0  # rad/s a move turns the tool at unless the skill commands otherwise
+# rad/s, the wrist's rated speed: a small arm's wrist joints are rated 360°/s (UR3e), the stage's
+# z–y–z wrist the same; a skill that turns a grasped nut commands it (primitives/skills/nut_turning.py)
+WRIST_SPEED = 2.0 * math.pi
 
 
 class ToolName(StrEnum):
@@ -121,14 +127,17 @@ class RobotBackend(Protocol):
         """Return the measured tool point pose (tool frame in the world frame)."""
         ...
 
-    def move_tool(self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0) -> MotionResult:
+    def move_tool(
+        self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0, turn_speed: float = TURN_SPEED
+    ) -> MotionResult:
         """Move the tool point to ``target`` on a guarded straight line; block until it stops.
 
         The position follows the straight line at ``speed`` m/s, the orientation is interpolated
-        (slerp) at the cell's wrist speed. The move stops, holding the pose reached, as soon as
-        the filtered wrist force magnitude exceeds ``force_limit`` N. With the nut-runner mounted,
-        the socket for the size of the drawing fastener nearest ``target`` is fitted first (with
-        a spindle tool mounted: any nut-runner of the rack).
+        (slerp) at ``turn_speed`` rad/s, at most the wrist's rated :data:`WRIST_SPEED`. The move
+        stops, holding the pose reached, as soon as the filtered wrist force magnitude exceeds
+        ``force_limit`` N. With the nut-runner mounted, the socket for the size of the drawing
+        fastener nearest ``target`` is fitted first (with a spindle tool mounted: any nut-runner of
+        the rack).
         """
         ...
 

@@ -19,7 +19,7 @@ from domain.errors import SafetyLimitError
 from domain.executor import SafetyLimits
 from domain.geometry import Pose, Wrench
 from domain.protective_stop import ProtectiveLimits
-from domain.robot_backend import MotionResult, RobotBackend
+from domain.robot_backend import TURN_SPEED, MotionResult, RobotBackend
 
 TOUCH_SETTLE = 0.03  # s after a designed contact before the limits are checked again
 
@@ -62,23 +62,32 @@ class SafetyGuard:
                 f"spindle torque {torque:.1f} N·m above limit {self.active.torque:.0f} N·m"
             )
 
-    def move(self, target: Pose, *, speed: float = 0.05, force_limit: float | None = None) -> MotionResult:
+    def move(
+        self,
+        target: Pose,
+        *,
+        speed: float = 0.05,
+        force_limit: float | None = None,
+        turn_speed: float = TURN_SPEED,
+    ) -> MotionResult:
         """Move with the force guard clamped to the contact-force limit, then check the sensors."""
         limit = self.active.force if force_limit is None else min(force_limit, self.active.force)
         self.phase("approach" if limit < self.active.force else "move")
-        result = self.backend.move_tool(target, speed=speed, force_limit=limit)
+        result = self.backend.move_tool(target, speed=speed, force_limit=limit, turn_speed=turn_speed)
         self.check()
         return result
 
     def touch(
-        self, target: Pose, force_limit: float, *, speed: float = 0.005, retreat_speed: float | None = None
+        self, target: Pose, force_limit: float, *, speed: float = 0.005, retreat_speed: float | None = None,
+        retreat: float | None = None,
     ) -> tuple[MotionResult, Wrench]:
-        """Move until contact (force above ``force_limit``); on contact retreat to the start before checking.
+        """Move until contact (force above ``force_limit``); on contact back off towards the start; check.
 
         Returns the motion result and the wrench measured at the moment the guard stopped the move,
         so a designed contact (probe, bump) does not leave the tool pressing into the part. The
         retreat goes at ``retreat_speed`` (default: the touch's own speed); it moves away from the
-        contact, so it may be faster than the touch.
+        contact, so it may be faster than the touch. It goes back ``retreat`` m along the way the
+        touch came (default, or if the touch came less far: all the way to the start).
         """
         start = self.backend.tool_pose()
         self.phase("touch")
@@ -88,7 +97,8 @@ class SafetyGuard:
         wrench = self.backend.wrench()
         if result.stopped_by_force:
             self.phase("retreat")
-            self.backend.move_tool(start, speed=retreat_speed or speed, force_limit=1e4)
+            back = start if retreat is None else _towards(result.pose, start, retreat)
+            self.backend.move_tool(back, speed=retreat_speed or speed, force_limit=1e4)
             self.backend.wait(TOUCH_SETTLE)  # the 100 Hz wrist filter lags the released contact
         self.check()
         return result, wrench
@@ -107,3 +117,13 @@ class SafetyGuard:
             raise SafetyLimitError(f"grip force {force:.0f} N above limit {self.limits.grip_force:.0f} N")
         self.phase("grip")
         self.backend.set_gripper(width, force)
+
+
+def _towards(here: Pose, start: Pose, distance: float) -> Pose:
+    """Return the pose ``distance`` m from ``here`` on the straight line back to ``start`` (at most it)."""
+    gap = math.dist(here.position, start.position)
+    if gap <= distance:
+        return start
+    share = distance / gap
+    position = tuple(h + share * (s - h) for h, s in zip(here.position, start.position, strict=True))
+    return Pose((position[0], position[1], position[2]), start.orientation)

@@ -3,7 +3,8 @@
 The contract is on :class:`domain.robot_backend.RobotBackend` (and in docs/robot-backend.md);
 what is particular to this PyBullet cell (a Cartesian stage or a KUKA iiwa, SI units, z up):
 
-* ``move_tool`` turns the wrist at ≤ 2 rad/s. Stretches where the tool stays > 3 mm from
+* ``move_tool`` turns the wrist at the commanded ``turn_speed`` (2 rad/s unless a skill asks for
+  more), at most the rated 2π rad/s. Stretches where the tool stays > 3 mm from
   everything are fast-forwarded (no physics, same sim time; measured by closest points,
   re-checked every 25 steps near things). The socket changer fits the mounted nut-runner's
   socket for the drawing fastener within 4 cm of the target, and not while the socket touches
@@ -41,7 +42,15 @@ from domain.errors import BackendError, ProtectiveStopError
 from domain.frames import Transform
 from domain.geometry import CameraFrame, Pose, Wrench
 from domain.protective_stop import ProtectiveLimits, ProtectiveStop
-from domain.robot_backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
+from domain.robot_backend import (
+    TURN_SPEED,
+    WRIST_SPEED,
+    FastenerPrior,
+    GripperState,
+    MotionResult,
+    SpindleState,
+    ToolName,
+)
 from domain.tool_rack import is_spindle
 from sim.activation import Activation
 from sim.camera import EyeInHandCamera
@@ -58,7 +67,6 @@ if TYPE_CHECKING:
     from domain.robot_backend import RobotBackend
     from sim.sim_control import SimControl
 
-ANGULAR_SPEED = 2.0  # rad/s of the stage's wrist
 NEAR = 0.05  # m: fasteners this close to the tool point are held while fastened
 CLEARANCE_QUERY = 0.05  # m: how far fast-forward looks for obstacles around the tool
 CLEARANCE_MARGIN = 0.003  # m kept between the tool and anything when fast-forwarding
@@ -247,7 +255,9 @@ class PyBulletBackend:
         pos, orn = self._body().carrier.pose()
         return Pose(pos, orn)
 
-    def move_tool(self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0) -> MotionResult:
+    def move_tool(
+        self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0, turn_speed: float = TURN_SPEED
+    ) -> MotionResult:
         """Guarded straight-line move to ``target``; stops when |wrist force| exceeds ``force_limit``."""
         goal: Transform = (tuple(target.position), _unit(target.orientation))  # type: ignore[assignment]
         if is_spindle(self._tool):
@@ -255,8 +265,10 @@ class PyBulletBackend:
         carrier = self._body().carrier
         start = carrier.target
         dist, turn = _dist(start[0], goal[0]), frames.rotation_angle(start[1], goal[1])
-        n = self._steps_for(dist, turn, speed)  # at the commanded speed (free stretches)
-        near = self._steps_for(dist, turn, min(speed, self._near_speed(start, goal))) if self.guarded else n
+        turn_speed = min(turn_speed, WRIST_SPEED)
+        n = self._steps_for(dist, turn, speed, turn_speed)  # at the commanded speed (free stretches)
+        near_speed = min(speed, self._near_speed(start, goal))
+        near = self._steps_for(dist, turn, near_speed, turn_speed) if self.guarded else n
         peak, done = 0.0, 0.0  # done: the fraction of the line covered
         per_step = (dist + turn * TOOL_REACH[self._tool]) / n  # how far any tool point moves per step
         while done < 1.0:
@@ -296,8 +308,8 @@ class PyBulletBackend:
                 safe = safe / across if across > 1e-6 else math.inf
         return min(self._monitor.limits.speed, safe)
 
-    def _steps_for(self, dist: float, turn: float, speed: float) -> int:
-        return max(1, math.ceil(max(dist / max(speed, 1e-6), turn / ANGULAR_SPEED) / self.dt - 1e-9))
+    def _steps_for(self, dist: float, turn: float, speed: float, turn_speed: float = TURN_SPEED) -> int:
+        return max(1, math.ceil(max(dist / max(speed, 1e-6), turn / turn_speed) / self.dt - 1e-9))
 
     def _free_steps(self, per_step: float, left: int) -> int:
         """How many steps of the move can be fast-forwarded: the tool stays clear of everything."""

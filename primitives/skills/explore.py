@@ -14,9 +14,10 @@ No size prior: the drawing's size is only checked against at the end. The first
 touch starts outside the corner circle of the largest ISO nut; a stop at d from
 the located centre bounds the nut's corner circle by (d − r)·2/√3 (the flank lies
 between the apothem and the corner from the centre), so every later touch starts
-just outside that bound. Between touches the fingers go out, round the nut just
-above its top face and back in, unless a neighbour is in the way; then they lift
-and come down again from a transit.
+just outside that bound. Between touches the fingers back off 3.5 mm, go out and
+up at once, round the nut just above its top face (the wrist turning them at its
+rated speed) and down and in at once, unless a neighbour is in the way; then they
+lift and come down again from a transit.
 
 How the fingers meet the nut follows from the simulated contact (the top of
 sim/backend.py: "contact is stiff"): with the fingers side by side across the
@@ -52,7 +53,7 @@ from domain.geometry import Pose
 from domain.iso_hex import ISO_SIZES, hex_size
 from domain.observation import FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
-from domain.robot_backend import FastenerPrior, ToolName
+from domain.robot_backend import WRIST_SPEED, FastenerPrior, ToolName
 from primitives.motion.approach import coaxial
 from primitives.motion.transit import transit
 from primitives.perception.nut_contour import ContourFit, fit_hex_contour, identify_nut
@@ -67,12 +68,16 @@ CONTACT_N = 4.0  # N, the force guard of every probe move
 PROBE_DEPTH = 0.0025  # m below the located top face (at most half the nut's height)
 TOUCH_SPEED = 0.005  # m/s over the last millimetres before the nut: the explore limit's touch speed
 RETREAT_SPEED = 0.02  # m/s back off a contact (away from it: the near-work speed, not the touch's)
+# m backed off a contact before going round: the next touch starts from where the fingers come down
+# (``reach``), so the first touch, which starts outside the largest ISO nut, does not go all the way
+# back out; more than the 3 mm within which the backend holds the fingers to the near-work speed
+RETREAT = 0.0035
 GAP = 0.0008  # m between the leading finger and the corner circle's bound where the slow touch starts
 CENTRE_SLACK = 0.0003  # m of the located centre's error allowed for at least (else 3 σ of it)
 DESCENT = 0.006  # m further out where the fingers come down and go round: > the 3 mm the backend keeps
 ROUND_STEP = math.radians(26.0)  # rad of the way round per straight move (its chord stays clear)
 ROUND_HEIGHT = 0.004  # m above the top face where the fingertips go round the nut
-ROUND_SPEED = 0.1  # m/s round the nut (the backend holds moves near the work to the limit's speed)
+ROUND_SPEED = 0.25  # m/s round the nut (the backend holds moves near the work to the limit's speed)
 NEIGHBOUR_MARGIN = 0.001  # m kept from a neighbour's corner circle beyond its position's 1-σ
 NEIGHBOUR_DEPTH = 0.02  # m along the normal within which another fastener can be in the fingers' way
 CLOSED = 0.0005  # m of finger opening that counts as closed
@@ -228,7 +233,9 @@ class _Probe:
                 return None
         self.down_at = angle
         end = self.at(angle, self.offset, -self.depth)  # the leading finger on the axis: never reached
-        result, _ = guard.touch(end, CONTACT_N, speed=TOUCH_SPEED, retreat_speed=RETREAT_SPEED)
+        result, _ = guard.touch(
+            end, CONTACT_N, speed=TOUCH_SPEED, retreat_speed=RETREAT_SPEED, retreat=RETREAT
+        )
         self.ctx.sample_forces()
         if not result.stopped_by_force:
             self.lift()
@@ -250,12 +257,15 @@ class _Probe:
         radius0 = float(np.hypot(here @ self.base[:, 0], here @ self.base[:, 1]))
         turn = (angle - self.down_at + math.pi) % (2 * math.pi) - math.pi
         steps = max(1, math.ceil(abs(turn) / ROUND_STEP))
-        # out to where the fingers came down (clear of the nut by more than the backend's 3 mm),
-        # up over the top face's height (clear of the cover too: else the move is held to the
-        # near-work speed), round, down and in to the slow start
-        way = [(self.down_at, radius0, -self.depth), (self.down_at, self.reach(), -self.depth)]
+        # out and up at once to where the fingers came down (clear of the nut by more than the
+        # backend's 3 mm) over the top face's height, round, and down and in at once to the slow
+        # start: the backend holds the fingers to the near-work speed while they are within 3 mm of
+        # the nut or of the cover, and going out and in at the probe depth kept them that near a
+        # small nut's cover all the way (an M5's touches took 2.5 s each). Outside the slow start
+        # the fingers are outside the nut's corner circle at any height.
+        way = [(self.down_at, radius0, -self.depth)]
         way += [(self.down_at + turn * k / steps, self.reach(), ROUND_HEIGHT) for k in range(steps + 1)]
-        way += [(angle, self.reach(), -self.depth), (angle, self.slow_start(), -self.depth)]
+        way += [(angle, self.slow_start(), -self.depth)]
         fingers = [
             [(r + sign * self.offset) * _direction(a) for a, r, _ in way] for sign in (-1.0, 1.0)
         ]
@@ -265,7 +275,10 @@ class _Probe:
                     return False
         for direction, radius, height in way[1:]:
             target = self.at(direction, radius, height)
-            moved = self.ctx.guard.move(target, speed=ROUND_SPEED, force_limit=CONTACT_N)
+            # in free air over the nut: the wrist turns the fingers round at its rated speed
+            moved = self.ctx.guard.move(
+                target, speed=ROUND_SPEED, force_limit=CONTACT_N, turn_speed=WRIST_SPEED
+            )
             if moved.stopped_by_force:
                 return False
         return True

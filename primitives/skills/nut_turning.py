@@ -42,11 +42,16 @@ from domain.geometry import Pose
 from domain.iso_hex import hex_size, thread_pitch
 from domain.observation import FastenerReading, Fault
 from domain.outcome import Outcome, OutcomeStatus
+from domain.robot_backend import WRIST_SPEED
 from primitives.motion.approach import axis_of
 from primitives.motion.finger_settling import settle_fingers
 from primitives.primitive import Context
 
 THETA = math.pi / 3
+# rad/s of a stroke's turn: half the wrist's rating. At the full rating one M8 of three in `unfasten
+# bench explore` left the 17 N fingers on a stroke's start; at half it none of 21 (M5–M20), and the
+# strokes took two thirds of the time they took at the 2 rad/s every other move turns at
+STROKE_SPEED = WRIST_SPEED / 2
 RIGHT, LEFT = 1.0, -1.0  # stroke direction about the nut's outward axis that loosens each hand
 MAX_STUCK = 3  # stalled strokes in a row that mean the nut does not turn this way
 LIFT = 0.0015
@@ -54,6 +59,9 @@ LIFT_FORCE = 8.0  # N, what a free nut's lift may cost
 FREE_PULL = 2.0  # N along the axis still felt at the end of a free lift (a free nut weighs < 1 N)
 TURN_FORCE = 60.0  # N at the wrist that stops a turn (a stuck nut)
 SLIP_SHARE = 0.5  # of the way from flats (s) to corners (e) that the half-way opening may reach
+# m over the flats the fingers open to release between strokes: each finger 1.5 mm off its flat, clear
+# of a nut that sits up to a millimetre off the grip's centre, not the 8 mm that clears the corners
+RELEASE = 0.003
 LOST_WIDTH = 0.0015  # m inside the flats at which the closed fingers hold nothing
 MAX_LENGTH_DIAMETERS = 2.5
 # share of the engaged length the strokes must have travelled before a free lift is believed: a lift
@@ -194,7 +202,7 @@ def _stroke(
     dims = hex_size(reading.size)
     for share in (0.5, 1.0):
         target = _turned(grip, share * hand * THETA, share * rise, pivot)
-        result = ctx.guard.move(target, speed=0.01, force_limit=TURN_FORCE)
+        result = ctx.guard.move(target, speed=0.01, force_limit=TURN_FORCE, turn_speed=STROKE_SPEED)
         ctx.sample_forces()
         if ctx.backend.part_present():
             return Stroke.FREED
@@ -226,7 +234,7 @@ def _not_held(ctx: Context, reading: FastenerReading, travel: float) -> Outcome:
 def _regrip(ctx: Context, reading: FastenerReading, grip: Pose) -> None:
     """Release, go to ``grip`` and grasp again (Algorithm 2's release step)."""
     force = ctx.config.nut_grip_force(reading.size, reading.expected_torque)
-    ctx.guard.grip(hex_size(reading.size).s + 0.008, force)
+    ctx.guard.grip(hex_size(reading.size).s + RELEASE, force)
     settle_fingers(ctx, 0.15)
     ctx.guard.move(grip, speed=0.02, force_limit=1e4)
     ctx.guard.grip(0.0, force)

@@ -6,7 +6,7 @@ import numpy as np
 
 from domain.geometry import CameraFrame, CameraIntrinsics, Pose, Wrench
 from domain.protective_stop import ProtectiveLimits
-from domain.robot_backend import FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
+from domain.robot_backend import TURN_SPEED, FastenerPrior, GripperState, MotionResult, SpindleState, ToolName
 
 
 class FakeBackend:
@@ -40,7 +40,9 @@ class FakeBackend:
     def tool_pose(self) -> Pose:
         return self.pose
 
-    def move_tool(self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0) -> MotionResult:
+    def move_tool(
+        self, target: Pose, *, speed: float = 0.05, force_limit: float = 60.0, turn_speed: float = TURN_SPEED
+    ) -> MotionResult:
         self.moves.append(target)
         self.pose = target
         self.clock += 0.1

@@ -3,6 +3,7 @@ from fake_backend import FakeBackend
 
 from domain.errors import SafetyLimitError
 from domain.executor import SafetyLimits
+from domain.geometry import Pose
 from primitives.limit_table import protective_limits
 from primitives.safety_guard import SafetyGuard
 
@@ -41,3 +42,19 @@ def test_a_touch_arms_the_skills_touch_speed_and_every_command_its_phase() -> No
     assert phases[0][0] == "" and phases[1] == ("approach", 0.02)
     assert ("touch", 0.005) in phases and phases[-1][0] == "turn"
     assert all(a.skill == "explore" and a.force == 80.0 for a in backend.armed)
+
+
+def test_a_touch_backs_off_the_asked_distance_along_its_way_or_to_its_start() -> None:
+    backend = FakeBackend()
+    guard = SafetyGuard(backend, SafetyLimits(), protective_limits("explore", SafetyLimits()))
+    backend.pose = Pose((0.0, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0))
+    backend.force = (5.0, 0.0, 0.0)  # the fake stops every guarded move at once, at its target
+    goal = Pose((0.02, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0))
+    guard.touch(goal, 4.0, retreat=0.0035)
+    assert backend.moves[-1].position == pytest.approx((0.0165, 0.0, 0.1))
+    backend.pose = Pose((0.0, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0))
+    guard.touch(goal, 4.0, retreat=0.05)  # farther than the touch came: back at the start
+    assert backend.moves[-1].position == pytest.approx((0.0, 0.0, 0.1))
+    backend.pose = Pose((0.0, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0))
+    guard.touch(goal, 4.0)
+    assert backend.moves[-1].position == pytest.approx((0.0, 0.0, 0.1))

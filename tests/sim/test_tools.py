@@ -7,7 +7,7 @@ from api.bench.reference_unfastening import along_axis
 from domain import frames
 from domain.errors import BackendError
 from domain.geometry import Pose
-from domain.robot_backend import RobotBackend, ToolName
+from domain.robot_backend import TURN_SPEED, WRIST_SPEED, RobotBackend, ToolName
 from sim.backend import PyBulletBackend
 from sim.scenario import load_scenario, parse_scenario
 from sim.sim_control import SimControl
@@ -41,6 +41,18 @@ def test_physics_step_takes_whole_fixed_steps(m10: PyBulletBackend) -> None:
     m10.step(0.05)
     assert m10.physics_steps - steps == round(0.05 / m10.dt)
     assert m10.time() - clock == pytest.approx(0.05)
+
+
+def test_a_move_turns_at_the_commanded_turn_speed_and_no_faster_than_the_wrist(m10: PyBulletBackend) -> None:
+    here = m10.tool_pose()
+    axis = frames.z_axis(here.orientation)
+    cases = ((TURN_SPEED, TURN_SPEED), (WRIST_SPEED, WRIST_SPEED), (10 * WRIST_SPEED, WRIST_SPEED))
+    for speed, expected in cases:
+        start = m10.tool_pose()
+        turned = frames.quat_mul(frames.quat_axis_angle(axis, math.pi / 2), start.orientation)
+        clock = m10.time()
+        m10.move_tool(Pose(start.position, turned), speed=0.05, turn_speed=speed)  # in free space
+        assert m10.time() - clock == pytest.approx(math.pi / 2 / expected, abs=2 * m10.dt)
 
 
 def rotate_release(backend: PyBulletBackend, fastener_id: str, cycles: int) -> None:
