@@ -77,7 +77,11 @@ CENTRE_SLACK = 0.0003  # m of the located centre's error allowed for at least (e
 DESCENT = 0.006  # m further out where the fingers come down and go round: > the 3 mm the backend keeps
 ROUND_STEP = math.radians(26.0)  # rad of the way round per straight move (its chord stays clear)
 ROUND_HEIGHT = 0.004  # m above the top face where the fingertips go round the nut
-ROUND_SPEED = 0.25  # m/s round the nut (the backend holds moves near the work to the limit's speed)
+ROUND_SPEED = 0.25  # m/s round the nut, in free air over its top face
+# m/s of the moves off and back to the flank. The backend holds a move to the near-work speed until it
+# can fast-forward ten steps of it and stay 3 mm clear (sim/backend.py, MIN_SKIP): at 0.25 m/s that
+# needs 5.5 mm of clearance, at 0.1 m/s 4 mm, and the fingers start 3.5 mm off the flank
+LEAVE_SPEED = 0.1
 NEIGHBOUR_MARGIN = 0.001  # m kept from a neighbour's corner circle beyond its position's 1-σ
 NEIGHBOUR_DEPTH = 0.02  # m along the normal within which another fastener can be in the fingers' way
 CLOSED = 0.0005  # m of finger opening that counts as closed
@@ -273,12 +277,13 @@ class _Probe:
             for p, q in zip(path, path[1:], strict=False):
                 if any(clearance((p, q), k) < 0.0 for k in around):
                     return False
-        for direction, radius, height in way[1:]:
+        last = len(way) - 1
+        for k, (direction, radius, height) in enumerate(way[1:], start=1):
             target = self.at(direction, radius, height)
-            # in free air over the nut: the wrist turns the fingers round at its rated speed
-            moved = self.ctx.guard.move(
-                target, speed=ROUND_SPEED, force_limit=CONTACT_N, turn_speed=WRIST_SPEED
-            )
+            # beside the nut (leaving it, coming back) at LEAVE_SPEED; over it, in free air, at
+            # ROUND_SPEED with the wrist turning the fingers round at its rated speed
+            speed = LEAVE_SPEED if k in (1, last) else ROUND_SPEED
+            moved = self.ctx.guard.move(target, speed=speed, force_limit=CONTACT_N, turn_speed=WRIST_SPEED)
             if moved.stopped_by_force:
                 return False
         return True
