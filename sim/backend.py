@@ -10,6 +10,11 @@ what is particular to this PyBullet cell (a Cartesian stage or a KUKA iiwa, SI u
   socket for the drawing fastener within 4 cm of the target, and not while the socket touches
   anything. Each nut-runner of the rack (domain/tool_rack.py) has its own socket bodies and its
   rated torque.
+* Collision pairs that cannot touch are filtered, so bullet's simulation islands (which unite
+  every pair whose bounding boxes overlap) stay small and a woken head does not wake the pack:
+  fastener–fastener pairs (sim/world.py ``separate_fasteners``) and obstacle–head or
+  obstacle–obstacle pairs farther apart than 2 cm, re-checked every 20 ms while the tool is near
+  the obstacle (sim/obstacle_pairs.py).
 * ``wait`` and ``step`` advance physics at the scenario's fixed step with all commands held.
 * ``wrench()`` is low-passed at 100 Hz. Contact is stiff: a guard at 15 N may stop at a few hundred.
 * Seating: search for the 12-point entry angle with a slow spindle (≈1 rad/s) at a low torque
@@ -57,6 +62,7 @@ from sim.camera import EyeInHandCamera
 from sim.force_sensor import ForceSensor, axial_torque, contact_wrench
 from sim.gripper import Gripper
 from sim.nut_runner import NutRunner
+from sim.obstacle_pairs import ObstaclePairs
 from sim.protective_monitor import Breach, ProtectiveMonitor
 from sim.socket_coupling import SocketCoupling
 from sim.thread_model import ThreadedFastener, ThreadState
@@ -79,6 +85,7 @@ SAFE_HEIGHT = 0.35
 _THREADED = (ThreadState.FASTENED, ThreadState.TURNING)
 SHORTLIST = 0.02  # m the tool target may move before the shortlist of nearby fasteners is remade
 SLEEP_EVERY = 8  # physics steps between sleep/wake passes (8 ms: the tool moves < 0.5 mm)
+OBSTACLE_REACH = 0.03  # m beyond the tool's reach from an obstacle's box within which the tool may move it
 STOP_BACK_OFF = 0.002  # m the controller backs off along the measured force on a protective stop
 STOP_STEPS = 50  # control steps a stop may take to bring the reading back under the limit
 SETTLE_STEPS = 20  # control steps the tool gets to reach the back-off pose after a stop
@@ -108,6 +115,8 @@ class PyBulletBackend:
         self._coupling = SocketCoupling(self._p)
         self._activation = Activation(self._p)
         self._tools: list[NutRunner | Gripper] = list(world.tool_bodies())
+        self._obstacle_pairs = ObstaclePairs(self._p, world.obstacles.values(), world.fasteners.values())
+        self._obstacle_pairs.check_all()
         # guarded: the protective monitor stops motions, the drives are force-limited, speeds near the
         # work clamped; unguarded keeps only the skills' own checks (the baseline of bench safety)
         self.guarded = guarded
@@ -413,12 +422,18 @@ class PyBulletBackend:
                 if (x - tx) ** 2 + (y - ty) ** 2 + (z - tz) ** 2 < NEAR * NEAR and f.mem.state in _THREADED]
 
     def _sleep_idle(self, body: NutRunner | Gripper, near: list[ThreadedFastener]) -> None:
-        """Let everything the tool cannot be touching sleep."""
+        """Let everything the tool cannot be touching sleep; let the obstacles it may move meet heads."""
         for tool in self._tools:
             self._activation.set(tool.body, tool is body)
         for f in self._by_body.values():
             self._activation.set(f.body, f in near or f.mem.state in (ThreadState.TURNING, ThreadState.HELD))
         self._activation.stale = False
+        tool_point = body.carrier.target[0]
+        for obstacle in self.world.obstacles.values():
+            low, high = self._p.getAABB(obstacle)
+            gap = sum(max(lo - t, 0.0, t - hi) ** 2 for lo, hi, t in zip(low, high, tool_point, strict=True))
+            if gap < (TOOL_REACH[self._tool] + OBSTACLE_REACH) ** 2:
+                self._obstacle_pairs.check_near(obstacle, self.time())
 
     def _drive_coupled(self, runner: NutRunner, near: list[ThreadedFastener], pose: Transform) -> None:
         if not near and self._coupling.fastener is None:
@@ -532,6 +547,7 @@ class PyBulletBackend:
             self._p.removeState(state)
             self._activation.forget()
             self._restore(memo)
+            self._obstacle_pairs.check_all()
 
     def _memento(self) -> dict[str, Any]:
         w = self.world

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -26,6 +27,10 @@ if TYPE_CHECKING:
     from sim.backend import PyBulletBackend
 
 SETTLE_SECONDS = 0.05
+# m between two fasteners' frames within which their collisions are filtered (their bounding boxes,
+# an M24's head 42 mm across corners plus bullet's margins, overlap only nearer than this)
+SEPARATE_WITHIN = 0.1
+FASTENER_LINKS = (-1, 0, 1)  # a fastener's base (at its hole), travel link and head (sim/thread_model.py)
 
 
 @dataclass(frozen=True)
@@ -66,11 +71,35 @@ class World:
     priors: tuple[FastenerPrior, ...]
     # every spindle tool of the rack (the nut-runner's ``runners`` too), by tool, then socket size
     rack: dict[str, dict[str, NutRunner]] = field(default_factory=dict)
+    separated: int = 0  # pairs of fasteners whose collisions are filtered (separate_fasteners)
 
     def tool_bodies(self) -> tuple[NutRunner | Gripper, ...]:
         """Every tool body: the nut-runner's sockets, the gripper, the other tools' sockets."""
         others = [r for name, sockets in self.rack.items() if name != "nut-runner" for r in sockets.values()]
         return (*self.runners.values(), self.gripper, *others)
+
+
+def separate_fasteners(client: Any, fasteners: Iterable[ThreadedFastener]) -> int:
+    """Filter the collisions between fasteners within :data:`SEPARATE_WITHIN` of each other; return the pairs.
+
+    Two fasteners on their studs never touch (a generated pack keeps 2.5 head diameters between
+    centres; a nut that leaves its stud is carried with its collisions off). But bullet unites into
+    one simulation island every pair whose bounding boxes overlap, contact or not: in a dense pack
+    the heads' boxes chain the whole pack together, so waking the one head the tool works on woke
+    all of them (58 heads stepped at 0.9 ms instead of 0.05 ms). A filtered pair never enters the
+    broadphase's pair cache, so it unites nothing.
+    """
+    bodies = [(f.body, f.frame[0]) for f in fasteners if f.body >= 0]
+    pairs = 0
+    for k, (a, at) in enumerate(bodies):
+        for b, bt in bodies[k + 1:]:
+            if math.dist(at, bt) >= SEPARATE_WITHIN:
+                continue
+            for link_a in FASTENER_LINKS:
+                for link_b in FASTENER_LINKS:
+                    client.setCollisionFilterPair(a, b, link_a, link_b, 0)
+            pairs += 1
+    return pairs
 
 
 def park_pose(index: int) -> frames.Transform:
@@ -99,6 +128,7 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
         if fastener.body >= 0:
             for plate in (*covers.values(), tray):
                 client.setCollisionFilterPair(fastener.body, plate, 1, -1, 0)
+    separated = separate_fasteners(client, fasteners.values())
     obstacles = {
         o.id: build_obstacle(client, shapes, o, [fasteners[h] for h in o.heads]) for o in scenario.obstacles
     }
@@ -117,7 +147,7 @@ def build_world(scenario: Scenario, seed: int | None = None) -> World:
             rack[name] = {size: NutRunner(client, shapes, hex_size(size), scenario.tool, home, kind, tool)
                           for size in sorted(fitting, key=lambda s: hex_size(s).s)}
     world = World(client, scenario, seed, streams, shapes, tray, covers, fasteners, obstacles, runners,
-                  gripper, _priors(scenario, fasteners, streams.priors), rack)
+                  gripper, _priors(scenario, fasteners, streams.priors), rack, separated)
     for i, tool_body in enumerate(world.tool_bodies()):
         tool_body.carrier.park(park_pose(i))
     start = scenario.tool.start
