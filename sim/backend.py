@@ -428,12 +428,8 @@ class PyBulletBackend:
         for f in self._by_body.values():
             self._activation.set(f.body, f in near or f.mem.state in (ThreadState.TURNING, ThreadState.HELD))
         self._activation.stale = False
-        tool_point = body.carrier.target[0]
-        for obstacle in self.world.obstacles.values():
-            low, high = self._p.getAABB(obstacle)
-            gap = sum(max(lo - t, 0.0, t - hi) ** 2 for lo, hi, t in zip(low, high, tool_point, strict=True))
-            if gap < (TOOL_REACH[self._tool] + OBSTACLE_REACH) ** 2:
-                self._obstacle_pairs.check_near(obstacle, self.time())
+        reach = TOOL_REACH[self._tool] + OBSTACLE_REACH
+        self._obstacle_pairs.check_near(body.carrier.target[0], reach, self.time())
 
     def _drive_coupled(self, runner: NutRunner, near: list[ThreadedFastener], pose: Transform) -> None:
         if not near and self._coupling.fastener is None:

@@ -20,11 +20,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
-from sim.thread_model import ThreadedFastener
+from sim.thread_model import LINKS, ThreadedFastener
 
 REACH = 0.02  # m between an obstacle's surface and a head within which the pair may collide
 RECHECK = 0.02  # s between checks of the pairs of an obstacle the tool is near
-HEAD_LINKS = (-1, 0, 1)  # a fastener's base, travel link and head (sim/thread_model.py)
 
 
 class ObstaclePairs:
@@ -43,17 +42,27 @@ class ObstaclePairs:
         for obstacle in self._obstacles:
             self._check(obstacle)
 
-    def check_near(self, obstacle: int, now: float) -> None:
-        """Check ``obstacle``'s pairs if it has not been checked for :data:`RECHECK` (the tool is near it)."""
-        if now - self._checked.get(obstacle, -RECHECK) >= RECHECK:
-            self._check(obstacle)
-            self._checked[obstacle] = now
+    def check_near(self, tool_point: tuple[float, float, float], reach: float, now: float) -> None:
+        """Check the pairs of each obstacle whose box is within ``reach`` of the tool point (it may move it).
+
+        An obstacle checked less than :data:`RECHECK` ago is left as it is.
+        """
+        for obstacle in self._obstacles:
+            if now - self._checked.get(obstacle, -RECHECK) < RECHECK:
+                continue
+            low, high = self._p.getAABB(obstacle)
+            gap = sum(max(lo - t, 0.0, t - hi) ** 2 for lo, hi, t in zip(low, high, tool_point, strict=True))
+            if gap < reach * reach:
+                self._check(obstacle)
+                self._checked[obstacle] = now
 
     def enabled(self, obstacle: int, other: int) -> bool:
         """Return whether ``obstacle`` and ``other`` (a fastener body or another obstacle) may collide now."""
-        if other in self._obstacles:
-            return (min(obstacle, other), max(obstacle, other)) in self._enabled
-        return (obstacle, other) in self._enabled
+        return self._key(obstacle, other) in self._enabled
+
+    def _key(self, obstacle: int, other: int) -> tuple[int, int]:
+        """Return the pair's key: (obstacle, head), or the two obstacles in order."""
+        return (min(obstacle, other), max(obstacle, other)) if other in self._obstacles else (obstacle, other)
 
     def _check(self, obstacle: int) -> None:
         low, high = self._p.getAABB(obstacle)
@@ -67,11 +76,10 @@ class ObstaclePairs:
                 self._set(obstacle, other, near)
 
     def _set(self, obstacle: int, other: int, enabled: bool) -> None:
-        links = (-1,) if other in self._obstacles else HEAD_LINKS
+        links = (-1,) if other in self._obstacles else LINKS
         for link in links:
             self._p.setCollisionFilterPair(obstacle, other, -1, link, int(enabled))
-        key = (min(obstacle, other), max(obstacle, other)) if other in self._obstacles else (obstacle, other)
         if enabled:
-            self._enabled.add(key)
+            self._enabled.add(self._key(obstacle, other))
         else:
-            self._enabled.discard(key)
+            self._enabled.discard(self._key(obstacle, other))

@@ -25,6 +25,7 @@ from sim.scenario import Cover, FastenerSpec, FaultKind
 from sim.shape_cache import ShapeCache
 
 PRISMATIC, REVOLUTE = 0, 1
+LINKS = (-1, PRISMATIC, REVOLUTE)  # the base (at the hole), the travel link and the head
 HEAD_FRICTION = 0.4  # lateral friction of a head or nut (zinc-plated steel)
 STEEL = (0.62, 0.64, 0.68, 1.0)
 STUD = (0.45, 0.45, 0.48, 1.0)

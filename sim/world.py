@@ -21,7 +21,7 @@ from sim.pack import apply_friction, build_obstacle, build_static
 from sim.physics import PhysicsClient
 from sim.scenario import Scenario
 from sim.shape_cache import ShapeCache
-from sim.thread_model import ThreadedFastener
+from sim.thread_model import LINKS, ThreadedFastener
 
 if TYPE_CHECKING:
     from sim.backend import PyBulletBackend
@@ -30,7 +30,6 @@ SETTLE_SECONDS = 0.05
 # m between two fasteners' frames within which their collisions are filtered (their bounding boxes,
 # an M24's head 42 mm across corners plus bullet's margins, overlap only nearer than this)
 SEPARATE_WITHIN = 0.1
-FASTENER_LINKS = (-1, 0, 1)  # a fastener's base (at its hole), travel link and head (sim/thread_model.py)
 
 
 @dataclass(frozen=True)
@@ -95,8 +94,8 @@ def separate_fasteners(client: Any, fasteners: Iterable[ThreadedFastener]) -> in
         for b, bt in bodies[k + 1:]:
             if math.dist(at, bt) >= SEPARATE_WITHIN:
                 continue
-            for link_a in FASTENER_LINKS:
-                for link_b in FASTENER_LINKS:
+            for link_a in LINKS:
+                for link_b in LINKS:
                     client.setCollisionFilterPair(a, b, link_a, link_b, 0)
             pairs += 1
     return pairs
