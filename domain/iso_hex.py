@@ -44,6 +44,16 @@ class HexSize:
         """Return the nominal radius of the thread (M10 -> 5 mm)."""
         return float(self.name[1:]) / 2000.0
 
+    @property
+    def socket_radius(self) -> float:
+        """Return the outer radius (m) of a 12-point machine socket for this size, an upper bound.
+
+        Of the order of ISO 2725-2's machine (impact) sockets: outer diameter about 1.4·s + 3 mm
+        (17 mm for a 10 mm socket, 37 mm for a 24 mm one). What works beside a head keeps this
+        far from its axis plus the head's corner radius.
+        """
+        return (1.4 * self.s + 0.003) / 2
+
     def height(self, kind: str) -> float:
         """Return the hex height of a nut (m) or a screw head (k)."""
         return self.m if kind == "nut" else self.k

@@ -50,6 +50,12 @@ COVER_HALF_WIDTH = 0.022  # m of cover about the head at least, for its RANSAC p
 # plane through it on 1 mm depth steps tilts by degrees (3° on an M5, 23° on a far view's stud);
 # a nut's bearing face sits on its cover, so a nut's axis is measured as the cover's RANSAC normal
 NUT_AXIS_STD = 0.01
+# A screw head seated in its cover leans on it by a few degrees at most (the hole's clearance;
+# the library's m10_tilted leans 4.5°). A head-top fit further off the cover's RANSAC normal was
+# fitted to something else (a cable lying over half the face, its edge): the view's axis is then
+# the cover's, with the std of a screw's tilt prior (primitives/cell_config.py ``tilt_std``).
+MAX_LEAN = math.radians(12.0)
+LEANING_STD = 0.05
 
 
 @dataclass(frozen=True)
@@ -109,6 +115,8 @@ class HeadMeasurer:
         head_cam, normal_std = self._head_normal(frame, u, v, f * self.dims.s / z, point_cam)
         if self.kind == "nut" and cover_cam is not None:
             head_cam, normal_std = cover_cam, NUT_AXIS_STD
+        elif cover_cam is not None:
+            head_cam, normal_std = seated_axis(head_cam, normal_std, cover_cam)
         normal = direction_to_world(frame, head_cam)
         cover = None if cover_cam is None else direction_to_world(frame, cover_cam)
         reference = cover if cover is not None else normal
@@ -284,3 +292,14 @@ class HeadMeasurer:
             return 0.0
         closer = (depth > 0) & (depth < d0 - OBSTACLE_MARGIN)
         return float(closer.mean())
+
+
+def seated_axis(head: FloatArray, std: float, cover: FloatArray) -> tuple[FloatArray, float]:
+    """Return a screw's axis and its std from its head-top fit and the cover's RANSAC normal.
+
+    The fit, unless it leans on the cover by more than ``MAX_LEAN``: then the cover's normal,
+    with ``LEANING_STD``. Both unit vectors, oriented alike (towards the camera).
+    """
+    if float(head @ cover) < math.cos(MAX_LEAN):
+        return cover, LEANING_STD
+    return head, std

@@ -5,11 +5,15 @@ direction is the one, among eight in the cover plane, that moves the obstacle's
 centre away from the fastener without sweeping over another fastener. Only the
 parts of the image that reach the tool footprint count as the obstacle (a taller
 neighbour or a stud elsewhere in the view would lift the stroke over it). The tool
-comes down on the far side and pushes through the obstacle's extent plus a margin
-at the obstacle's middle height (a cable pushed off a small head onto the cover,
-against the head's side, is met just over the head top: higher, the tool only
-presses it into the cover), backs off, and the locate view re-grounds target-clear
-(and refines the pose).
+comes down on the far side and pushes through the obstacle's extent plus a margin.
+Lying on the head, or standing well over it, the obstacle is met over the head at
+its middle height. A cable pushed off a small head onto the cover, against the
+head's side, is lower than that: a stroke passing over the head would meet it
+above its middle, and the contact's upward push lifts the socket on its sleeve
+spring over the cable (1 mm per stroke, measured). Such an obstacle is pushed by a
+stroke beside the head, on the cover plane, past the head's corners by the tool's
+radius (a socket's, or the closed fingers'), below the obstacle's middle; then the
+locate view re-grounds target-clear (and refines the pose).
 While that view still measures something over the tool footprint, the skill
 strokes again from a fresh depth frame (up to STROKES): a foam block's corner
 left over the head would make target-clear undecidable for any later look. A
@@ -19,16 +23,15 @@ the tray) is remembered, and the next push of that fastener goes another way.
 A nut is taken by the fingers, which come down beside its flats to half its
 height: for a nut, what stands in the ring the open fingers come down in, above
 their grasp depth, is an obstacle too, though it may lie lower than the nut's top
-(a cable against its side, which the fingers' touch found). A stroke over the
-head would pass over such an obstacle, so it goes beside the head instead,
-clear of the corners, at the obstacle's middle height over the cover. The
-gripper's fingers are closed for every stroke: open, the leading finger would
-come down on the obstacle.
+(a cable against its side, which the fingers' touch found); it is pushed beside
+the head in the same way. The gripper's fingers are closed for every stroke:
+open, the leading finger would come down on the obstacle.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,6 +43,7 @@ from domain.iso_hex import hex_size
 from domain.observation import FastenerKind, FastenerReading
 from domain.outcome import Outcome, OutcomeStatus
 from domain.robot_backend import ToolName
+from domain.tool_rack import is_spindle
 from primitives.motion.approach import coaxial, measured_camera_mount, viewing_pose
 from primitives.motion.transit import transit
 from primitives.perception.camera_model import calibrated, focal, project, to_world
@@ -54,6 +58,7 @@ FloatArray = NDArray[np.float64]
 MARGIN = 0.03  # m pushed beyond the obstacle's far edge
 KEEP_OUT = 0.06  # m: pushed obstacles must not end within a tool reach of another fastener
 TOOL_REACH = 0.03  # m a tool needs around a fastener (explore's finger circle, the socket)
+CROSSING = 0.002  # m: an obstacle whose centre lies this far behind the head is not pushed over it
 STROKES = 3  # pushes of one action at most
 BLOCKED_COS = 0.5  # a direction within 60° of one whose stroke was stopped is not taken again
 RESIDUE = SUSPECTED  # obstructed fraction of the footprint, measured after a stroke, that calls for another
@@ -65,7 +70,17 @@ OVER_HEAD_CLEARANCE = 0.0015  # m above the head top where a stroke passes over 
 FINGER_FLOOR = 0.0005  # m above the grasp depth that an obstacle in the fingers' ring must stand
 SIDE_MARGIN = 0.002  # m kept between a stroke beside the head and the head's corners
 OVER_COVER = 0.0015  # m above the cover: the lowest a stroke beside the head goes
+RIDE = 0.001  # m below a round obstacle's middle that a stroke meets it (higher, the tool rides over)
 NEIGHBOUR_MARGIN = 0.003  # m beyond a neighbour's corners that still belongs to its head in the depth
+
+
+class StrokePath(NamedTuple):
+    """A push stroke: from ``start`` to ``end`` with the tool point ``height`` over them along ``axis``."""
+
+    start: FloatArray
+    end: FloatArray
+    height: float
+    axis: FloatArray
 
 
 class Push(Primitive):
@@ -127,44 +142,60 @@ class Push(Primitive):
     @classmethod
     def stroke_path(
         cls, reading: FastenerReading, centre: FloatArray, normal: FloatArray, direction: FloatArray,
-        blob: FloatArray, protrusion: float,
-    ) -> tuple[FloatArray, FloatArray, float]:
-        """Return the stroke's start and end on the head-top plane, and its height over the head top.
+        blob: FloatArray, protrusion: float, *, tool_radius: float = FINGER_RADIUS,
+        cover_normal: FloatArray | None = None,
+    ) -> StrokePath:
+        """Return the stroke: start and end, the height of the tool point over them, and its axis.
 
-        From 15 mm before the obstacle's near side to ``MARGIN`` beyond its far side, along
-        ``direction``; over the head at :meth:`_stroke_height`, or, for an obstacle lower than
-        ``ABOVE`` over the head top and not on the head, beside the head (:func:`_side`) at the
-        obstacle's middle over the cover (``protrusion`` below the head top).
+        From ``tool_radius`` plus a margin (at least 15 mm) before the obstacle's near side to
+        ``MARGIN`` beyond its far side, along ``direction``. Over the head (start and end on the
+        head-top plane, at :meth:`_stroke_height`) when the obstacle lies on the head, or when
+        its middle stands high enough over the head top that the tool passing over the head meets
+        it ``RIDE`` below its middle. Else (a cable on the cover against the head's side, lower
+        than its top or not much higher) beside the head (:func:`_side`), on the cover plane
+        (``cover_normal``, the drawing's; the head's axis may lean on it), ``RIDE`` below the
+        obstacle's middle over the cover: met higher, a round cable lifts the socket on its
+        sleeve spring, or the fingers, and the tool rides over it.
         """
-        along = (blob - centre) @ direction
-        top = float(np.max((blob - centre) @ normal))
-        start = centre + (float(np.min(along)) - 0.015) * direction
-        end = centre + (float(np.max(along)) + MARGIN) * direction
-        if top > ABOVE or _on_head(reading, centre, normal, blob):
-            return start, end, cls._stroke_height(reading, centre, normal, blob)
-        side = _side(reading, centre, normal, direction, blob)
-        return start + side, end + side, max(0.5 * (top - protrusion), OVER_COVER - protrusion)
+        setback = max(0.015, tool_radius + SIDE_MARGIN)
+        middle = 0.5 * (_local_top(centre, normal, blob) - protrusion)  # over the head top
+        if _on_head(reading, centre, normal, blob) or middle - RIDE >= OVER_HEAD_CLEARANCE:
+            along = (blob - centre) @ direction
+            start = centre + (float(np.min(along)) - setback) * direction
+            end = centre + (float(np.max(along)) + MARGIN) * direction
+            return StrokePath(start, end, cls._stroke_height(reading, centre, normal, blob), normal)
+        plane = normal if cover_normal is None else np.asarray(cover_normal, dtype=np.float64)
+        plane = plane / np.linalg.norm(plane)
+        base = centre - protrusion * normal  # where the head stands on the cover
+        way = direction - (direction @ plane) * plane
+        way = way / np.linalg.norm(way)
+        along = (blob - base) @ way
+        over = _local_top(base, plane, blob)
+        side = _side(reading, base, plane, way, blob, tool_radius)
+        return StrokePath(
+            base + (float(np.min(along)) - setback) * way + side,
+            base + (float(np.max(along)) + MARGIN) * way + side,
+            max(0.5 * over - RIDE, OVER_COVER),
+            plane,
+        )
 
     @staticmethod
     def _stroke_height(reading: FastenerReading, centre: FloatArray, normal: FloatArray,
                        blob: FloatArray) -> float:
-        """Return the height over the head top at which the tool meets the obstacle's middle.
+        """Return the height over the head top at which a stroke over the head meets the obstacle.
 
-        The obstacle's top is read where it matters, over the tool footprint. Lying on the head,
-        its middle is half that top over the head top. Lying on the cover beside the head (a cable
-        pushed off it, against its side), its middle is half its height over the cover, which can
-        be below the head top: the stroke, passing over the head, then goes as low as it may
-        (``OVER_HEAD_CLEARANCE``); higher, it would only press the cable into the cover.
+        The obstacle's top is read where it matters, over the tool footprint (:func:`_local_top`).
+        Lying on the head, its middle is half that top over the head top. Lying on the cover
+        beside the head, its middle is half its height over the cover, and the stroke meets it
+        ``RIDE`` lower, never lower than ``OVER_HEAD_CLEARANCE`` (:meth:`stroke_path` sends an
+        obstacle that low beside the head instead).
         """
-        rel = blob - centre
-        heights = rel @ normal
-        radial = np.linalg.norm(rel - np.outer(heights, normal), axis=1)
-        local = radial <= NEAR_FOOTPRINT
-        top = float(np.max(heights[local] if local.any() else heights))
+        top = _local_top(centre, normal, blob)
         dims = hex_size(reading.size)
-        if bool(np.any(local & (radial < dims.s / 2))):  # something lies on the head itself
+        if _on_head(reading, centre, normal, blob[_near(centre, normal, blob)]):  # on the head itself
             return max(0.004, 0.5 * top)
-        return max(OVER_HEAD_CLEARANCE, 0.5 * (top - dims.height(reading.kind.value)))  # over the cover
+        middle = 0.5 * (top - dims.height(reading.kind.value))  # of an obstacle on the cover
+        return max(OVER_HEAD_CLEARANCE, middle - RIDE)
 
     def _stroke(
         self, ctx: Context, fid: str, reading: FastenerReading, centre: FloatArray, normal: FloatArray,
@@ -172,25 +203,27 @@ class Push(Primitive):
     ) -> None:
         """Come down beyond the obstacle's near side and push through it, then lift off.
 
-        Over the head at :meth:`_stroke_height`; an obstacle lying lower than the head top
-        beside it (in a nut's finger ring) is pushed by a stroke beside the head instead.
+        The path is :meth:`stroke_path`'s, for the mounted tool's radius and the drawing's cover.
         """
         direction = self._direction(ctx, fid, centre, normal, blob)
         top = float(np.max((blob - centre) @ normal))
         protrusion = ctx.memory.of(fid).protrusion or hex_size(reading.size).height(reading.kind.value)
-        start, end, height = self.stroke_path(reading, centre, normal, direction, blob, protrusion)
-        yaw = math.atan2(
-            float(direction @ frame_from_normal(normal)[:, 1]),
-            float(direction @ frame_from_normal(normal)[:, 0]),
-        )
-        transit(ctx.guard, coaxial(start, normal, yaw, height), approach=top + 0.03)
+        drawing = next((p for p in ctx.backend.priors() if p.fastener_id == fid), None)
+        cover = None if drawing is None else rotation_matrix(drawing.nominal_pose.orientation)[:, 2]
+        radius = tool_radius(ctx.backend.mounted_tool(), reading.size)
+        path = self.stroke_path(reading, centre, normal, direction, blob, protrusion,
+                                tool_radius=radius, cover_normal=cover)
+        start, end, height, axis = path
+        base = frame_from_normal(axis)
+        yaw = math.atan2(float(direction @ base[:, 1]), float(direction @ base[:, 0]))
+        transit(ctx.guard, coaxial(start, axis, yaw, height), approach=top + 0.03)
         try:
-            ctx.guard.move(coaxial(end, normal, yaw, height), speed=0.05)
+            ctx.guard.move(coaxial(end, axis, yaw, height), speed=0.05)
         except ProtectiveStopError:
             x, y, z = (float(c) for c in direction)
             ctx.memory.of(fid).push_blocked.append((x, y, z))
             raise
-        ctx.guard.move(coaxial(end, normal, yaw, top + 0.04), speed=0.1)
+        ctx.guard.move(coaxial(end, axis, yaw, top + 0.04), speed=0.1)
         ctx.sample_forces()
 
     def _obstacle_points(
@@ -261,7 +294,12 @@ class Push(Primitive):
     def _direction(
         self, ctx: Context, fid: str, centre: FloatArray, normal: FloatArray, blob: FloatArray
     ) -> FloatArray:
-        """Return the in-plane push direction: away from the fastener, sweeping over no other fastener."""
+        """Return the in-plane push direction: away from the fastener, sweeping over no other fastener.
+
+        A direction that sweeps past another fastener costs less than one that pushes the
+        obstacle's centre back across the fastener's own axis: a block lying beside a head,
+        pushed towards it, wedges against the head and never leaves the footprint.
+        """
         base = frame_from_normal(normal)
         offset = blob.mean(axis=0) - centre
         others = [np.asarray(p.nominal_pose.position) for p in ctx.backend.priors() if p.fastener_id != fid]
@@ -276,6 +314,8 @@ class Push(Primitive):
             far = extent + float(np.max(along) - np.min(along)) + TOOL_REACH
             score = float(offset @ d) * 10 - extent
             score -= 1000.0 * sum(float(b @ d) > BLOCKED_COS for b in blocked)
+            if float(offset @ d) < -CROSSING:  # it would push the obstacle over or against the head
+                score -= 500.0
             for other in others:
                 rel = other - centre
                 t = float(rel @ d)
@@ -297,6 +337,24 @@ def finger_ring(reading: FastenerReading) -> tuple[float, float, float]:
     return inner, inner + 2 * FINGER_RADIUS + 0.001, -0.5 * dims.m + FINGER_FLOOR
 
 
+def _near(centre: FloatArray, normal: FloatArray, blob: FloatArray) -> NDArray[np.bool_]:
+    """Return which of the obstacle's points lie within ``NEAR_FOOTPRINT`` of the axis."""
+    rel = blob - centre
+    radial = np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1)
+    return np.asarray(radial <= NEAR_FOOTPRINT)
+
+
+def _local_top(centre: FloatArray, normal: FloatArray, blob: FloatArray) -> float:
+    """Return the obstacle's top over ``centre`` along ``normal``, read over the tool footprint.
+
+    The cable that crosses the footprint may climb onto a taller head 5 cm on; that is not
+    the height where the tool meets it. With nothing near the axis, the whole obstacle's top.
+    """
+    heights = (blob - centre) @ normal
+    near = _near(centre, normal, blob)
+    return float(np.max(heights[near] if near.any() else heights))
+
+
 def _on_head(reading: FastenerReading, centre: FloatArray, normal: FloatArray, blob: FloatArray) -> bool:
     """Return whether some of the obstacle lies over the head itself (within the flats)."""
     rel = blob - centre
@@ -305,17 +363,25 @@ def _on_head(reading: FastenerReading, centre: FloatArray, normal: FloatArray, b
 
 
 def _side(
-    reading: FastenerReading, centre: FloatArray, normal: FloatArray, direction: FloatArray, blob: FloatArray
+    reading: FastenerReading, centre: FloatArray, normal: FloatArray, direction: FloatArray, blob: FloatArray,
+    tool_radius: float = FINGER_RADIUS,
 ) -> FloatArray:
-    """Return the offset across ``direction`` that takes a stroke past the head's corners.
+    """Return the offset across ``direction`` that takes a tool of ``tool_radius`` past the head's corners.
 
-    Of the two sides, the one whose start, behind the obstacle, has the fewest of its points
-    near it: the tool comes down there.
+    Of the two sides, the one where more of what stands over the tool footprint lies: the tool
+    pushes that (a block beside the head, off to one side, is missed by a stroke on the other).
+    The stroke starts behind the whole obstacle, so it never comes down on it.
     """
     across = np.cross(normal, direction)
-    offset = hex_size(reading.size).e / 2 + FINGER_RADIUS + SIDE_MARGIN
+    offset = hex_size(reading.size).corner_radius + tool_radius + SIDE_MARGIN
     rel = blob - centre
-    band = FINGER_RADIUS + SIDE_MARGIN
-    near = [int(np.sum(np.abs(rel @ across - k * offset) < band)) for k in (1.0, -1.0)]
-    sign = 1.0 if near[0] <= near[1] else -1.0
+    lateral = rel @ across
+    radial = np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1)
+    inside = lateral[radial <= NEAR_FOOTPRINT]
+    sign = 1.0 if int(np.sum(inside > 0)) >= int(np.sum(inside < 0)) else -1.0
     return np.asarray(sign * offset * across, dtype=np.float64)
+
+
+def tool_radius(tool: ToolName, size: str) -> float:
+    """Return the radius (m) of the tool end that leads a stroke: a socket's, or the closed fingers'."""
+    return hex_size(size).socket_radius if is_spindle(tool) else FINGER_RADIUS

@@ -67,3 +67,19 @@ def test_three_point_normal_of_flat_patch() -> None:
     n = three_point_normal(pts)
     assert n is not None
     assert n == pytest.approx([0, 0, -1.0])
+
+
+def test_a_head_fit_leaning_far_off_its_cover_gives_way_to_the_cover():
+    import math
+
+    from primitives.perception.head_measurement import LEANING_STD, MAX_LEAN, seated_axis
+
+    cover = np.array([0.0, 0.0, -1.0])  # camera frame: towards the camera
+    tilted = np.array([math.sin(math.radians(4.5)), 0.0, -math.cos(math.radians(4.5))])  # m10_tilted's lean
+    axis, std = seated_axis(tilted, 0.035, cover)
+    assert axis is tilted and std == 0.035
+    # a plane fitted half over a cable lying across the face (a generated pack's M5: 59° off)
+    wrong = np.array([-0.746, 0.426, -0.511]) / np.linalg.norm([-0.746, 0.426, -0.511])
+    axis, std = seated_axis(wrong, 0.035, cover)
+    assert axis is cover and std == LEANING_STD
+    assert math.acos(float(-wrong[2])) > MAX_LEAN

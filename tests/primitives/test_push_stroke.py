@@ -11,7 +11,7 @@ from domain.iso_hex import hex_size
 from domain.observation import FastenerKind, FastenerReading
 from domain.robot_backend import FastenerPrior
 from primitives.cell_config import CellConfig
-from primitives.skills.push import OVER_HEAD_CLEARANCE, Push, finger_ring
+from primitives.skills.push import OVER_COVER, OVER_HEAD_CLEARANCE, RIDE, SIDE_MARGIN, Push, finger_ring
 
 CENTRE = np.array([0.0, 0.0, 0.104])  # the head top, cover plane at z = 0.1
 NORMAL = np.array([0.0, 0.0, 1.0])
@@ -76,12 +76,49 @@ def test_a_cable_against_a_nuts_side_is_pushed_beside_the_nut_at_its_middle():
     blob = seen[(radial >= inner) & (radial <= outer) & (rel[:, 2] > floor)]
     assert len(blob) >= 10  # ...but it stands in the fingers' ring
     direction = np.array([1.0, 0.0, 0.0])
-    start, end, height = Push.stroke_path(nut, top, NORMAL, direction, blob, 0.0068)
-    assert height == pytest.approx(0.5 * (0.0045 - 0.0068) - 0.0034, abs=3e-4)  # the cable's middle
-    assert height < 0.0 and height + 0.0068 >= 0.0015  # below the nut's top, above the cover
+    start, end, height, axis = Push.stroke_path(nut, top, NORMAL, direction, blob, 0.0068)
+    assert tuple(axis) == pytest.approx((0.0, 0.0, 1.0))
+    assert start[2] == pytest.approx(0.1) and end[2] == pytest.approx(0.1)  # on the cover plane
+    assert height == OVER_COVER  # the 4.5 mm cable's middle less RIDE is below the lowest a stroke goes
+    assert height < top[2] - 0.1  # below the nut's top
     side = abs(start[1] - top[1])
-    assert side >= 0.0075 + 0.005 and abs(end[1] - top[1]) == pytest.approx(side)  # past the corners
+    assert side >= hex_size("M8").corner_radius + 0.005 and abs(end[1] - top[1]) == pytest.approx(side)
     assert end[0] > blob[:, 0].max() and start[0] < blob[:, 0].min()
+
+
+def test_a_round_cable_beside_a_small_head_is_pushed_beside_it_below_its_middle():
+    # a 9 mm cable on the cover against an M6 head (4 mm tall): its middle is 0.5 mm over the head
+    # top; a socket passing over the head would meet it above its middle and ride over it
+    blob = cable((0.009, 0.0), bottom_z=0.1)
+    direction = np.array([1.0, 0.0, 0.0])
+    radius = hex_size("M6").socket_radius
+    start, end, height, axis = Push.stroke_path(
+        M6, CENTRE, NORMAL, direction, blob, 0.004, tool_radius=radius
+    )
+    assert height == pytest.approx(0.0045 - RIDE)  # over the cover, below the cable's middle
+    assert start[2] == pytest.approx(0.1) and tuple(axis) == pytest.approx((0.0, 0.0, 1.0))
+    assert abs(start[1]) == pytest.approx(hex_size("M6").corner_radius + radius + SIDE_MARGIN)
+    assert start[0] < blob[:, 0].min() - radius  # it comes down clear of the cable
+
+
+def test_a_side_stroke_follows_the_cover_not_a_leaning_head():
+    lean = math.radians(3.0)
+    axis_of_head = np.array([math.sin(lean), 0.0, math.cos(lean)])
+    blob = cable((0.009, 0.0), bottom_z=0.1)
+    start, end, height, axis = Push.stroke_path(
+        M6, CENTRE, axis_of_head, np.array([1.0, 0.0, 0.0]), blob, 0.004, cover_normal=NORMAL
+    )
+    assert tuple(axis) == pytest.approx((0.0, 0.0, 1.0))
+    assert start[2] == pytest.approx(end[2], abs=1e-9)  # level over the cover along the whole stroke
+
+
+def test_a_block_off_to_one_side_is_pushed_on_its_side():
+    # a foam block beside an M6 head, mostly at y > 0, lower than an over-head stroke could meet
+    xs = np.arange(0.0, 0.03, 0.002)
+    ys = np.arange(-0.004, 0.02, 0.002)
+    blob = np.array([(0.008 + x, y, 0.1062) for x in xs for y in ys])
+    start, _, _, _ = Push.stroke_path(M6, CENTRE, NORMAL, np.array([1.0, 0.0, 0.0]), blob, 0.004)
+    assert start[1] > 0.0
 
 
 def test_a_neighbours_head_in_a_nuts_finger_ring_is_no_obstacle():
