@@ -159,10 +159,15 @@ class Push(Primitive):
         """
         setback = max(0.015, tool_radius + SIDE_MARGIN)
         middle = 0.5 * (_local_top(centre, normal, blob) - protrusion)  # over the head top
-        if _on_head(reading, centre, normal, blob) or middle - RIDE >= OVER_HEAD_CLEARANCE:
+        on_head = _on_head(reading, centre, normal, blob)
+        if on_head or middle - RIDE >= OVER_HEAD_CLEARANCE:
             along = (blob - centre) @ direction
-            start = centre + (float(np.min(along)) - setback) * direction
-            end = centre + (float(np.max(along)) + MARGIN) * direction
+            # over the head the tool may pass anywhere across it: beside the head, it goes where
+            # the obstacle's part over the footprint lies (on the head's line it passed a block
+            # 9 mm to the side and moved it not at all)
+            shift = np.zeros(3) if on_head else _lateral(centre, normal, direction, blob)
+            start = centre + (float(np.min(along)) - setback) * direction + shift
+            end = centre + (float(np.max(along)) + MARGIN) * direction + shift
             return StrokePath(start, end, cls._stroke_height(reading, centre, normal, blob), normal)
         plane = normal if cover_normal is None else np.asarray(cover_normal, dtype=np.float64)
         plane = plane / np.linalg.norm(plane)
@@ -353,6 +358,14 @@ def _local_top(centre: FloatArray, normal: FloatArray, blob: FloatArray) -> floa
     heights = (blob - centre) @ normal
     near = _near(centre, normal, blob)
     return float(np.max(heights[near] if near.any() else heights))
+
+
+def _lateral(centre: FloatArray, normal: FloatArray, direction: FloatArray, blob: FloatArray) -> FloatArray:
+    """Return the offset across ``direction`` to the median of the obstacle's part over the footprint."""
+    across = np.cross(normal, direction)
+    near = _near(centre, normal, blob)
+    lateral = (blob[near] if near.any() else blob) - centre
+    return np.asarray(float(np.median(lateral @ across)) * across, dtype=np.float64)
 
 
 def _on_head(reading: FastenerReading, centre: FloatArray, normal: FloatArray, blob: FloatArray) -> bool:

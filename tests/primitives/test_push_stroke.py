@@ -140,3 +140,16 @@ def test_a_neighbours_head_in_a_nuts_finger_ring_is_no_obstacle():
     assert radius == pytest.approx(hex_size("M10").corner_radius + 0.003 + 0.0003)
     inner, outer, _ = finger_ring(FastenerReading("n1", FastenerKind.NUT, "M6"))
     assert 0.025 - radius < outer  # the ring reaches the neighbour's head: without this, pushed at
+
+
+def test_a_tall_block_beside_a_head_is_stroked_where_it_lies_not_on_the_heads_line():
+    # a foam block 18 mm tall on the cover 9-25 mm to the side of an M6 head, spanning the push
+    xs = np.arange(-0.01, 0.04, 0.002)
+    ys = np.arange(0.009, 0.025, 0.002)
+    blob = np.array([(x, y, 0.118) for x in xs for y in ys])
+    start, end, height, axis = Push.stroke_path(
+        M6, CENTRE, NORMAL, np.array([1.0, 0.0, 0.0]), blob, 0.004, tool_radius=hex_size("M6").socket_radius
+    )
+    assert tuple(axis) == pytest.approx((0.0, 0.0, 1.0)) and height > OVER_HEAD_CLEARANCE  # over the head
+    near = blob[np.hypot(blob[:, 0], blob[:, 1]) <= 0.02]
+    assert start[1] == pytest.approx(float(np.median(near[:, 1]))) and end[1] == pytest.approx(start[1])
