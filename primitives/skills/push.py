@@ -344,9 +344,13 @@ def finger_ring(reading: FastenerReading) -> tuple[float, float, float]:
 
 def _near(centre: FloatArray, normal: FloatArray, blob: FloatArray) -> NDArray[np.bool_]:
     """Return which of the obstacle's points lie within ``NEAR_FOOTPRINT`` of the axis."""
+    return np.asarray(_radial(centre, normal, blob) <= NEAR_FOOTPRINT)
+
+
+def _radial(centre: FloatArray, normal: FloatArray, blob: FloatArray) -> FloatArray:
+    """Return each point's distance from the axis through ``centre`` along ``normal``."""
     rel = blob - centre
-    radial = np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1)
-    return np.asarray(radial <= NEAR_FOOTPRINT)
+    return np.asarray(np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1), dtype=np.float64)
 
 
 def _local_top(centre: FloatArray, normal: FloatArray, blob: FloatArray) -> float:
@@ -370,9 +374,7 @@ def _lateral(centre: FloatArray, normal: FloatArray, direction: FloatArray, blob
 
 def _on_head(reading: FastenerReading, centre: FloatArray, normal: FloatArray, blob: FloatArray) -> bool:
     """Return whether some of the obstacle lies over the head itself (within the flats)."""
-    rel = blob - centre
-    radial = np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1)
-    return bool(np.any(radial < hex_size(reading.size).s / 2))
+    return bool(np.any(_radial(centre, normal, blob) < hex_size(reading.size).s / 2))
 
 
 def _side(
@@ -387,10 +389,7 @@ def _side(
     """
     across = np.cross(normal, direction)
     offset = hex_size(reading.size).corner_radius + tool_radius + SIDE_MARGIN
-    rel = blob - centre
-    lateral = rel @ across
-    radial = np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1)
-    inside = lateral[radial <= NEAR_FOOTPRINT]
+    inside = ((blob - centre) @ across)[_near(centre, normal, blob)]
     sign = 1.0 if int(np.sum(inside > 0)) >= int(np.sum(inside < 0)) else -1.0
     return np.asarray(sign * offset * across, dtype=np.float64)
 
