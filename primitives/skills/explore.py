@@ -89,6 +89,7 @@ CLOSE_WAITS = 10  # 0.1 s waits for the fingers to close
 MAX_SIZE_ERROR = 0.001  # m of width across flats between the fit and the nearest ISO size
 FIRST_TOUCHES = 3  # directions tried for the first touch when the fingers meet something else
 BLOCKED_MARGIN = 0.008  # m kept from where the fingers met something that is not the nut
+STRAY_MARGIN = 0.001  # m beyond the nearest stop's corner circle at which a stop is not on the nut
 LARGEST_CORNER = max(size.corner_radius for size in ISO_SIZES.values())  # m: no size prior
 
 
@@ -149,21 +150,65 @@ class Explore(Primitive):
             return Outcome(OutcomeStatus.FAILED, reason="the first touch found no nut")
         angles = probe_directions(probe.corner, probe.outer(), around, first)
         spare = [a for a in free_directions(probe.corner, probe.outer(), around, first) if a not in angles]
+        probed = [first]
         for angle in angles[1:]:
+            probed.append(angle)
             if (point := probe.touch(angle, around)) is not None:
                 points.append(point)
-        for angle in spare:
-            if len(points) >= MIN_CONTACTS:
+        strays = 0
+        for _ in range(FIRST_TOUCHES):
+            for angle in spare:
+                if len(points) >= MIN_CONTACTS:
+                    break
+                probed.append(angle)
+                if (point := probe.touch(angle, around)) is not None:
+                    points.append(point)
+            stray = off_nut(np.asarray(points), slack)
+            if not stray.any():
                 break
-            if (point := probe.touch(angle, around)) is not None:
-                points.append(point)
+            points = _leave_out(ctx, reading.fastener_id, probe, points, stray, around)
+            strays += int(stray.sum())
+            still = free_directions(probe.corner, probe.outer(), around, first)
+            spare = [a for a in still if a not in probed]
         probe.lift()
-        tried = len(angles) + len(spare)
+        beside = f"; {strays} stop(s) on something beside the nut left out" if strays else ""
         if len(points) < MIN_CONTACTS:
-            why = f"only {len(points)} contacts with the nut from {tried} free directions"
+            why = f"only {len(points)} contacts with the nut from {len(probed)} free directions{beside}"
             return Outcome(OutcomeStatus.FAILED, reason=why)
         fit = fit_hex_contour(np.asarray(points), FINGER_RADIUS)
-        return _report(ctx, reading, fit, top, normal, base)
+        return _report(ctx, reading, fit, top, normal, base, beside)
+
+
+def _leave_out(
+    ctx: Context, fid: str, probe: _Probe, points: list[FloatArray], stray: NDArray[np.bool_],
+    around: list[Keepout],
+) -> list[FloatArray]:
+    """Return the stops on the nut; keep the fingers out of the ``stray`` ones from now on.
+
+    A stop farther out than the nut's corner circle met something lying beside it (a cable
+    against its flank): it is remembered (skill memory, for the grasp too) and kept out of.
+    """
+    for point in (p for p, off in zip(points, stray, strict=True) if off):
+        world = probe.top + probe.base[:, :2] @ point - probe.depth * probe.normal
+        note_finger_block(ctx, fid, world)
+        around.append(Keepout(point, FINGER_RADIUS + BLOCKED_MARGIN))
+    return [p for p, off in zip(points, stray, strict=True) if not off]
+
+
+def off_nut(points: FloatArray, slack: float) -> NDArray[np.bool_]:
+    """Return which finger-centre stops (m, about the located centre) lie beyond the nut's corner circle.
+
+    A finger on a flank stops between the apothem and the corner circle from the true centre (which
+    is within ``slack`` of the located one), grown by the finger's radius; the nearest stop bounds
+    the apothem, so no stop on the nut lies farther out than that apothem's corner circle
+    (2/√3 of it) plus ``STRAY_MARGIN`` for the contact model and the rounded corners.
+    """
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    radii = np.linalg.norm(points, axis=1)
+    apothem = float(radii.min()) + slack - FINGER_RADIUS
+    corner = apothem * 2.0 / math.sqrt(3.0) + slack + FINGER_RADIUS + STRAY_MARGIN
+    return np.asarray(radii > corner)
 
 
 def _wait_closed(ctx: Context) -> float:
@@ -430,7 +475,7 @@ def clearance(segment: tuple[FloatArray, FloatArray], keepout: Keepout) -> float
 
 def _report(
     ctx: Context, reading: FastenerReading, fit: ContourFit, top: FloatArray, normal: FloatArray,
-    base: FloatArray,
+    base: FloatArray, beside: str = "",
 ) -> Outcome:
     """Turn the contour fit into a reading; a contour that is no ISO nut, or not the drawing's, fails.
 
@@ -441,7 +486,7 @@ def _report(
     ctx.recorder.sample(explore_rms_mm=fit.rms * 1000, explore_width_mm=width * 1000)
     summary = (
         f"{fit.inliers}/{fit.contacts} contacts on a {width * 1000:.1f} mm hexagon"
-        f" (rms {fit.rms * 1000:.2f} mm)"
+        f" (rms {fit.rms * 1000:.2f} mm){beside}"
     )
     found = identify_nut(width, MAX_SIZE_ERROR)
     if found is None or not math.isfinite(fit.centre_std):

@@ -52,7 +52,7 @@ from primitives.perception.plane_fit import deproject
 from primitives.primitive import Context, Primitive
 from primitives.skills.explore import FINGER_RADIUS, neighbours
 from primitives.skills.grasp import OPEN_MARGIN
-from primitives.skills.locate import SUSPECTED, Locate
+from primitives.skills.locate import SUSPECTED, Locate, LocateResult
 
 FloatArray = NDArray[np.float64]
 MARGIN = 0.03  # m pushed beyond the obstacle's far edge
@@ -107,23 +107,21 @@ class Push(Primitive):
             blob = self._obstacle_points(ctx, centre, normal, stud, ring, fid)
             if blob is None or len(blob) < 10:
                 break
+            _forget(ctx, fid)  # even a stopped stroke moves what the fingers met
             self._stroke(ctx, fid, reading, centre, normal, blob)
             strokes += 1
-            ctx.memory.obstacles.pop(obstacle, None)
-            look = Locate(ctx.backend, ctx.config, ctx.memory)
-            result = look.observe(ctx, reading, ctx.config.locate)
-            outcome = look.report(ctx, reading, result)
+            result, outcome = self._look(ctx, obstacle, reading)
             if result.obstruction() <= RESIDUE and ring is None:  # the ring only the next frame shows
                 break
         if outcome is None:
-            # no view of the head here: drop the old crop, which showed the obstacle still over it
-            cleared = reading.updated(
-                clear_prob=0.9, obstacle_probs={obstacle: 0.1}, clearance_evidence=None,
-                approach_evidence=None,
-            )
-            return Outcome(
-                OutcomeStatus.SUCCEEDED, reason="nothing over the fastener any more", readings=(cleared,)
-            )
+            # nothing reaches the footprint (nor a nut's finger ring) any more: what the fingers or the
+            # socket met has moved away (a stopped stroke moves it too); the look grounds target-clear
+            # from a fresh crop, where a guess would leave it undecided and the push planned again
+            _forget(ctx, fid)
+            _, outcome = self._look(ctx, obstacle, reading)
+            done = "nothing over the fastener any more"
+        else:
+            done = f"pushed {obstacle} ({strokes} stroke{'s' if strokes > 1 else ''})"
         if (
             outcome.readings
             and outcome.readings[0].clear_prob is not None
@@ -133,11 +131,17 @@ class Push(Primitive):
         # what the socket's descent felt lay where the push has just moved things: it no longer holds
         moved = tuple(r.updated(approach_evidence=None) for r in outcome.readings)
         return Outcome(
-            outcome.status,
-            reason=f"pushed {obstacle} ({strokes} stroke{'s' if strokes > 1 else ''}); {outcome.reason}",
-            readings=moved,
+            outcome.status, reason=f"{done}; {outcome.reason}", readings=moved,
             obstacles=tuple(sorted(ctx.memory.obstacles)),
         )
+
+    @staticmethod
+    def _look(ctx: Context, obstacle: str, reading: FastenerReading) -> tuple[LocateResult, Outcome]:
+        """Look at the head again (locate's views and report): the view says what is over it now."""
+        ctx.memory.obstacles.pop(obstacle, None)
+        look = Locate(ctx.backend, ctx.config, ctx.memory)
+        result = look.observe(ctx, reading, ctx.config.locate)
+        return result, look.report(ctx, reading, result)
 
     @classmethod
     def stroke_path(
@@ -329,6 +333,13 @@ class Push(Primitive):
             if score > best_score:
                 best, best_score = d, score
         return np.asarray(best, dtype=np.float64)
+
+
+def _forget(ctx: Context, fid: str) -> None:
+    """Forget where the fingers met something beside the nut ``fid``: a push moves it from there."""
+    notes = ctx.memory.of(fid)
+    notes.finger_blocked.clear()
+    notes.grasp_stops = 0
 
 
 def finger_ring(reading: FastenerReading) -> tuple[float, float, float]:

@@ -7,7 +7,14 @@ import pytest
 
 from domain.iso_hex import ISO_SIZES, hex_size
 from primitives.cell_config import CellConfig
-from primitives.skills.explore import FINGER_RADIUS, MIN_CONTACTS, PROBES, Keepout, probe_directions
+from primitives.skills.explore import (
+    FINGER_RADIUS,
+    MIN_CONTACTS,
+    PROBES,
+    Keepout,
+    off_nut,
+    probe_directions,
+)
 from primitives.skills.grasp import OPEN_MARGIN, closing_yaw
 
 M8 = hex_size("M8")
@@ -62,3 +69,44 @@ def test_nut_grip_force_turns_a_hand_tight_nut_and_stays_within_the_gripper() ->
         assert torque >= cell.nut_torque or force == cell.grip_force
     ordered = sorted(ISO_SIZES, key=lambda size: hex_size(size).s)
     assert [forces[size] for size in ordered] == sorted(forces.values(), reverse=True)
+
+
+def _finger_stops(
+    size: str, yaw: float, angles: np.ndarray, centre: tuple[float, float] = (0.0, 0.0)
+) -> np.ndarray:
+    """Return where a round finger moving in to the located centre along each angle meets the hexagon."""
+    turns = [yaw + k * math.pi / 3 for k in range(7)]
+    corners = [hex_size(size).corner_radius * np.array([math.cos(t), math.sin(t)]) for t in turns]
+    edge = np.concatenate([np.linspace(a, b, 200) for a, b in zip(corners, corners[1:], strict=False)])
+    edge += np.asarray(centre)
+    stops = []
+    for angle in angles:
+        out = np.array([math.cos(angle), math.sin(angle)])
+        far, near = 0.05, 0.0  # the finger centre's distance from the located centre
+        for _ in range(40):  # bisection on where the finger first touches the flank
+            mid = (far + near) / 2
+            if np.min(np.linalg.norm(edge - mid * out, axis=1)) > FINGER_RADIUS:
+                far = mid
+            else:
+                near = mid
+        stops.append(far * out)
+    return np.array(stops)
+
+
+@pytest.mark.parametrize("size", ["M5", "M8", "M12", "M16"])
+@pytest.mark.parametrize("yaw", [0.0, 0.2, math.pi / 6])
+def test_every_stop_on_a_nut_is_on_it_whatever_its_turn_and_centre_error(size: str, yaw: float) -> None:
+    angles = np.arange(PROBES) * 2 * math.pi / PROBES + 0.1
+    slack = 0.0003
+    stops = _finger_stops(size, yaw, angles, centre=(slack * 0.7, -slack * 0.7))
+    assert not off_nut(stops, slack).any()
+
+
+@pytest.mark.parametrize("size", ["M5", "M8", "M12"])
+def test_a_stop_on_a_cable_against_the_flank_is_not_taken_for_the_nut(size: str) -> None:
+    # a 4 mm cable lying against one flat: the finger square on that flat meets the cable first
+    dims = hex_size(size)
+    angles = np.arange(PROBES) * 2 * math.pi / PROBES
+    stops = _finger_stops(size, math.pi / 6, angles)  # flats face 0°, 60°, …: probe 0 is square on one
+    stops[0] = (dims.s / 2 + 0.004 + FINGER_RADIUS) * np.array([1.0, 0.0])
+    assert off_nut(stops, 0.0003).tolist() == [True] + [False] * (PROBES - 1)
