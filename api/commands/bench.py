@@ -199,6 +199,17 @@ def bench_safety(
     print_report(run_safety_bench(names, generate, seed, hard, progress_printer(not as_json)), as_json)
 
 
+def bench_replay(
+    passes: Annotated[int, typer.Option(help="passes over the golden traces (the first is cold)", min=2)] = 3,
+    as_json: JsonOption = False,
+) -> None:
+    """Decision replay of every golden trace, cold and warm, in steps/s (target ≥ 200)."""
+    from api.bench.decision_replay import run_replay_bench
+    from api.bench.report import print_report, progress_printer
+
+    print_report(run_replay_bench(passes, progress=progress_printer(not as_json)), as_json)
+
+
 def register(app: typer.Typer, bench: typer.Typer) -> None:
     """Add every benchmark to the bench group; the skill benches also as ``bench skills …``."""
     del app
@@ -208,6 +219,7 @@ def register(app: typer.Typer, bench: typer.Typer) -> None:
     bench.command("predicates")(bench_predicates)
     bench.command("campaign")(bench_campaign)
     bench.command("safety")(bench_safety)
+    bench.command("replay")(bench_replay)
     skills = typer.Typer(help="The papers' skill experiments in simulation (locate, insert, pack).",
                          no_args_is_help=True)
     bench.add_typer(skills, name="skills")
