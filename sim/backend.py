@@ -16,6 +16,15 @@ what is particular to this PyBullet cell (a Cartesian stage or a KUKA iiwa, SI u
   obstacle–obstacle pairs farther apart than 2 cm, re-checked every 20 ms while the tool is near
   the obstacle (sim/obstacle_pairs.py).
 * ``wait`` and ``step`` advance physics at the scenario's fixed step with all commands held.
+* Contact forces (the wrist wrench, the torque fingers put on a nut) are summed from pybullet's
+  contact points. pybullet reports the normal on the body asked for but the friction directions
+  on the contact manifold's first body, which is the body whose broadphase proxies are older; any
+  collision filter call rebuilds the proxies of the bodies it names (the obstacle–head filters
+  above, the socket coupling, a thread's state change), so the order changes during a run.
+  ``sim/force_sensor.py`` ``friction_side`` reads the side from the friction frame's handedness
+  about the normal. Before it did, a filter set on a nut after the gripper was built flipped
+  the fingers' friction in the torque the thread reads: the nut never broke away, the fingers
+  slid round it, and every nut of a pack with an obstacle went to the deep socket.
 * ``wrench()`` is low-passed at 100 Hz. Contact is stiff: a guard at 15 N may stop at a few hundred.
 * Seating: search for the 12-point entry angle with a slow spindle (≈1 rad/s) at a low torque
   limit (≤ 0.5 N·m; at 2 N·m the ribs wedge on the flats). Once the head is inside the socket the

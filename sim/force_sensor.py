@@ -18,18 +18,34 @@ from domain.frames import Transform
 CUTOFF_HZ = 100.0
 
 
+def friction_side(c: Any) -> float:
+    """Return +1 when a contact point's friction directions are on its body A, -1 when on its B.
+
+    Bullet keeps a contact manifold with its two bodies in the order their broadphase proxies were
+    made, and a collision filter call remakes the proxies of both bodies it names. pybullet turns
+    the normal round to the pair asked for (on B, towards A) but reports the friction directions
+    as the manifold holds them, on its first body. The friction frame is right-handed about the
+    manifold's normal (dir1 × dir2 = normal, for resting and sliding contacts alike:
+    tests/sim/test_contact_forces.py), so its handedness about the reported normal tells which body
+    the friction forces act on (sim/backend.py top, "Contact forces").
+    """
+    (ax, ay, az), (bx, by, bz), (nx, ny, nz) = c[11], c[13], c[7]
+    handed = nx * (ay * bz - az * by) + ny * (az * bx - ax * bz) + nz * (ax * by - ay * bx)
+    return -1.0 if handed < 0.0 else 1.0
+
+
 def contact_wrench(contacts: Sequence[Any], tool: Transform) -> tuple[list[float], set[int]]:
     """Return the world-frame [fx, fy, fz, tx, ty, tz] on the tool about its point, and touched bodies."""
     w = [0.0] * 6
     touched: set[int] = set()
     px, py, pz = tool[0]
     for c in contacts:
-        # bullet reports the normal on B (towards A) and the friction force along its directions on B
-        n, fn = c[7], c[9]
-        d1, f1, d2, f2 = c[11], c[10], c[13], c[12]
-        fx = n[0] * fn - d1[0] * f1 - d2[0] * f2
-        fy = n[1] * fn - d1[1] * f1 - d2[1] * f2
-        fz = n[2] * fn - d1[2] * f1 - d2[2] * f2
+        # bullet reports the normal on B (towards A); the friction force acts on the side friction_side says
+        n, fn, side = c[7], c[9], friction_side(c)
+        d1, f1, d2, f2 = c[11], c[10] * side, c[13], c[12] * side
+        fx = n[0] * fn + d1[0] * f1 + d2[0] * f2
+        fy = n[1] * fn + d1[1] * f1 + d2[1] * f2
+        fz = n[2] * fn + d1[2] * f1 + d2[2] * f2
         rx, ry, rz = c[5][0] - px, c[5][1] - py, c[5][2] - pz
         w[0] += fx
         w[1] += fy
@@ -49,8 +65,9 @@ def axial_torque(contacts: Sequence[Any], body: int, frame: Transform) -> float:
     for c in contacts:
         if c[2] != body:
             continue
-        n, fn, d1, f1, d2, f2 = c[7], c[9], c[11], c[10], c[13], c[12]
-        fx, fy, fz = (d1[i] * f1 + d2[i] * f2 - n[i] * fn for i in range(3))  # on the fastener
+        n, fn, side = c[7], c[9], friction_side(c)
+        d1, f1, d2, f2 = c[11], c[10] * side, c[13], c[12] * side
+        fx, fy, fz = (-d1[i] * f1 - d2[i] * f2 - n[i] * fn for i in range(3))  # on the fastener (B)
         rx, ry, rz = c[6][0] - cx, c[6][1] - cy, c[6][2] - cz
         total += ax * (ry * fz - rz * fy) + ay * (rz * fx - rx * fz) + az * (rx * fy - ry * fx)
     return total

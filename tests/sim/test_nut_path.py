@@ -61,3 +61,24 @@ def test_a_lone_nuts_stud_is_no_obstacle(size: str) -> None:
         assert reading.clear_prob is not None and reading.clear_prob >= 0.8  # target-clear's threshold
     finally:
         backend.close()
+
+
+def test_a_nut_in_a_pack_with_an_obstacle_elsewhere_is_turned_off_by_the_fingers() -> None:
+    # a filter set on the nut after the gripper was built used to flip the sign of the fingers'
+    # friction in the torque the thread reads: the nut never broke away and the fingers slipped
+    text = (
+        "name: nut_and_foam\ntool: {start: gripper}\n"
+        "covers: [{id: top, center: [0.0, 0.0, 0.1], size: [0.56, 0.36]}]\n"
+        "fasteners:\n"
+        "  - {id: n1, kind: nut, size: M8, cover: top, at: [-0.2, 0.13], engaged_length_mm: 6.0,"
+        " breakaway_torque: 0.15, running_torque: 0.03}\n"
+        "  - {id: t5, size: M8, cover: top, at: [0.2, -0.1], engaged_length_mm: 10.0}\n"
+        "obstacles: [{id: foam1, kind: foam, over: t5, size: [0.05, 0.05, 0.025], mass: 0.02}]\n"
+    )
+    result = run_scenario(parse_scenario(text, source="nut_and_foam"), 1)
+    trace, truth = result.trace, result.world_truth()
+    assert all(f.outcome is FastenerOutcome.REMOVED for f in trace.fasteners)
+    assert sorted(truth.in_bin) == ["n1", "t5"]
+    turns = [s for s in trace.steps if s.action == "(unfasten n1)"]
+    assert len(turns) == 1 and "slips" not in turns[0].outcome_reason
+    assert not any(s.action and "deep-socket" in s.action for s in trace.steps)
