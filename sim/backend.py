@@ -383,6 +383,8 @@ class PyBulletBackend:
         near = self._near(body.carrier.target[0])
         for f in near:
             f.hold()
+            if runner is None:
+                f.follow_thread()
         if self._steps % SLEEP_EVERY == 0 or self._activation.stale:
             self._sleep_idle(body, near)
         self._coupling.pre_step(self.dt)

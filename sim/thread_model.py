@@ -156,6 +156,21 @@ class ThreadedFastener:
         self._p.resetJointState(self.body, PRISMATIC, z + (angle - theta) * lead, velocity * lead)
         self._p.resetJointState(self.body, REVOLUTE, angle, velocity)
 
+    def follow_thread(self) -> None:
+        """Put a turning head's travel back on its thread law, from its angle (the gear's drift removed).
+
+        Under the fingers' squeeze bullet's gear row does not hold the travel link of an M5–M6 nut
+        (its error grew 1.2× a step from a few degrees until the nut slid 1.7 mm down its stud
+        within 0.2 s and the fingers closed over its top): a thread never lets a nut slide
+        without turning, so the travel is set from the angle before each step.
+        """
+        if self.mem.state is not ThreadState.TURNING or self._stripped_turning():
+            return
+        (theta, omega, _, _), = self._p.getJointStates(self.body, (REVOLUTE,))
+        lead = self.hand * self.pitch / (2 * math.pi)
+        travel, angle = self.mem.hold
+        self._p.resetJointState(self.body, PRISMATIC, travel + (theta - angle) * lead, omega * lead)
+
     def load(self, loosening_torque: float) -> None:
         """Report the tool's measured torque on this head (positive loosens); may break it away."""
         if self.mem.state is ThreadState.FASTENED and loosening_torque * self.hand >= self.breakaway:

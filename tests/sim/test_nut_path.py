@@ -82,3 +82,23 @@ def test_a_nut_in_a_pack_with_an_obstacle_elsewhere_is_turned_off_by_the_fingers
     turns = [s for s in trace.steps if s.action == "(unfasten n1)"]
     assert len(turns) == 1 and "slips" not in turns[0].outcome_reason
     assert not any(s.action and "deep-socket" in s.action for s in trace.steps)
+
+
+def test_a_small_nut_squeezed_by_the_fingers_stays_on_its_thread() -> None:
+    # bullet's gear row let an M5 under the 52 N grip slide 1.7 mm down its stud without turning
+    # (a few degrees of gear error growing 1.2× a step) until the fingers closed over its top
+    text = TOP + (
+        "fasteners: [{id: n1, kind: nut, size: M5, cover: top, at: [-0.01637, 0.007391], yaw_deg: 5.041,"
+        " engaged_length_mm: 7.5, breakaway_torque: 0.278, running_torque: 0.0556}]\n"
+    )
+    backend = build_backend(parse_scenario(f"name: small_nut\n{text}"), 9)
+    try:
+        executor = RobotExecutor(backend)
+        obs = executor.initial_observation()
+        for action in ("locate", "explore", "grasp", "unfasten", "deposit"):
+            out = executor.execute(action, ("n1",), obs)
+            assert out.ok, f"{action}: {out.reason}"
+            obs = obs.with_readings(*out.readings)
+        assert backend.truth().in_bin == ("n1",)
+    finally:
+        backend.close()

@@ -5,8 +5,8 @@ import pytest
 from api.bench.reference_unfastening import RPM_120, seat, unfasten
 from domain.geometry import Pose
 from sim.backend import PyBulletBackend
-from sim.scenario import load_scenario
-from sim.thread_model import ThreadState
+from sim.scenario import load_scenario, parse_scenario
+from sim.thread_model import PRISMATIC, REVOLUTE, ThreadState
 from sim.world import build_backend
 
 
@@ -77,3 +77,23 @@ def test_a_carried_screw_does_not_push_on_the_socket(m10: PyBulletBackend) -> No
     result = m10.move_tool(Pose((x + 0.05, y, z + 0.05), pose.orientation), speed=0.05, force_limit=5.0)
     assert not result.stopped_by_force
     assert max(abs(f) for f in m10.wrench().force) < 2.0
+
+
+def test_a_turning_nut_that_slid_along_its_stud_is_put_back_on_its_thread_law() -> None:
+    text = (
+        "name: nut\ntool: {start: gripper}\ncovers: [{id: top, center: [0.0, 0.0, 0.1], size: [0.3, 0.2]}]\n"
+        "fasteners: [{id: n1, kind: nut, size: M5, cover: top, engaged_length_mm: 7.0}]\n"
+    )
+    backend = build_backend(parse_scenario(text))
+    try:
+        nut = backend.world.fasteners["n1"]
+        travel0, angle0 = nut.mem.hold
+        nut.mem.state = ThreadState.TURNING
+        nut.apply_memory()
+        pitch = nut.pitch
+        backend.world.client.resetJointState(nut.body, REVOLUTE, angle0 + math.pi, 0.0)  # half a turn out
+        backend.world.client.resetJointState(nut.body, PRISMATIC, travel0 - 0.0017, 0.0)  # but 1.7 mm down
+        nut.follow_thread()
+        assert nut.travel() == pytest.approx(travel0 + pitch / 2, abs=1e-9)
+    finally:
+        backend.close()
