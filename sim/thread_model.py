@@ -162,12 +162,14 @@ class ThreadedFastener:
         Under the fingers' squeeze bullet's gear row does not hold the travel link of an M5–M6 nut
         (its error grew 1.2× a step from a few degrees until the nut slid 1.7 mm down its stud
         within 0.2 s and the fingers closed over its top): a thread never lets a nut slide
-        without turning, so the travel is set from the angle before each step.
+        without turning, so the travel is set from the angle before each step. A stripped thread
+        does not advance at all (its travel link's 5 kN lock let the fingers drag an M6 0.5 mm
+        up its stud and then push it 0.8 mm into the hole), so it stays where it broke away.
         """
-        if self.mem.state is not ThreadState.TURNING or self._stripped_turning():
+        if self.mem.state is not ThreadState.TURNING:
             return
         (theta, omega, _, _), = self._p.getJointStates(self.body, (REVOLUTE,))
-        lead = self.hand * self.pitch / (2 * math.pi)
+        lead = 0.0 if self._stripped_turning() else self.hand * self.pitch / (2 * math.pi)
         travel, angle = self.mem.hold
         self._p.resetJointState(self.body, PRISMATIC, travel + (theta - angle) * lead, omega * lead)
 

@@ -97,3 +97,22 @@ def test_a_turning_nut_that_slid_along_its_stud_is_put_back_on_its_thread_law() 
         assert nut.travel() == pytest.approx(travel0 + pitch / 2, abs=1e-9)
     finally:
         backend.close()
+
+
+def test_a_stripped_nut_that_turns_stays_where_it_broke_away() -> None:
+    text = (
+        "name: nut\ntool: {start: gripper}\ncovers: [{id: top, center: [0.0, 0.0, 0.1], size: [0.3, 0.2]}]\n"
+        "fasteners: [{id: n1, kind: nut, size: M6, cover: top, engaged_length_mm: 7.0, fault: stripped}]\n"
+    )
+    backend = build_backend(parse_scenario(text))
+    try:
+        nut = backend.world.fasteners["n1"]
+        travel0, angle0 = nut.mem.hold
+        nut.mem.state = ThreadState.TURNING
+        nut.apply_memory()
+        backend.world.client.resetJointState(nut.body, REVOLUTE, angle0 + 3 * math.pi, 0.0)
+        backend.world.client.resetJointState(nut.body, PRISMATIC, travel0 + 0.0005, 0.0)  # dragged up
+        nut.follow_thread()
+        assert nut.travel() == pytest.approx(travel0, abs=1e-9)
+    finally:
+        backend.close()
