@@ -6,7 +6,9 @@ default motors and damping zeroed, Izz inflated to 1e-5 kg·m², thread friction
 with force = running torque. Until the tool's measured torque reaches the breakaway torque the
 head is held (its joint state reset every step), because torque passed through the socket
 contact is unreliable. A seized fastener never breaks away; a stripped one loses the gear and
-turns without travel; after ``engaged_length`` of travel the fastener is free.
+turns without travel; after ``engaged_length`` of travel the fastener is free. While the fingers
+(not a socket) turn a head, its travel is put back on the thread law from its angle before every
+step (:meth:`ThreadedFastener.follow_thread`): under the squeeze the gear row alone drifts.
 """
 
 from __future__ import annotations
