@@ -51,6 +51,11 @@ class Randomisation:
     preload: tuple[float, float] = (2.5, 3.5)  # N, sleeve preload
     success_share: float = 0.35  # share of placements within 0.3 mm of the located centre
     beyond_share: float = 0.35  # share of placements from 0.9 s to 8 mm past s (the rim beside the head)
+    # contacts after a placement's insert and probe that the cell's contact MDP makes from there, the
+    # policy taken from the truth: fumble from a part contact, search and re-insert from a lost one.
+    # Not in the shipped recipe: a candidate trained with two (docs/learning.md, "Follow-up contacts")
+    # called no lost socket clamped in `bench insert`, but lost 3 of 400 held-out randomised probes
+    follow_ups: int = 0
 
     def as_recipe(self) -> dict[str, object]:
         """Return the ranges as JSON-ready values for the model card."""
@@ -70,7 +75,7 @@ class ContactSample:
     label: ContactState
     size: str
     offset_mm: float
-    skill: str  # "insert" (with a force window) or "probe" (without)
+    skill: str  # what measured it: "insert" (with a force window), "probe" (without), "fumble", "re-insert"
     group: int = 0  # the placement it came from (splits keep a placement's samples together)
 
 
@@ -145,15 +150,35 @@ def _screw_samples(
         placed = _shifted(obs, fid, radius, float(rng.uniform(0.0, 2 * math.pi)))
         group = int(rng.integers(2**31))
         with backend.snapshot():
-            for skill in ("insert", "probe"):
-                result = executor.execute(skill, (fid,), placed)
-                evidence = result.readings[0].contact_evidence if result.readings else None
-                if not result.ok or evidence is None:
+            steps: list[tuple[str, ...]] = [("insert",), ("probe",)]
+            left = r.follow_ups
+            while steps:
+                found = _contact_after(executor, fid, placed, steps.pop(0))
+                if found is None:
                     break
-                placed = placed.with_readings(*result.readings)
+                placed, evidence, skill = found
                 label = true_contact(backend, fid, stiffness)
                 samples.append(ContactSample(evidence, label, reading.size, radius * 1000, skill, group))
+                if not steps and left > 0 and label in FOLLOW_UP:
+                    steps, left = [FOLLOW_UP[label]], left - 1
     return samples
+
+
+FOLLOW_UP = {ContactState.PART: ("fumble",), ContactState.LOST: ("search", "re-insert")}
+
+
+def _contact_after(
+    executor: RobotExecutor, fid: str, obs: Observation, skills: tuple[str, ...]
+) -> tuple[Observation, ContactEvidence, str] | None:
+    """Run ``skills`` in turn; return the observation and the contact evidence the last one measured."""
+    evidence = None
+    for skill in skills:
+        result = executor.execute(skill, (fid,), obs)
+        if not result.ok or not result.readings:
+            return None
+        obs = obs.with_readings(*result.readings)
+        evidence = result.readings[0].contact_evidence
+    return None if evidence is None else (obs, evidence, skills[-1])
 
 
 def _offset(rng: np.random.Generator, size: str, r: Randomisation) -> float:
