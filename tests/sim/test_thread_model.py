@@ -79,10 +79,14 @@ def test_a_carried_screw_does_not_push_on_the_socket(m10: PyBulletBackend) -> No
     assert max(abs(f) for f in m10.wrench().force) < 2.0
 
 
-def test_a_turning_nut_that_slid_along_its_stud_is_put_back_on_its_thread_law() -> None:
+def _displaced_nut(spec: str, turn: float, slide: float) -> tuple[float, float, float]:
+    """Break a nut away, turn it by ``turn`` and slide it by ``slide`` off its thread; follow the thread.
+
+    Return its travel at breakaway, its travel after ``follow_thread`` and its pitch (m).
+    """
     text = (
         "name: nut\ntool: {start: gripper}\ncovers: [{id: top, center: [0.0, 0.0, 0.1], size: [0.3, 0.2]}]\n"
-        "fasteners: [{id: n1, kind: nut, size: M5, cover: top, engaged_length_mm: 7.0}]\n"
+        f"fasteners: [{{id: n1, kind: nut, cover: top, engaged_length_mm: 7.0, {spec}}}]\n"
     )
     backend = build_backend(parse_scenario(text))
     try:
@@ -90,29 +94,20 @@ def test_a_turning_nut_that_slid_along_its_stud_is_put_back_on_its_thread_law() 
         travel0, angle0 = nut.mem.hold
         nut.mem.state = ThreadState.TURNING
         nut.apply_memory()
-        pitch = nut.pitch
-        backend.world.client.resetJointState(nut.body, REVOLUTE, angle0 + math.pi, 0.0)  # half a turn out
-        backend.world.client.resetJointState(nut.body, PRISMATIC, travel0 - 0.0017, 0.0)  # but 1.7 mm down
+        backend.world.client.resetJointState(nut.body, REVOLUTE, angle0 + turn, 0.0)
+        backend.world.client.resetJointState(nut.body, PRISMATIC, travel0 + slide, 0.0)
         nut.follow_thread()
-        assert nut.travel() == pytest.approx(travel0 + pitch / 2, abs=1e-9)
+        return travel0, nut.travel(), nut.pitch
     finally:
         backend.close()
+
+
+def test_a_turning_nut_that_slid_along_its_stud_is_put_back_on_its_thread_law() -> None:
+    # half a turn out, but 1.7 mm down its stud (what the fingers' squeeze did to an M5)
+    before, after, pitch = _displaced_nut("size: M5", math.pi, -0.0017)
+    assert after == pytest.approx(before + pitch / 2, abs=1e-9)
 
 
 def test_a_stripped_nut_that_turns_stays_where_it_broke_away() -> None:
-    text = (
-        "name: nut\ntool: {start: gripper}\ncovers: [{id: top, center: [0.0, 0.0, 0.1], size: [0.3, 0.2]}]\n"
-        "fasteners: [{id: n1, kind: nut, size: M6, cover: top, engaged_length_mm: 7.0, fault: stripped}]\n"
-    )
-    backend = build_backend(parse_scenario(text))
-    try:
-        nut = backend.world.fasteners["n1"]
-        travel0, angle0 = nut.mem.hold
-        nut.mem.state = ThreadState.TURNING
-        nut.apply_memory()
-        backend.world.client.resetJointState(nut.body, REVOLUTE, angle0 + 3 * math.pi, 0.0)
-        backend.world.client.resetJointState(nut.body, PRISMATIC, travel0 + 0.0005, 0.0)  # dragged up
-        nut.follow_thread()
-        assert nut.travel() == pytest.approx(travel0, abs=1e-9)
-    finally:
-        backend.close()
+    before, after, _ = _displaced_nut("size: M6, fault: stripped", 3 * math.pi, 0.0005)  # dragged up
+    assert after == pytest.approx(before, abs=1e-9)
