@@ -141,6 +141,10 @@ class ThreadedFastener:
         enabled = 0 if state in (ThreadState.HELD, ThreadState.IN_BIN) else 1
         c.setCollisionFilterGroupMask(b, REVOLUTE, enabled, enabled)
 
+    def _lead(self) -> float:
+        """Return the travel per radian of a turning head (m/rad): none once stripped."""
+        return 0.0 if self._stripped_turning() else self.hand * self.pitch / (2 * math.pi)
+
     def _stripped_turning(self) -> bool:
         return self.spec.fault is FaultKind.STRIPPED and self.mem.state is ThreadState.TURNING
 
@@ -154,7 +158,7 @@ class ThreadedFastener:
     def realign(self, angle: float, velocity: float) -> None:
         """Put a turning head at ``angle`` and ``velocity`` on its thread law (removes coupling drift)."""
         (z, _, _, _), (theta, _, _, _) = self._p.getJointStates(self.body, (PRISMATIC, REVOLUTE))
-        lead = 0.0 if self._stripped_turning() else self.hand * self.pitch / (2 * math.pi)
+        lead = self._lead()
         self._p.resetJointState(self.body, PRISMATIC, z + (angle - theta) * lead, velocity * lead)
         self._p.resetJointState(self.body, REVOLUTE, angle, velocity)
 
@@ -171,7 +175,7 @@ class ThreadedFastener:
         if self.mem.state is not ThreadState.TURNING:
             return
         (theta, omega, _, _), = self._p.getJointStates(self.body, (REVOLUTE,))
-        lead = 0.0 if self._stripped_turning() else self.hand * self.pitch / (2 * math.pi)
+        lead = self._lead()
         travel, angle = self.mem.hold
         self._p.resetJointState(self.body, PRISMATIC, travel + (theta - angle) * lead, omega * lead)
 

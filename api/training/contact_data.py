@@ -170,7 +170,7 @@ FOLLOW_UP = {ContactState.PART: ("fumble",), ContactState.LOST: ("search", "re-i
 def _contact_after(
     executor: RobotExecutor, fid: str, obs: Observation, skills: tuple[str, ...]
 ) -> tuple[Observation, ContactEvidence, str] | None:
-    """Run ``skills`` in turn; return the observation and the contact evidence the last one measured."""
+    """Run ``skills`` in turn; return the observation, the last one's contact evidence and its name."""
     evidence = None
     for skill in skills:
         result = executor.execute(skill, (fid,), obs)
