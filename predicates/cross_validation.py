@@ -21,15 +21,22 @@ The pairs grounded so far (docs/cross-validation.md):
 * **target-clear**: the camera crop (:mod:`predicates.clearance`) and the touch of the
   socket's guarded descent, or of the open fingers' (:class:`~domain.evidence.ApproachEvidence`,
   :class:`TouchRule`).
+* **clamped**: the contact-state model (:mod:`predicates.contact`), which reads every probe
+  reading at once, and the probe's low-torque turn alone (:class:`TurnRule`): a socket that
+  turned freely both ways is on nothing that holds it. Where the turn rules clamping out,
+  part-clamped and lost are decided between the two (:func:`turn_checked`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
-from domain.evidence import ApproachEvidence
+from domain.evidence import ApproachEvidence, ContactEvidence
+from domain.observation import ContactState
 from domain.state import Belief
+from predicates.contact.contact_rule import ContactRule
 
 #: confidence a disagreement is held at: no idea, whichever way the odds lean
 HELD = 0.5
@@ -135,3 +142,66 @@ class TouchRule:
         if evidence.rim_offset >= self.over + slack:
             return Belief(False, self.confidence, source)
         return None
+
+
+@dataclass(frozen=True)
+class TurnRule:
+    """clamped by the probe's turn test alone: a socket held by a head's flats does not turn.
+
+    The probe turns the socket slowly both ways with at most a share of the drawing's breakaway
+    torque (``primitives/contact/sleeve_contact.py``, ``turn_test``), which a head on its thread
+    holds. A socket whose ribs sit on the flats therefore stalls both ways; a rib rubbing on a
+    corner slips one way; a socket on nothing that holds it goes the whole turn both ways (about
+    14° and 27°). One that went at least ``free`` both ways is not clamped, whatever the forces and
+    the rim's height say: a socket slid off a head's edge by a fumble, its rim against the flank
+    at about the clamped depth, looks clamped to every other reading. A stall says nothing sure
+    here (a rim pressed on the top or wedged beside the head stalls too), so the rule is silent.
+
+    Once a clamp is ruled out, part and lost remain. Where the model had called the contact
+    clamped, its reading of this evidence is the one the turn contradicted, so what it leaves over
+    says little; the two are then told apart by ``heights``, the geometric rule, which sets the
+    rim's height against where each state puts it (on the head top, or on the cover beside it).
+    """
+
+    free: float = math.radians(5.0)  # rad each way: a coupled socket stalls within 1° (its play)
+    confidence: float = 0.99
+    heights: ContactRule = field(default_factory=ContactRule)
+
+    name: str = "turn"
+    version: str = "1"
+
+    def clamped(self, evidence: ContactEvidence | None) -> Belief | None:
+        """Return the turn's belief that the socket is clamped (only ever "not"), or None (no say)."""
+        if evidence is None or not all(abs(a) >= self.free for a in evidence.turn_angles):
+            return None
+        return Belief(False, self.confidence, f"{self.name} v{self.version}")
+
+
+def turn_checked(
+    probs: Mapping[ContactState, float], evidence: ContactEvidence, turn: TurnRule | None
+) -> dict[ContactState, float]:
+    """Return the contact-state odds the cell acts on: the model's, unless the turn rules out a clamp.
+
+    A ruled-out clamp leaves part and lost at the model's odds between the two, or at the rule's
+    where the model had called it clamped (:class:`TurnRule`). The grounding also names the
+    disagreement when the model was sure of the clamp (``predicates/grounding.py``); the skill
+    benches decide from these odds.
+    """
+    if turn is None or turn.clamped(evidence) is None:
+        return dict(probs)
+    if max(probs, key=lambda s: probs[s]) is ContactState.SUCCESS:
+        return given_not_clamped(turn.heights.probabilities(evidence))
+    return given_not_clamped(probs)
+
+
+def given_not_clamped(probs: Mapping[ContactState, float]) -> dict[ContactState, float]:
+    """Return the contact-state probabilities once clamping is ruled out: part and lost renormalised.
+
+    Where the model was sure of a clamp their sum is small, but their ratio is still what the
+    model makes of the rim's height and the lateral moves between the two.
+    """
+    part, lost = probs[ContactState.PART], probs[ContactState.LOST]
+    total = part + lost
+    if total <= 0.0:
+        return {ContactState.SUCCESS: 0.0, ContactState.PART: 0.5, ContactState.LOST: 0.5}
+    return {ContactState.SUCCESS: 0.0, ContactState.PART: part / total, ContactState.LOST: lost / total}

@@ -19,7 +19,7 @@ without deciding it (the planner then assumes the fact, so that the test gets pl
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from itertools import product
 
@@ -31,7 +31,7 @@ from predicates.clearance.clearance_classifier import CachedClearance, Clearance
 from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.contact.contact_classifier import CachedContact, ContactClassifier
 from predicates.contact.contact_rule import ContactRule
-from predicates.cross_validation import Opinion, TouchRule, cross_checked
+from predicates.cross_validation import Opinion, TouchRule, TurnRule, cross_checked, turn_checked
 
 GroundingFn = Callable[[Observation, tuple[str, ...]], Belief]
 
@@ -82,7 +82,21 @@ def _probability(p: float | None) -> Belief:
     return Belief(p >= 0.5, max(p, 1.0 - p))
 
 
-def _contact(classifier: ContactClassifier, state: ContactState) -> GroundingFn:
+def _state_belief(probs: Mapping[ContactState, float], state: ContactState, source: str) -> Belief:
+    """Return the belief that the contact state is ``state``: true when it is the most probable."""
+    top = max(probs, key=lambda s: probs[s])
+    said = tuple((s.value, round(p, 4)) for s, p in probs.items())
+    return Belief(top is state, min(1.0, probs[top]), source, said)
+
+
+def _contact(classifier: ContactClassifier, state: ContactState, turn: TurnRule | None = None) -> GroundingFn:
+    """Ground one contact state from the probe's evidence, cross-checked with the turn test when given.
+
+    With a ``turn`` (docs/cross-validation.md), a socket that turned freely both ways is not
+    clamped: clamped is :func:`~predicates.cross_validation.cross_checked` between the model and
+    the turn (a model sure of the clamp is a disagreement, held unknown), and part-clamped and
+    lost are decided between the two as :func:`~predicates.cross_validation.turn_checked` says.
+    """
     source = f"{classifier.name} v{classifier.version}"
 
     def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
@@ -90,15 +104,24 @@ def _contact(classifier: ContactClassifier, state: ContactState) -> GroundingFn:
         if evidence is None:
             return FALSE
         probs = classifier.probabilities(evidence)
-        top = max(probs, key=lambda s: probs[s])
-        said = tuple((s.value, round(p, 4)) for s, p in probs.items())
-        return Belief(top is state, min(1.0, probs[top]), source, said)
+        model = _state_belief(probs, state, source)
+        felt = turn.clamped(evidence) if turn is not None else None
+        if turn is None or felt is None:
+            return model
+        if state is ContactState.SUCCESS:
+            return cross_checked(
+                Opinion("contact model", model), Opinion("turn", felt), DEFAULT_THRESHOLD, DEFAULT_THRESHOLD,
+                words=("clamped", "not clamped"),
+            )
+        rule, top = turn.heights, max(probs, key=lambda s: probs[s])
+        by = f"{rule.name} v{rule.version}" if top is ContactState.SUCCESS else source
+        return _state_belief(turn_checked(probs, evidence, turn), state, f"{by} + {felt.source}")
 
     return ground
 
 
-def _secured(classifier: ContactClassifier) -> GroundingFn:
-    clamped = _contact(classifier, ContactState.SUCCESS)
+def _secured(classifier: ContactClassifier, turn: TurnRule | None = None) -> GroundingFn:
+    clamped = _contact(classifier, ContactState.SUCCESS, turn)
 
     def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
         reading = _reading(obs, args)
@@ -189,6 +212,7 @@ def groundings(
     contact: ContactClassifier,
     clearance: ClearanceClassifier | None = None,
     touch: TouchRule | None = None,
+    turn: TurnRule | None = None,
 ) -> dict[str, Grounding]:
     """Return the registry with the contact state grounded by ``contact``, target-clear by ``clearance``.
 
@@ -203,6 +227,9 @@ def groundings(
     target-clear is tested by that descent (insert) once locate has looked twice: the descent
     stops on the first few newtons, so it feels a cable before pressing on it. Without one,
     nothing tests it: it stays unknown, and the fastener is handed over.
+
+    With a ``turn`` the contact state is cross-checked with the probe's turn test
+    (:class:`~predicates.cross_validation.TurnRule`, :func:`_contact`).
     """
     clearance = clearance or CachedClearance(ClearanceRule())
     return {
@@ -230,15 +257,15 @@ def groundings(
         "engaged": Grounding(
             lambda o, a: _flag((f := _reading(o, a).sleeve_force) is not None and f >= CONTACT_N)
         ),
-        "clamped": Grounding(_contact(contact, ContactState.SUCCESS)),
-        "part-clamped": Grounding(_contact(contact, ContactState.PART)),
-        "lost": Grounding(_contact(contact, ContactState.LOST)),
+        "clamped": Grounding(_contact(contact, ContactState.SUCCESS, turn)),
+        "part-clamped": Grounding(_contact(contact, ContactState.PART, turn)),
+        "lost": Grounding(_contact(contact, ContactState.LOST, turn)),
         "repositioned": Grounding(lambda o, a: _flag(_reading(o, a).force_estimate is not None)),
         "explored": Grounding(
             lambda o, a: _flag((s := _reading(o, a).explored_std_mm) is not None and s <= POSE_STD_MM)
         ),
         "grasped": Grounding(_grasped),
-        "secured": Grounding(_secured(contact)),
+        "secured": Grounding(_secured(contact, turn)),
         "unfastened": Grounding(
             lambda o, a: _flag(
                 (r := _reading(o, a)).travel_mm is not None
@@ -258,7 +285,9 @@ SOLO = "-solo"
 GROUNDING_MODES = ("geometric", "neural", f"geometric{SOLO}", f"neural{SOLO}")
 DEFAULT_MODE = "neural"
 
-GROUNDINGS = groundings(CachedContact(ContactRule()), CachedClearance(ClearanceRule()), TouchRule())
+GROUNDINGS = groundings(
+    CachedContact(ContactRule()), CachedClearance(ClearanceRule()), TouchRule(), TurnRule()
+)
 TOOLS = tuple(TOOL_RACK)
 SENSED_BY: dict[str, str] = {name: g.sensed_by for name, g in GROUNDINGS.items() if g.sensed_by}
 THRESHOLDS: dict[str, float] = {name: g.threshold for name, g in GROUNDINGS.items()}
@@ -322,8 +351,9 @@ def grounder(mode: str = DEFAULT_MODE) -> Grounder:
     Both cross-validate where two modalities speak of one fact; ``geometric-solo`` and
     ``neural-solo`` do not (each fact from its one modality, the ablation of docs/cross-validation.md).
     """
-    touch = None if mode.endswith(SOLO) else TouchRule()
-    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode), touch))
+    solo = mode.endswith(SOLO)
+    touch, turn = (None, None) if solo else (TouchRule(), TurnRule())
+    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode), touch, turn))
 
 
 ground = Grounder(GROUNDINGS)

@@ -24,6 +24,7 @@ from domain.iso_hex import hex_size
 from domain.observation import ContactState, Observation
 from predicates.contact.contact_classifier import ContactClassifier
 from predicates.contact.contact_rule import decide
+from predicates.cross_validation import TurnRule, turn_checked
 from predicates.grounding import DEFAULT_MODE, contact_classifier
 from primitives.cell_config import CellConfig
 from primitives.perception.detector import ClassicalDetector
@@ -196,10 +197,18 @@ def _locate_once(
     return LocateTrial(name, True, error, normal_error, yaw_error, views, wall, inserted)
 
 
-def insert_trials(n: int, seed: int, contact: ContactClassifier | None = None) -> list[InsertTrial]:
+#: the turn test as the cross-validating groundings read it (docs/cross-validation.md)
+CROSS_CHECK = TurnRule()
+
+
+def insert_trials(
+    n: int, seed: int, contact: ContactClassifier | None = None, turn: TurnRule | None = CROSS_CHECK
+) -> list[InsertTrial]:
     """Run ``n`` insertions from estimates 2.5–9.5 mm off through the contact MDP (§IV.C).
 
-    ``contact`` decides each contact state (default: the grounding of the default mode).
+    ``contact`` decides each contact state (default: the grounding of the default mode), checked
+    against the probe's turn test as the cross-validating grounding does (``turn`` None: the
+    model alone, as the solo modes ground it).
     """
     classifier = contact or contact_classifier(DEFAULT_MODE)
     rng = np.random.default_rng(seed + 7)
@@ -207,7 +216,7 @@ def insert_trials(n: int, seed: int, contact: ContactClassifier | None = None) -
     for backend, ids in worlds(n, seed):
         for fid in ids:
             with backend.snapshot():
-                trials.append(_insert_once(backend, fid, rng, classifier))
+                trials.append(_insert_once(backend, fid, rng, classifier, turn))
     return trials
 
 
@@ -229,7 +238,8 @@ def _offset_observation(
 
 
 def _insert_once(
-    backend: PyBulletBackend, fid: str, rng: np.random.Generator, contact: ContactClassifier
+    backend: PyBulletBackend, fid: str, rng: np.random.Generator, contact: ContactClassifier,
+    turn: TurnRule | None,
 ) -> InsertTrial:
     executor = RobotExecutor(backend)
     stiffness = executor.config.nut_runner.sleeve_stiffness
@@ -254,7 +264,7 @@ def _insert_once(
         if evidence is None:
             action = "insert"
             continue
-        predicted = decide(contact.probabilities(evidence))
+        predicted = decide(turn_checked(contact.probabilities(evidence), evidence, turn))
         decisions.append((true_contact(backend, fid, stiffness), predicted))
         measured.append(evidence)
         if predicted is ContactState.SUCCESS:

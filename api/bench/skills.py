@@ -17,7 +17,8 @@ from api.bench.bench_row import BenchRow
 from api.bench.report import BenchReport
 from api.bench.skill_trials import LOCATE_CONFIGS, InsertTrial, LocateTrial, insert_trials, locate_trials
 from domain.observation import ContactState
-from predicates.grounding import DEFAULT_MODE, contact_classifier
+from predicates.cross_validation import TurnRule
+from predicates.grounding import DEFAULT_MODE, SOLO, contact_classifier
 
 STATES = (ContactState.SUCCESS, ContactState.PART, ContactState.LOST)
 OFFSETS = "2.5–9.5 mm off"
@@ -79,9 +80,11 @@ def _locate_rows(name: str, trials: list[LocateTrial]) -> list[BenchRow]:
 def run_insert_bench(n: int = 200, seed: int = 0, grounding: str = DEFAULT_MODE) -> BenchReport:
     """§IV.C: insertions from 2.5–9.5 mm off; success, re-inserts, and the probe's confusion matrix.
 
-    ``grounding`` chooses who decides each contact state: the geometric rule or the neural model.
+    ``grounding`` chooses who decides each contact state: the geometric rule or the neural model,
+    cross-checked with the probe's turn test unless the mode is a ``-solo`` one.
     """
-    trials = insert_trials(n, seed, contact_classifier(grounding))
+    turn = None if grounding.endswith(SOLO) else TurnRule()
+    trials = insert_trials(n, seed, contact_classifier(grounding), turn)
     title = (
         f"bench insert · {n} insertions 2.5–9.5 mm off · seed {seed} · {grounding} contact grounding "
         "(paper: 40/40 success, probe accuracy 112/144 = 77.8%)"

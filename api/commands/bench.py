@@ -97,7 +97,8 @@ def bench_insert(
     n: Annotated[int, typer.Option("--n", min=1, help="insertions")] = 200,
     seed: Annotated[int, typer.Option(help="seed of the offsets")] = 0,
     grounding: Annotated[
-        str, typer.Option(help="who decides the contact state: neural or geometric")
+        str,
+        typer.Option(help="who decides the contact state: neural or geometric (-solo: no turn test)"),
     ] = "neural",
     as_json: JsonOption = False,
 ) -> None:

@@ -11,7 +11,7 @@ from domain.observation import (
 )
 from domain.robot_backend import ToolName
 from domain.state import Fact
-from predicates.grounding import GROUNDING_MODES, SENSED_BY, ground, grounder
+from predicates.grounding import GROUNDING_MODES, SENSED_BY, SOLO, ground, grounder
 from sim.doubles.scripted_cell import probe_evidence
 
 
@@ -46,9 +46,11 @@ def test_contact_evidence_grounds_one_contact_state_or_none():
     sure = ground(observe(sleeve_force=10.0, contact_evidence=part))
     assert sure.holds(Fact("part-clamped", ("s1",))) and sure.holds(Fact("engaged", ("s1",)))
     assert not sure.holds(Fact("clamped", ("s1",)))
-    assert sure.beliefs[Fact("part-clamped", ("s1",))].source == "contact-rule v1"
+    # it turned freely: the turn test agrees
+    assert sure.beliefs[Fact("part-clamped", ("s1",))].source == "contact-rule v1 + turn v1"
     unsure = ground(observe(contact_evidence=probe_evidence(ContactState.PART, sure=False)))
-    assert {Fact(p, ("s1",)) for p in ("clamped", "part-clamped", "lost")} <= unsure.unknown_facts()
+    assert {Fact(p, ("s1",)) for p in ("part-clamped", "lost")} <= unsure.unknown_facts()
+    assert not unsure.holds(Fact("clamped", ("s1",)))
 
 
 def test_no_contact_evidence_grounds_no_contact_state():
@@ -82,9 +84,11 @@ def test_the_scripted_cells_unsure_probe_is_unknown_to_every_grounding(mode, sta
     # the planner-loop tests rely on it: an unsure probe makes the loop plan the probe action
     unsure = grounder(mode)(observe(contact_evidence=probe_evidence(state, sure=False)))
     sure = grounder(mode)(observe(contact_evidence=probe_evidence(state, sure=True)))
-    facts = {Fact(p, ("s1",)) for p in ("clamped", "part-clamped", "lost")}
+    clamped, facts = Fact("clamped", ("s1",)), {Fact(p, ("s1",)) for p in ("part-clamped", "lost")}
     assert facts <= unsure.unknown_facts()
-    assert not facts & sure.unknown_facts()
+    # its socket turned 9° and 18°: where the turn test is heard it rules out a clamp, nothing more
+    assert (clamped in unsure.unknown_facts()) == mode.endswith(SOLO)
+    assert not (facts | {clamped}) & sure.unknown_facts()
 
 
 def test_a_model_grounded_fact_carries_what_the_model_said_of_each_class():
