@@ -288,10 +288,17 @@ def align_spindle(ctx: Context, geo: Geometry) -> None:
     ctx.guard.spindle(0.0, cfg.engage_torque)
 
 
-def active_probe(ctx: Context, geo: Geometry, window: ForceWindow | None = None) -> ContactEvidence:
+def active_probe(
+    ctx: Context, geo: Geometry, window: ForceWindow | None = None, again: bool = True
+) -> ContactEvidence:
     """Make the two-way ±x/±y probe moves and a low-torque turn; return what they measured.
 
-    ``window`` is the force window held before the probe, if the skill held one.
+    ``window`` is the force window held before the probe, if the skill held one. The evidence
+    describes the socket where the probe leaves it: when a move let the sleeve go of what the rim
+    stood on (the force fell by ΔF_v,th and stayed down: a socket cammed onto a head's edge by the
+    turn, held there by the stage, slid off as the move let it go), the rim's height and the turn
+    measured before no longer hold, and the sleeve is no longer pressed. The socket is then
+    pressed back to F* and probed once ``again``.
     """
     cfg = ctx.config.nut_runner
     start = ctx.backend.tool_pose()
@@ -323,6 +330,9 @@ def active_probe(ctx: Context, geo: Geometry, window: ForceWindow | None = None)
         ctx.sample_forces()
         ctx.guard.move(start, speed=0.01, force_limit=1e4)
     ctx.backend.wait(0.01)
+    if again and ctx.backend.sleeve_force() < base_force - ctx.config.contact.drop:
+        press(ctx, geo)
+        return active_probe(ctx, geo, window, again=False)
     stalled = all(abs(a) < STALL_ANGLE for a in turned)
     ctx.recorder.sample(probe_rim_mm=rim * 1000, probe_stalled=float(stalled))
     return ContactEvidence(
