@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 from domain.evidence import ApproachEvidence, ContactEvidence
 from domain.observation import ContactState
 from domain.state import Belief
-from predicates.contact.contact_rule import ContactRule
+from predicates.contact.contact_rule import ContactRule, decide
 
 #: confidence a disagreement is held at: no idea, whichever way the odds lean
 HELD = 0.5
@@ -189,17 +189,13 @@ def turn_checked(
     """
     if turn is None or turn.clamped(evidence) is None:
         return dict(probs)
-    if max(probs, key=lambda s: probs[s]) is ContactState.SUCCESS:
+    if decide(probs) is ContactState.SUCCESS:
         return given_not_clamped(turn.heights.probabilities(evidence))
     return given_not_clamped(probs)
 
 
 def given_not_clamped(probs: Mapping[ContactState, float]) -> dict[ContactState, float]:
-    """Return the contact-state probabilities once clamping is ruled out: part and lost renormalised.
-
-    Where the model was sure of a clamp their sum is small, but their ratio is still what the
-    model makes of the rim's height and the lateral moves between the two.
-    """
+    """Return the contact-state probabilities once clamping is ruled out: part and lost renormalised."""
     part, lost = probs[ContactState.PART], probs[ContactState.LOST]
     total = part + lost
     if total <= 0.0:

@@ -30,7 +30,7 @@ from domain.tool_rack import TOOL_RACK, tools_for
 from predicates.clearance.clearance_classifier import CachedClearance, ClearanceClassifier
 from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.contact.contact_classifier import CachedContact, ContactClassifier
-from predicates.contact.contact_rule import ContactRule
+from predicates.contact.contact_rule import ContactRule, decide
 from predicates.cross_validation import Opinion, TouchRule, TurnRule, cross_checked, turn_checked
 
 GroundingFn = Callable[[Observation, tuple[str, ...]], Belief]
@@ -84,7 +84,7 @@ def _probability(p: float | None) -> Belief:
 
 def _state_belief(probs: Mapping[ContactState, float], state: ContactState, source: str) -> Belief:
     """Return the belief that the contact state is ``state``: true when it is the most probable."""
-    top = max(probs, key=lambda s: probs[s])
+    top = decide(probs)
     said = tuple((s.value, round(p, 4)) for s, p in probs.items())
     return Belief(top is state, min(1.0, probs[top]), source, said)
 
@@ -113,8 +113,8 @@ def _contact(classifier: ContactClassifier, state: ContactState, turn: TurnRule 
                 Opinion("contact model", model), Opinion("turn", felt), DEFAULT_THRESHOLD, DEFAULT_THRESHOLD,
                 words=("clamped", "not clamped"),
             )
-        rule, top = turn.heights, max(probs, key=lambda s: probs[s])
-        by = f"{rule.name} v{rule.version}" if top is ContactState.SUCCESS else source
+        rule = turn.heights
+        by = f"{rule.name} v{rule.version}" if decide(probs) is ContactState.SUCCESS else source
         return _state_belief(turn_checked(probs, evidence, turn), state, f"{by} + {felt.source}")
 
     return ground
@@ -351,9 +351,13 @@ def grounder(mode: str = DEFAULT_MODE) -> Grounder:
     Both cross-validate where two modalities speak of one fact; ``geometric-solo`` and
     ``neural-solo`` do not (each fact from its one modality, the ablation of docs/cross-validation.md).
     """
-    solo = mode.endswith(SOLO)
-    touch, turn = (None, None) if solo else (TouchRule(), TurnRule())
-    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode), touch, turn))
+    touch = None if mode.endswith(SOLO) else TouchRule()
+    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode), touch, turn_check(mode)))
+
+
+def turn_check(mode: str) -> TurnRule | None:
+    """Return the turn test the contact state of ``mode`` is cross-checked with (None in a solo mode)."""
+    return None if mode.endswith(SOLO) else TurnRule()
 
 
 ground = Grounder(GROUNDINGS)

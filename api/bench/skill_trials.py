@@ -25,7 +25,7 @@ from domain.observation import ContactState, Observation
 from predicates.contact.contact_classifier import ContactClassifier
 from predicates.contact.contact_rule import decide
 from predicates.cross_validation import TurnRule, turn_checked
-from predicates.grounding import DEFAULT_MODE, contact_classifier
+from predicates.grounding import DEFAULT_MODE, contact_classifier, turn_check
 from primitives.cell_config import CellConfig
 from primitives.perception.detector import ClassicalDetector
 from primitives.perception.hex_pose import wrap_periodic
@@ -197,8 +197,8 @@ def _locate_once(
     return LocateTrial(name, True, error, normal_error, yaw_error, views, wall, inserted)
 
 
-#: the turn test as the cross-validating groundings read it (docs/cross-validation.md)
-CROSS_CHECK = TurnRule()
+#: the turn test as the default mode's grounding reads it (docs/cross-validation.md)
+CROSS_CHECK = turn_check(DEFAULT_MODE)
 
 
 def insert_trials(

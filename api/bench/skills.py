@@ -17,8 +17,7 @@ from api.bench.bench_row import BenchRow
 from api.bench.report import BenchReport
 from api.bench.skill_trials import LOCATE_CONFIGS, InsertTrial, LocateTrial, insert_trials, locate_trials
 from domain.observation import ContactState
-from predicates.cross_validation import TurnRule
-from predicates.grounding import DEFAULT_MODE, SOLO, contact_classifier
+from predicates.grounding import DEFAULT_MODE, contact_classifier, turn_check
 
 STATES = (ContactState.SUCCESS, ContactState.PART, ContactState.LOST)
 OFFSETS = "2.5–9.5 mm off"
@@ -83,8 +82,7 @@ def run_insert_bench(n: int = 200, seed: int = 0, grounding: str = DEFAULT_MODE)
     ``grounding`` chooses who decides each contact state: the geometric rule or the neural model,
     cross-checked with the probe's turn test unless the mode is a ``-solo`` one.
     """
-    turn = None if grounding.endswith(SOLO) else TurnRule()
-    trials = insert_trials(n, seed, contact_classifier(grounding), turn)
+    trials = insert_trials(n, seed, contact_classifier(grounding), turn_check(grounding))
     title = (
         f"bench insert · {n} insertions 2.5–9.5 mm off · seed {seed} · {grounding} contact grounding "
         "(paper: 40/40 success, probe accuracy 112/144 = 77.8%)"
