@@ -48,7 +48,7 @@ ARC_BEYOND = 0.012  # m: the arcs reach this far past where the sleeve would tou
 FREE_STEP, FREE_STEPS = 0.0005, 8  # m per step away from a leaned-on flank, and at most how many
 SIDE_ANGLES = (math.radians(60), math.radians(-60))
 SIDE_TRIES = 2  # stand points for a side bump, each farther out, before giving that side up
-PLAUSIBLE = 0.015  # m: a bump that puts the head farther than this from the belief is not the head
+PLAUSIBLE = 0.015  # m in the cover's plane: a bump that puts the head farther from the belief is not it
 OPPOSES = 0.3  # cos of the widest angle (~73°) between a bump's force and the slide it stops
 FIT_AGREES = 0.006  # m: a rib-contact fit farther than this from eq. 12's mean is not trusted
 FIT_RESIDUAL = 0.0005  # m: ... nor one that leaves a contact this far from touching
@@ -232,8 +232,8 @@ def _bump_along(ctx: Context, geo: Geometry, start: FloatArray, points: list[Flo
             unit = rise / max(float(np.linalg.norm(rise)), 1e-9)
             estimate = reposition(sleeve, rise, geo.socket_radius, geo.head_radius)
             ahead = sleeve + (geo.socket_radius + geo.head_radius) * direction  # the head met head-on
-            near = min(float(np.linalg.norm(e - geo.head_top)) for e in (estimate, ahead)) <= PLAUSIBLE
-            if near and float(unit @ direction) < -OPPOSES:  # a flank met pushes back against the slide
+            # a flank met pushes back against the slide
+            if plausible(geo, estimate, ahead) and float(unit @ direction) < -OPPOSES:
                 rim = rim_height(ctx, geo)
                 met = _meet_again(ctx, previous, direction, orientation)
                 return Bump(met if met is not None else sleeve, unit, estimate, _socket_yaw(ctx, geo), rim)
@@ -294,6 +294,16 @@ def _free(ctx: Context, geo: Geometry) -> None:
         here = np.asarray(ctx.backend.tool_pose().position, dtype=np.float64)
         slide(ctx, here + FREE_STEP * away / max(float(np.linalg.norm(away)), 1e-9), force_limit=1e4)
         ctx.backend.wait(0.01)
+
+
+def plausible(geo: Geometry, *estimates: FloatArray) -> bool:
+    """Return whether any of ``estimates`` puts the head within PLAUSIBLE of the belief.
+
+    Measured in the cover's plane: the sleeve slides on the cover, so a bump's estimate lies
+    at the sleeve's height, a whole protrusion and more below the head top (14 mm on an M12).
+    """
+    offsets = [e - geo.head_top for e in estimates]
+    return min(float(np.linalg.norm(d - (d @ geo.normal) * geo.normal)) for d in offsets) <= PLAUSIBLE
 
 
 def _socket_yaw(ctx: Context, geo: Geometry) -> float:
