@@ -45,3 +45,31 @@ def test_search_puts_the_head_within_half_a_millimetre_from_the_sleeve_on_the_co
         assert float(np.hypot(error[0], error[1])) < 0.0005, (out.reason, error * 1000)
     finally:
         world.close()
+
+
+@pytest.mark.parametrize("index", [1, 4])  # an M12 and an M8 of seed 0's first world
+def test_a_fumble_drops_the_socket_over_a_head_whose_yaw_no_view_saw(index: int) -> None:
+    # locate saw no flats (as under a drifted light on a wall): the socket's angle is unknown, and
+    # the one the spiral would hold puts its ribs on these heads' corners; swept at four angles
+    # 7.5° apart, one lets it drop within the spiral's first turns
+    world = worlds(10, 0)
+    backend, ids = next(world)
+    try:
+        fid = ids[index]
+        executor = RobotExecutor(backend)
+        obs = executor.initial_observation()
+        obs = obs.with_readings(*executor.execute("locate", (fid,), obs).readings)
+        reading = obs.fasteners[fid]
+        assert reading.pose is not None
+        executor.memory.of(fid).yaw = None
+        rot = rotation_matrix(reading.pose.orientation)
+        off = np.asarray(reading.pose.position) + 0.0004 * rot[:, 0]
+        shifted = Pose((float(off[0]), float(off[1]), float(off[2])), reading.pose.orientation)
+        obs = obs.with_readings(reading.updated(pose=shifted))
+        inserted = executor.execute("insert", (fid,), obs)
+        assert not backend.socket_coupled(fid), inserted.reason  # 0.4 mm off: the rim on the head top
+        obs = obs.with_readings(*inserted.readings)
+        fumbled = executor.execute("fumble", (fid,), obs)
+        assert backend.socket_coupled(fid), fumbled.reason
+    finally:
+        world.close()
