@@ -77,6 +77,17 @@ def loop_config(header: dict[str, Any]) -> LoopConfig:
     )
 
 
+def models_fingerprint(grounding: str) -> str:
+    """Return the weights a grounding mode decides with, as ``name=sha256-prefix`` pairs ('' for rules).
+
+    A campaign keys its tasks by it (``api/campaign/tasks.py``): after a learning round promotes a
+    model (docs/learning.md), the same packs and seeds are new tasks, not ones already done.
+    """
+    if grounding.removesuffix(SOLO) != "neural":
+        return ""
+    return ",".join(f"{name}={v['weights_sha256']}" for name, v in model_versions().items())
+
+
 def model_versions() -> dict[str, dict[str, str | None]]:
     """Return per shipped model the card's version, its catalogue label and the weights' sha256 prefix.
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from api.campaign.comparison import Comparison
 from api.campaign.failure_causes import REPORTED_CLASSES
 from api.campaign.summary import PHASES, CampaignSummary, Headline
 
@@ -42,15 +43,53 @@ def print_headline(headline: Headline, console: Console, title: str = "campaign"
     console.print(f"[{style}]false removals: {headline.false_removals} ({verdict})[/]", highlight=False)
 
 
-def write_report(summary: CampaignSummary, directory: Path, title: str = "campaign") -> list[Path]:
-    """Write ``REPORT.md``, ``index.html`` (plotly, bundle inline) and ``summary.json``; return them."""
+def print_comparison(comparison: Comparison, console: Console) -> None:
+    """Print the before/after table and its notes (same runs, models changed, unpaired runs)."""
+    table = Table(title=f"before ({comparison.before_name}) and after ({comparison.after_name})")
+    for header, justify in (("", "left"), ("before", "right"), ("after", "right"), ("change", "right")):
+        table.add_column(header, justify=justify)  # type: ignore[arg-type]
+    for row in comparison.rows():
+        table.add_row(*row)
+    console.print(table)
+    for note in comparison.notes():
+        console.print(note, highlight=False)
+
+
+def comparison_markdown(comparison: Comparison) -> str:
+    """Return the before/after section of ``REPORT.md``."""
+    lines = [
+        f"## Before ({comparison.before_name}) and after ({comparison.after_name})",
+        "",
+        "| | before | after | change |",
+        "| --- | ---: | ---: | ---: |",
+        *(f"| {label} | {b} | {a} | {change} |" for label, b, a, change in comparison.rows()),
+        "",
+        *(f"- {note}" for note in comparison.notes()),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_report(
+    summary: CampaignSummary,
+    directory: Path,
+    title: str = "campaign",
+    comparison: Comparison | None = None,
+) -> list[Path]:
+    """Write ``REPORT.md``, ``index.html`` (plotly, bundle inline) and ``summary.json``; return them.
+
+    With ``comparison``, the report's Markdown ends with the before/after table and the JSON holds it.
+    """
     from api.campaign.report_page import render_page  # plotly loads only when a report is written
 
     directory.mkdir(parents=True, exist_ok=True)
+    numbers: dict[str, object] = dict(summary.headline.as_dict())
+    if comparison is not None:
+        numbers["comparison"] = comparison.as_dict()
     written = {
-        MARKDOWN: markdown(summary, title),
+        MARKDOWN: markdown(summary, title) + (comparison_markdown(comparison) if comparison else ""),
         PAGE: render_page(summary, title),
-        SUMMARY_JSON: json.dumps(summary.headline.as_dict(), indent=2) + "\n",
+        SUMMARY_JSON: json.dumps(numbers, indent=2) + "\n",
     }
     paths = []
     for name, text in written.items():

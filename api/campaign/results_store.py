@@ -45,6 +45,14 @@ class TaskRecord:
     started_at: datetime
     finished_at: datetime
     perception: Perception = Perception()
+    campaign: str = ""
+    scenario_hash: str = ""
+    models: str = ""  # the weights the grounding decided with (api/run_header.py models_fingerprint)
+
+    @property
+    def pairing(self) -> tuple[str, int, str]:
+        """Return what a before/after comparison pairs runs by: the same pack, seed and grounding."""
+        return self.scenario_hash, self.seed, self.grounding
 
 
 @dataclass(frozen=True)
@@ -99,6 +107,17 @@ class CampaignStore:
             _forget(session, task.key)
             session.add(row)
 
+    def campaign_names(self) -> list[str]:
+        """Return the campaign labels the store holds tasks under."""
+        with self._session() as session:
+            return sorted(set(session.scalars(select(CampaignTaskRow.campaign))))
+
+    def campaign_keys(self, campaign: str) -> list[str]:
+        """Return the keys of the tasks stored under the campaign label ``campaign``."""
+        with self._session() as session:
+            query = select(CampaignTaskRow.key).where(CampaignTaskRow.campaign == campaign[:100])
+            return sorted(session.scalars(query))
+
     def rows(self, keys: Collection[str] | None = None) -> CampaignRows:
         """Return the stored tasks (of ``keys``, default all) and the fasteners of the done ones."""
         wanted = None if keys is None else set(keys)
@@ -151,6 +170,7 @@ def _task_row(campaign: str, task: CampaignTask, status: str, worker: str, at: d
         scenario_hash=task.scenario_hash,
         seed=task.seed,
         grounding=task.grounding,
+        models=task.models,
         status=status,
         run_status="",
         message="",
@@ -204,6 +224,9 @@ def _task_record(r: CampaignTaskRow) -> TaskRecord:
         utc(r.started_at) or r.started_at,
         utc(r.finished_at) or r.finished_at,
         Perception(r.misjudgments, r.truth_misjudgments, r.disagreements, r.sensing_actions),
+        r.campaign,
+        r.scenario_hash,
+        r.models,
     )
 
 

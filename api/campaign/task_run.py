@@ -30,6 +30,7 @@ def run_task(task: CampaignTask) -> TaskResult:
     from api.perception_audit import truth_misjudgments
     from api.run_program import run_scenario
 
+    check_models(task)
     scenario = task.scenario()
     started = time.time()
     clock = time.perf_counter()
@@ -55,6 +56,24 @@ def run_task(task: CampaignTask) -> TaskResult:
             sensing_actions=trace.sensing_actions,
         ),
     )
+
+
+def check_models(task: CampaignTask) -> None:
+    """Raise :class:`CampaignError` when this worker's weights are not the ones the task was made with.
+
+    A Ray node with other weights, or a learning round that promoted a model while the campaign ran,
+    would store a run of other models under the task's key.
+    """
+    from api.run_header import models_fingerprint
+    from domain.errors import CampaignError
+
+    here = models_fingerprint(task.grounding)
+    if here != task.models:
+        differ = sorted((set(here.split(",")) ^ set(task.models.split(","))) - {""})
+        raise CampaignError(
+            f"this worker's models are not the campaign's ({', '.join(differ)} differ): "
+            "install the same weights on every worker, or start the campaign again"
+        )
 
 
 def keep(task: CampaignTask, result: RunResult) -> None:

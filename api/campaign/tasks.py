@@ -2,6 +2,8 @@
 
 A task carries its scenario as JSON, so a worker on another machine needs no scenario file; the key
 is the same wherever the task is built, which is what lets a rerun skip what is already stored.
+The key holds the weights the grounding decides with too: a run with a promoted model is another
+run of the same pack and seed (docs/campaigns.md, Before and after).
 """
 
 from __future__ import annotations
@@ -27,6 +29,8 @@ class CampaignTask:
     # a folder the worker writes the run's trace and record into (for learning from runs,
     # docs/learning.md); not part of the key: where a run is kept does not change the run
     records: str = ""
+    # the weights the grounding decides with (api/run_header.py models_fingerprint); '' for rules
+    models: str = ""
 
     @property
     def record_name(self) -> str:
@@ -35,17 +39,21 @@ class CampaignTask:
 
     @property
     def key(self) -> str:
-        """Return the task's identity in the store: sha256 of content hash, seed and grounding."""
-        return task_key(self.scenario_hash, self.seed, self.grounding)
+        """Return the task's identity in the store: sha256 of content hash, seed, grounding, models."""
+        return task_key(self.scenario_hash, self.seed, self.grounding, self.models)
 
     def scenario(self) -> Scenario:
         """Rebuild the validated scenario."""
         return Scenario.model_validate_json(self.scenario_json)
 
 
-def task_key(scenario_hash: str, seed: int, grounding: str) -> str:
-    """Return the store key of a (scenario content, seed, grounding) triple."""
-    return hashlib.sha256(f"{scenario_hash}:{seed}:{grounding}".encode()).hexdigest()[:40]
+def task_key(scenario_hash: str, seed: int, grounding: str, models: str = "") -> str:
+    """Return the store key of a (scenario content, seed, grounding) triple run with ``models``.
+
+    Rule groundings (no models) keep the key they had before models were part of it.
+    """
+    text = f"{scenario_hash}:{seed}:{grounding}" + (f":{models}" if models else "")
+    return hashlib.sha256(text.encode()).hexdigest()[:40]
 
 
 def scenario_hash(scenario: Scenario) -> str:
@@ -56,13 +64,20 @@ def scenario_hash(scenario: Scenario) -> str:
 def tasks_for(
     scenarios: Iterable[Scenario], seeds: Sequence[int], grounding: str, records: str = ""
 ) -> list[CampaignTask]:
-    """Return one task per scenario and seed, scenario-major (``records``: where runs are kept)."""
+    """Return one task per scenario and seed, scenario-major (``records``: where runs are kept).
+
+    Each task names the weights its grounding decides with now (the promoted versions).
+    """
+    from api.run_header import models_fingerprint  # the predicates load only when tasks are made
+
+    models = models_fingerprint(grounding)
     tasks = []
     for scenario in scenarios:
         text, digest = scenario.model_dump_json(), scenario_hash(scenario)
         count = len(scenario.fasteners)
         tasks += [
-            CampaignTask(scenario.name, text, digest, seed, grounding, count, records) for seed in seeds
+            CampaignTask(scenario.name, text, digest, seed, grounding, count, records, models)
+            for seed in seeds
         ]
     return tasks
 

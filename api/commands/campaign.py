@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 if TYPE_CHECKING:
+    from api.campaign.comparison import Comparison
     from api.campaign.results_store import CampaignStore
     from api.campaign.runner import CampaignOutcome
     from api.campaign.tasks import CampaignTask
@@ -59,6 +60,11 @@ def campaign(
     store: Annotated[str, typer.Option(help="SQLAlchemy URL or SQLite file of the results")] = DEFAULT_STORE,
     grounding: Annotated[str, typer.Option(help="predicate groundings: neural or geometric")] = "neural",
     name: Annotated[str, typer.Option(help="campaign label stored with each task")] = "campaign",
+    baseline: Annotated[
+        str | None,
+        typer.Option(help="print a before/after table against the tasks stored under this campaign label "
+                          "(the same packs, seeds and groundings; e.g. before a learning round)"),
+    ] = None,
     records: Annotated[
         Path | None,
         typer.Option(help="keep each run's trace and record in DIR (to learn from: train --from-runs DIR)"),
@@ -86,7 +92,13 @@ def campaign(
     except (UnfastenError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
-    false_removals = _report(results, [t.key for t in tasks] or None, report, name, outcome, as_json)
+    keys = [t.key for t in tasks] or None
+    try:
+        versus = _comparison(results, baseline, keys, name) if baseline is not None else None
+    except UnfastenError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    false_removals = _report(results, keys, report, name, outcome, as_json, versus)
     if outcome is not None and (outcome.failed or outcome.interrupted) or false_removals:
         raise typer.Exit(1)
 
@@ -145,6 +157,13 @@ def _run(
     return outcome
 
 
+def _comparison(store: CampaignStore, baseline: str, keys: list[str] | None, name: str) -> Comparison:
+    """Compare the campaign's tasks (all the store holds without tasks) with the baseline label's."""
+    from api.campaign.comparison import compare
+
+    return compare(store, baseline, keys if keys is not None else store.campaign_keys(name), name)
+
+
 def _report(
     store: CampaignStore,
     keys: list[str] | None,
@@ -152,15 +171,16 @@ def _report(
     name: str,
     outcome: CampaignOutcome | None,
     as_json: bool,
+    versus: Comparison | None = None,
 ) -> int:
-    """Print the headline (and write the report folder); return the false-removal count."""
+    """Print the headline (and the before/after table; write the report folder); return false removals."""
     from rich.console import Console
 
-    from api.campaign.report import print_headline, write_report
+    from api.campaign.report import print_comparison, print_headline, write_report
     from api.campaign.summary import summarise
 
     summary = summarise(store.rows(keys))
-    paths = write_report(summary, directory, name) if directory is not None else []
+    paths = write_report(summary, directory, name, versus) if directory is not None else []
     if as_json:
         payload: dict[str, object] = {
             "status": "ok" if summary.headline.false_removals == 0 else "false-removals",
@@ -177,10 +197,14 @@ def _report(
                 "wall_seconds": round(outcome.wall_seconds, 3),
                 "fasteners_per_minute": round(outcome.fasteners_per_minute, 3),
             }
+        if versus is not None:
+            payload["comparison"] = versus.as_dict()
         typer.echo(json.dumps(payload))
     else:
         console = Console(width=120)
         print_headline(summary.headline, console, name)
+        if versus is not None:
+            print_comparison(versus, console)
         for path in paths:
             console.print(f"report: {path.resolve().as_uri()}", highlight=False)
     return summary.headline.false_removals

@@ -92,10 +92,12 @@ class TelemetryRow(Base):
 
 
 class CampaignTaskRow(Base):
-    """One (scenario, seed, grounding) task of a campaign: how it ended, where and how long it took."""
+    """One (scenario, seed, grounding, models) task of a campaign: how it ended, where, how long."""
 
     __tablename__ = "campaign_tasks"
-    __table_args__ = (UniqueConstraint("scenario_hash", "seed", "grounding", name="uq_campaign_task"),)
+    __table_args__ = (
+        UniqueConstraint("scenario_hash", "seed", "grounding", "models", name="uq_campaign_task"),
+    )
 
     key: Mapped[str] = mapped_column(String(40), primary_key=True)
     campaign: Mapped[str] = mapped_column(String(100), index=True)
@@ -103,6 +105,9 @@ class CampaignTaskRow(Base):
     scenario_hash: Mapped[str] = mapped_column(String(64))
     seed: Mapped[int] = mapped_column(BigInteger)
     grounding: Mapped[str] = mapped_column(String(16))
+    # the weights the grounding decided with, name=sha256-prefix pairs ('' for rules and for tasks
+    # stored before the column: a rerun with models runs those again)
+    models: Mapped[str] = mapped_column(String(400), default="", server_default="")
     status: Mapped[str] = mapped_column(String(16), index=True)  # done | failed
     run_status: Mapped[str] = mapped_column(String(16))  # the trace's: completed, step-limit, …
     message: Mapped[str] = mapped_column(Text, default="")

@@ -43,6 +43,12 @@ def test_a_tiny_campaign_stores_truth_beside_outcome_and_a_rerun_skips_it(tmp_pa
     rerun = json.loads(again.stdout.strip().splitlines()[-1])["run"]
     assert (rerun["skipped"], rerun["done"]) == (2, 0)
 
+    # the same packs and seeds after a learning round that promoted nothing: the same stored runs
+    versus = runner.invoke(app, [*args, "--name", "after", "--baseline", "campaign"])
+    assert versus.exit_code == 0, versus.output
+    comparison = json.loads(versus.stdout.strip().splitlines()[-1])["comparison"]
+    assert (comparison["pairs"], comparison["same_runs"], comparison["models_changed"]) == (2, 2, [])
+
 
 @pytest.mark.parametrize(
     ("extra", "message"),
@@ -52,6 +58,7 @@ def test_a_tiny_campaign_stores_truth_beside_outcome_and_a_rerun_skips_it(tmp_pa
         (["m10_single", "--grounding", "neurall"], "unknown grounding mode"),
         (["--generate", "1", "--pack-fasteners", "9-2"], "not a fastener range"),
         ([], "nothing to run"),
+        (["--report", "r", "--baseline", "drift-before"], "unknown campaign"),
     ],
 )
 def test_bad_input_exits_2_before_any_run(tmp_path: Path, extra: list[str], message: str) -> None:
