@@ -9,6 +9,7 @@ travel, on a horizontal and a vertical cover). Each trial runs inside
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import time
 from collections.abc import Iterator, Mapping
@@ -73,6 +74,14 @@ class InsertTrial:
     sim_seconds: float
     wall: float
     evidence: tuple[ContactEvidence, ...] = ()  # what the probe measured at each decision
+    trial: int = 0  # its place in the bench (0-based): the same seed makes the same trial
+    fastener: str = ""  # the screw's id and size in its world, e.g. "r5 M12"
+    path: tuple[str, ...] = ()  # the actions taken, in order
+
+    def path_text(self) -> str:
+        """Return the actions run-length coded: ``insert fumble×3 search re-insert``."""
+        runs = [(action, len(list(same))) for action, same in itertools.groupby(self.path)]
+        return " ".join(f"{a}×{k}" if k > 1 else a for a, k in runs)
 
 
 def random_world(rng: np.random.Generator, index: int) -> Scenario:
@@ -216,7 +225,9 @@ def insert_trials(
     for backend, ids in worlds(n, seed):
         for fid in ids:
             with backend.snapshot():
-                trials.append(_insert_once(backend, fid, rng, classifier, turn))
+                trial = _insert_once(backend, fid, rng, classifier, turn)
+            size = backend.world.scenario.fastener(fid).size
+            trials.append(dataclasses.replace(trial, trial=len(trials), fastener=f"{fid} {size}"))
     return trials
 
 
@@ -249,7 +260,9 @@ def _insert_once(
     measured: list[ContactEvidence] = []
     reinserts = actions = 0
     action = "insert"
+    path: list[str] = []
     while actions < MAX_ACTIONS:
+        path.append(action)
         out = executor.execute(action, (fid,), obs)
         obs = obs.with_readings(*out.readings)
         actions += 1
@@ -280,4 +293,5 @@ def _insert_once(
         backend.time() - sim0,
         time.perf_counter() - start,
         tuple(measured),
+        path=tuple(path),
     )

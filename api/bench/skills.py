@@ -115,6 +115,10 @@ def _insert_rows(trials: list[InsertTrial]) -> list[BenchRow]:
         BenchRow("sim time per trial", OFFSETS, _mean([t.sim_seconds for t in trials]), "s"),
         BenchRow("wall time per trial", OFFSETS, _mean([t.wall for t in trials]), "s"),
     ]
+    for t in trials:
+        if not t.succeeded:  # named, so that the same seed can be traced (docs/robot-backend.md)
+            rows.append(BenchRow("failed trial", f"trial {t.trial}", t.actions, "actions",
+                                 detail=f"{t.fastener} {t.offset_mm:.1f} mm off: {t.path_text()}"))
     for k, count in sorted(Counter(reinserts).items()):
         rows.append(BenchRow("re-insert histogram", f"{k} re-inserts", count, "insertions"))
     for actual in STATES:
