@@ -44,6 +44,46 @@ def contact_travel(evidence: ThreadEvidence) -> float:
     return max(0.0, float(travel.max())) if travel.size else 0.0
 
 
+def pressed_turn(evidence: ThreadEvidence) -> tuple[float, float]:
+    """Return the angle (rad) and the rim's rise (m) over the latest turn the sleeve pressed through.
+
+    The cooperated motion retracts at a share of the thread's speed, so a head its thread carries
+    keeps the sleeve pressed and its rim rises a pitch a turn, while a stripped one stays and the
+    sleeve decompresses until it lets go. Only pressed samples say where the head is.
+    """
+    angle, travel, force = (np.asarray(x) for x in (evidence.angle, evidence.travel, evidence.sleeve_force))
+    pressed = np.flatnonzero(force >= CONTACT_LOST_N)
+    if not pressed.size:
+        return 0.0, 0.0
+    window = pressed[angle[pressed] >= angle[pressed[-1]] - 2 * math.pi]
+    first, last = window[0], window[-1]
+    return float(angle[last] - angle[first]), float(travel[last] - travel[first])
+
+
+def travel_contradiction(state: ThreadState, evidence: ThreadEvidence) -> str | None:
+    """Return why the arm's axial travel contradicts a judge's ``state``, or None where it does not.
+
+    Two facts of the thread that the travel alone tells (the second sense of the thread state,
+    docs/cross-validation.md): a head that did not rise half a pitch while pressed has not come
+    off its thread (not **free**); and **stripped**, turning without travel, needs a quarter turn
+    in contact that rose less than half a pitch a turn — a rise of more is a thread carrying its
+    head, and less turn in contact cannot tell one from the other. Every other state the travel
+    cannot tell.
+    """
+    half = 0.5 * evidence.pitch
+    if state is ThreadState.FREE and contact_travel(evidence) < half:
+        return f"the head rose {contact_travel(evidence) * 1000:.1f} mm, under half a pitch"
+    if state is ThreadState.STRIPPED:
+        turned, rise = pressed_turn(evidence)
+        if turned < math.pi / 2:
+            return f"turned {math.degrees(turned):.0f}° in contact, too little to tell travel from none"
+        per_turn = rise / turned * 2 * math.pi
+        if per_turn >= half:
+            pitch = evidence.pitch * 1000
+            return f"the rim rose {per_turn * 1000:.2f} mm a turn while pressed (pitch {pitch:.2f} mm)"
+    return None
+
+
 def running_torque(evidence: ThreadEvidence) -> float:
     """Return the low-passed torque of the cycles in contact below the limit (N·m)."""
     running = 0.0

@@ -11,7 +11,8 @@ turning without travel → stripped; travelling at a running torque far above no
 cross-threaded. Which of these holds is the cell's thread judge's call
 (``ctx.models.thread``, :class:`~domain.thread.ThreadJudge`: the rule of
 :mod:`primitives.skills.thread_rule` or a trained model), consulted every control cycle; a verdict
-below :data:`DECLARE_CONFIDENCE` keeps the spindle turning within the hard limits. Nuts in the
+below :data:`DECLARE_CONFIDENCE`, or one the measured axial travel contradicts, keeps the spindle
+turning within the hard limits. Nuts in the
 fingers use the gripper's rotate–release cycles (tactile paper, Algorithm 2) in
 :mod:`primitives.skills.nut_turning`; a torqued nut in a deep socket turns off its stud like a
 screw, by the cooperated motion. The spindle's torque limit is the mounted tool's rated torque
@@ -38,7 +39,14 @@ from primitives.motion.approach import axis_of
 from primitives.motion.transit import back_off
 from primitives.primitive import Context, Primitive
 from primitives.skills.nut_turning import turn_nut
-from primitives.skills.thread_rule import CONTACT_LOST_N, SEIZE_ANGLE, STALL_TORQUE, TICK, stall_cycles
+from primitives.skills.thread_rule import (
+    CONTACT_LOST_N,
+    SEIZE_ANGLE,
+    STALL_TORQUE,
+    TICK,
+    stall_cycles,
+    travel_contradiction,
+)
 
 FOLLOW = 0.9  # retract at this fraction of the thread's speed
 DECLARE_CONFIDENCE = 0.9  # a verdict below this is "unsure": keep turning (within the hard limits)
@@ -123,8 +131,9 @@ def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
         # that the probe took for seated). What the probe measured no longer holds: the socket is
         # measured again, or inserted again once it has lifted off the head with the retraction
         why = f"not free after θ_t: the head rose {travel * 1000:.1f} mm, the socket turned without it"
-        return Outcome(OutcomeStatus.FAILED, reason=why, readings=(partial.updated(contact_evidence=None),))
-    return Outcome(OutcomeStatus.FAILED, reason="not free after θ_t", readings=(partial,))
+        return Outcome(OutcomeStatus.FAILED, reason=why + turning.overruled,
+                       readings=(partial.updated(contact_evidence=None),))
+    return Outcome(OutcomeStatus.FAILED, reason="not free after θ_t" + turning.overruled, readings=(partial,))
 
 
 @dataclass
@@ -158,6 +167,8 @@ class _Turning:
     t0: float  # s, backend time at the start
     log: TurnLog = field(default_factory=TurnLog)
     series: _Series = field(default_factory=_Series)
+    overruled: str = ""  # the verdict the travel contradicted, since when, and why (said in the outcome)
+    overruled_from: float | None = None  # s: when the travel first contradicted the judge
 
     @classmethod
     def start(cls, ctx: Context, reading: FastenerReading, hand: float) -> _Turning:
@@ -234,20 +245,30 @@ class _Turning:
 
         The hard limits hold whatever the judge says: the spindle never exceeds the torque limit,
         the turn ends at θ_t, and a stall at the limit longer than :data:`HARD_STALL_SECONDS`
-        without rotation counts as seized.
+        without rotation counts as seized. The arm's axial travel is a second sense of the thread
+        (:func:`~primitives.skills.thread_rule.travel_contradiction`): a confident "free" of a head
+        that did not rise, or "stripped" of one that rises with its thread, is a disagreement, held
+        as unsure (the spindle turns on, and the next cycles' evidence decides); the outcome's
+        reason names the overruled verdict, from when to when, and the latest reason.
         """
         evidence = self.evidence()
         judge = self.ctx.models.thread
         probs = judge.probabilities(evidence)
         state = max(probs, key=lambda s: probs[s])
         p = probs[state]
-        if state is ThreadState.TURNING or p < DECLARE_CONFIDENCE:
+        contradiction = travel_contradiction(state, evidence) if p >= DECLARE_CONFIDENCE else None
+        if contradiction is not None:
+            now = evidence.time[-1]
+            since = self.overruled_from = now if self.overruled_from is None else self.overruled_from
+            self.overruled = (f"; travel overruled {judge.name} {state} p={p:.2f} "
+                              f"{since:.2f}–{now:.2f} s, last: {contradiction}")
+        if state is ThreadState.TURNING or p < DECLARE_CONFIDENCE or contradiction is not None:
             if stall_cycles(evidence) * TICK >= HARD_STALL_SECONDS and self.log.angle < SEIZE_ANGLE:
-                held = f"hard limit: {HARD_STALL_SECONDS:.0f} s stalled"
+                held = f"hard limit: {HARD_STALL_SECONDS:.0f} s stalled{self.overruled}"
                 why = f"seized: torque at the {self.limit:.0f} N·m limit, no rotation ({held})"
                 return _fault(self.ctx, self.reading, self.log, Fault.SEIZED, why)
             return None
-        verdict = f"{judge.name} p={p:.2f} at {evidence.time[-1]:.2f} s"
+        verdict = f"{judge.name} p={p:.2f} at {evidence.time[-1]:.2f} s{self.overruled}"
         log = self.log
         if state is ThreadState.FREE:
             return _free(self.ctx, self.reading, log, note=f" ({verdict})")

@@ -13,7 +13,7 @@ from domain.outcome import OutcomeStatus
 from domain.robot_backend import SpindleState, ToolName
 from domain.thread import THREAD_STATES, ThreadState
 from primitives.skill_models import SkillModels
-from primitives.skills.thread_rule import SEIZE_SECONDS, TICK, ThreadRule, certain
+from primitives.skills.thread_rule import SEIZE_SECONDS, TICK, ThreadRule, certain, travel_contradiction
 from primitives.skills.unfasten import HARD_STALL_SECONDS, Unfasten
 
 PITCH = 0.0015
@@ -124,8 +124,8 @@ def unfasten_with(judge: FixedJudge) -> tuple[OutcomeStatus, FastenerReading | N
 
 @pytest.mark.parametrize(
     ("state", "fault"),
-    [(ThreadState.SEIZED, Fault.SEIZED), (ThreadState.STRIPPED, Fault.STRIPPED),
-     (ThreadState.CROSS_THREADED, Fault.CROSS_THREADED)],
+    # stripped needs a turn in contact that did not rise, which a stalled spindle never makes (below)
+    [(ThreadState.SEIZED, Fault.SEIZED), (ThreadState.CROSS_THREADED, Fault.CROSS_THREADED)],
 )
 def test_a_confident_fault_verdict_stops_the_turn_with_the_fault_and_its_probability(
     state: ThreadState, fault: Fault
@@ -149,3 +149,23 @@ def test_an_unsure_judge_keeps_turning_until_the_hard_stall_limit() -> None:
 
 def test_certain_puts_all_mass_on_one_state() -> None:
     assert certain(ThreadState.FREE) == {s: float(s is ThreadState.FREE) for s in THREAD_STATES}
+
+
+def test_the_travel_denies_free_to_a_head_that_did_not_rise_and_stripped_to_one_that_does() -> None:
+    still = with_last(series(300, travels=False), force=0.0, torque=0.05, retraction=X0 + 0.003)
+    risen = with_last(series(300), force=0.0, torque=0.05, retraction=X0 + 0.003)
+    assert "under half a pitch" in str(travel_contradiction(ThreadState.FREE, still))
+    assert travel_contradiction(ThreadState.FREE, risen) is None
+    rising = series(100)  # 1.26 rev, pressed, a pitch a turn
+    assert "1.50 mm a turn" in str(travel_contradiction(ThreadState.STRIPPED, rising))
+    assert travel_contradiction(ThreadState.STRIPPED, series(100, travels=False)) is None
+    assert "too little to tell" in str(travel_contradiction(ThreadState.STRIPPED, series(10)))  # 0.2 rev
+    for state in (ThreadState.SEIZED, ThreadState.CROSS_THREADED, ThreadState.TURNING):
+        assert travel_contradiction(state, rising) is None
+
+
+def test_a_stripped_verdict_before_any_turn_in_contact_is_held_unsure() -> None:
+    sure_stripped = {s: 0.95 if s is ThreadState.STRIPPED else 0.0125 for s in THREAD_STATES}
+    status, reading, reason, _ = unfasten_with(FixedJudge(sure_stripped))  # a spindle that never turns
+    assert status is OutcomeStatus.FAULT and reading is not None and reading.fault is Fault.SEIZED
+    assert "travel overruled fixed stripped p=0.95" in reason and "too little to tell" in reason

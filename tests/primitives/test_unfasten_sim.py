@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
+from domain.evidence import ThreadEvidence
 from domain.observation import Fault
 from domain.outcome import Outcome, OutcomeStatus
+from domain.thread import ThreadState
 from primitives.robot_executor import RobotExecutor
 from primitives.skill_models import SkillModels
+from primitives.skills.thread_rule import ThreadRule, certain
 from sim.scenario import load_scenario
 from sim.world import build_backend
 
@@ -53,3 +58,26 @@ def test_the_rule_twin_reproduces_the_skills_earlier_decisions(scenario: str) ->
     assert out.readings[0].fault is fault
     assert out.reason.startswith(reason) and "thread-rule p=1.00" in out.reason
     assert out.sim_seconds == pytest.approx(seconds, abs=0.002)
+
+
+class FakeEarlyStrippedJudge:
+    """A thread judge (a fake) sure of "stripped" through the first 1.5 turns, then the rule's."""
+
+    name = "fake-early-stripped"
+    version = "test"
+
+    def __init__(self) -> None:
+        self.rule = ThreadRule()
+
+    def probabilities(self, evidence: ThreadEvidence) -> dict[ThreadState, float]:
+        if evidence.angle and evidence.angle[-1] < 3 * math.pi:
+            return certain(ThreadState.STRIPPED)
+        return self.rule.probabilities(evidence)
+
+
+def test_a_stripped_verdict_on_a_screw_that_rises_with_its_thread_is_overruled_by_the_travel() -> None:
+    out = unfasten_in("m10_single", SkillModels(thread=FakeEarlyStrippedJudge()))
+    assert out.status is OutcomeStatus.SUCCEEDED and out.readings[0].fault is None
+    assert out.reason.startswith("free after 8.0 rev")
+    assert "travel overruled fake-early-stripped stripped p=1.00 0.01–" in out.reason
+    assert "last: the rim rose 1.4" in out.reason and "a turn while pressed (pitch 1.50 mm)" in out.reason
