@@ -3,6 +3,9 @@
 A learning round (docs/learning.md) is judged on the packs it was meant for: the same packs, seeds
 and groundings run before it and after it. Runs are paired by scenario content, seed and grounding
 (:attr:`~api.campaign.results_store.TaskRecord.pairing`); the weights may differ, which is the point.
+Where neither side ran a pack and seed under more than one grounding, runs pair by pack and seed
+alone, so that two groundings can be compared too (``neural-solo`` before, ``neural`` after: what
+cross-validation changes, docs/cross-validation.md).
 A run only one side made is left out of both headlines and named. When a round promoted nothing,
 the after campaign's tasks are the before campaign's (the same key, so a rerun skips them) and the
 table says so instead of reporting a gain of zero as a measurement.
@@ -32,6 +35,8 @@ class Comparison:
     only_after: tuple[str, ...]
     models_before: tuple[str, ...]  # name=sha256-prefix pairs the runs decided with
     models_after: tuple[str, ...]
+    groundings_before: tuple[str, ...] = ()
+    groundings_after: tuple[str, ...] = ()
 
     @property
     def models_changed(self) -> tuple[str, ...]:
@@ -47,7 +52,7 @@ class Comparison:
         """Return (label, before, after, change) rows."""
         b, a = self.before, self.after
         return [
-            ("paired runs (same pack, seed, grounding)", f"{self.pairs}", f"{self.pairs}", ""),
+            ("paired runs (same pack and seed)", f"{self.pairs}", f"{self.pairs}", ""),
             ("fasteners", f"{b.fasteners}", f"{a.fasteners}", ""),
             ("sound-and-reachable removed", b.sound_reachable_pct_text(), a.sound_reachable_pct_text(),
              _points(b.sound_reachable_removed_pct, a.sound_reachable_removed_pct)),
@@ -77,6 +82,9 @@ class Comparison:
             )
         elif self.same_runs:
             out.append(f"{self.same_runs} of {self.pairs} paired runs are the same stored run (same weights)")
+        if self.groundings_before != self.groundings_after:
+            out.append(f"groundings: {', '.join(self.groundings_before)} before, "
+                       f"{', '.join(self.groundings_after)} after")
         out += [f"models changed: {change}" for change in self.models_changed]
         for side, runs in (("before", self.only_before), ("after", self.only_after)):
             if runs:
@@ -94,6 +102,7 @@ class Comparison:
             "only_before": list(self.only_before),
             "only_after": list(self.only_after),
             "models_changed": list(self.models_changed),
+            "groundings": {"before": list(self.groundings_before), "after": list(self.groundings_after)},
         }
 
 
@@ -112,8 +121,9 @@ def compare(store: CampaignStore, before_name: str, after_keys: Sequence[str], a
 
 def comparison(before: CampaignRows, after: CampaignRows, before_name: str, after_name: str) -> Comparison:
     """Return the comparison of two sets of stored rows, over the runs both hold."""
-    mine = {t.pairing: t for t in before.tasks}
-    theirs = {t.pairing: t for t in after.tasks}
+    by_grounding = _several_groundings(before.tasks) or _several_groundings(after.tasks)
+    mine = {_pair_key(t, by_grounding): t for t in before.tasks}
+    theirs = {_pair_key(t, by_grounding): t for t in after.tasks}
     paired = mine.keys() & theirs.keys()
     keys_before = {mine[p].key for p in paired}
     keys_after = {theirs[p].key for p in paired}
@@ -128,7 +138,21 @@ def comparison(before: CampaignRows, after: CampaignRows, before_name: str, afte
         only_after=_names(theirs[p] for p in sorted(theirs.keys() - paired)),
         models_before=_models(mine[p].models for p in paired),
         models_after=_models(theirs[p].models for p in paired),
+        groundings_before=tuple(sorted({mine[p].grounding for p in paired})),
+        groundings_after=tuple(sorted({theirs[p].grounding for p in paired})),
     )
+
+
+def _several_groundings(tasks: Sequence[TaskRecord]) -> bool:
+    """Return whether some pack and seed was run under more than one grounding."""
+    seen: dict[tuple[str, int], set[str]] = {}
+    for t in tasks:
+        seen.setdefault((t.scenario_hash, t.seed), set()).add(t.grounding)
+    return any(len(g) > 1 for g in seen.values())
+
+
+def _pair_key(task: TaskRecord, by_grounding: bool) -> tuple[str, int, str]:
+    return task.pairing if by_grounding else (task.scenario_hash, task.seed, "")
 
 
 def _headline(rows: CampaignRows, keys: set[str]) -> Headline:

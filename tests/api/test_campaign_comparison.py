@@ -119,3 +119,26 @@ def test_tasks_stored_before_the_models_column_keep_their_rows(tmp_path: Path) -
     (row,) = CampaignStore(engine).rows().tasks
     assert (row.key, row.models) == ("k", "")
     engine.dispose()
+
+
+def test_two_groundings_of_the_same_packs_pair_by_pack_and_seed(engine: Engine) -> None:
+    (solo,), (checked,) = (library_tasks("m10_single", grounding=g) for g in ("neural-solo", "neural"))
+    store = CampaignStore(engine)
+    store.save("solo", solo, perceived(solo, 3, fact(outcome="handed-over", in_bin=False, reason="x")))
+    store.save("checked", checked, perceived(checked, 1, fact()))
+    versus = compare(store, "solo", [checked.key], "checked")
+    assert versus.pairs == 1 and versus.same_runs == 0 and not versus.only_before
+    assert "groundings: neural-solo before, neural after" in versus.notes()
+    rows = {label: change for label, _, _, change in versus.rows()}
+    assert rows["perception misjudgments per pack (next step's evidence)"] == "÷3.0"
+
+
+def test_a_side_with_two_groundings_of_one_pack_pairs_by_grounding_too(engine: Engine) -> None:
+    (solo,), (checked,) = (library_tasks("m10_single", grounding=g) for g in ("neural-solo", "neural"))
+    store = CampaignStore(engine)
+    for task in (solo, checked):
+        store.save("before", task, result(task, fact()))
+    after = with_models(checked, NEW)
+    store.save("after", after, result(after, fact()))
+    versus = compare(store, "before", [after.key], "after")
+    assert versus.pairs == 1 and versus.only_before == ("m10_single seed 0 (neural-solo)",)
