@@ -18,6 +18,7 @@ if TYPE_CHECKING:
     from api.campaign.results_store import CampaignStore
     from api.campaign.runner import CampaignOutcome
     from api.campaign.tasks import CampaignTask
+    from sim.pack_generator import PackRecipe
 
 DEFAULT_STORE = "runs/campaign.sqlite"
 
@@ -36,6 +37,18 @@ def fastener_range(text: str) -> tuple[int, int]:
     return first, last
 
 
+def size_list(text: str) -> tuple[str, ...]:
+    """Parse ``M5,M8,M24`` into ISO sizes; raise ``UnknownNameError`` (did you mean) on a typo."""
+    from domain.iso_hex import hex_size
+
+    sizes = tuple(part.strip() for part in text.split(",") if part.strip())
+    if not sizes:
+        raise ValueError(f"no ISO size in {text!r}: give e.g. M5,M8,M24")
+    for size in sizes:
+        hex_size(size)
+    return sizes
+
+
 def campaign(
     scenarios: Annotated[
         list[str] | None, typer.Argument(help="library scenario names or scenario files")
@@ -43,6 +56,10 @@ def campaign(
     generate: Annotated[int, typer.Option(help="also run N generated packs", min=0)] = 0,
     family_seed: Annotated[int, typer.Option(help="family seed of the generated packs")] = 0,
     pack_fasteners: Annotated[str, typer.Option(help="fasteners per generated pack, MIN-MAX")] = "4-64",
+    screw_sizes: Annotated[str | None, typer.Option(
+        help="ISO sizes of the generated packs' screws, e.g. M5,M8,M16,M24 (default M5-M12)")] = None,
+    nut_sizes: Annotated[str | None, typer.Option(
+        help="ISO sizes of the generated packs' nuts, e.g. M5,M12,M24 (default M6-M12)")] = None,
     drift: Annotated[float, typer.Option(
         help="condition drift of the generated packs, 0-1: 0 today's packs; higher moves the camera's light, "
              "depth and force noise, cover colours, clutter and friction away from what the models were "
@@ -78,9 +95,8 @@ def campaign(
     from domain.errors import UnfastenError
 
     try:
-        tasks = _tasks(
-            scenarios or [], generate, family_seed, pack_fasteners, drift, seeds, first_seed, grounding
-        )
+        recipe = _recipe(pack_fasteners, drift, screw_sizes, nut_sizes)
+        tasks = _tasks(scenarios or [], generate, family_seed, recipe, seeds, first_seed, grounding)
         if records is not None:
             tasks = [dataclasses.replace(t, records=str(records.resolve())) for t in tasks]
         if not tasks and report is None:
@@ -103,12 +119,25 @@ def campaign(
         raise typer.Exit(1)
 
 
+def _recipe(
+    pack_fasteners: str, drift: float, screw_sizes: str | None, nut_sizes: str | None
+) -> PackRecipe:
+    """Return the generated packs' recipe; raise ``UnfastenError``/``ValueError`` on bad input."""
+    from sim.pack_generator import PackRecipe
+
+    recipe = PackRecipe(fasteners=fastener_range(pack_fasteners), drift=drift)
+    if screw_sizes is not None:
+        recipe = dataclasses.replace(recipe, screw_sizes=size_list(screw_sizes))
+    if nut_sizes is not None:
+        recipe = dataclasses.replace(recipe, nut_sizes=size_list(nut_sizes))
+    return recipe
+
+
 def _tasks(
     names: list[str],
     generate: int,
     family_seed: int,
-    pack_fasteners: str,
-    drift: float,
+    recipe: PackRecipe,
     seeds: int,
     first_seed: int,
     grounding: str,
@@ -117,14 +146,11 @@ def _tasks(
     from api.campaign.tasks import generated_scenarios, named_scenarios, seed_range, tasks_for
     from domain.errors import lookup
     from predicates.grounding import GROUNDING_MODES
-    from sim.pack_generator import PackRecipe
 
     lookup({m: m for m in GROUNDING_MODES}, grounding, "grounding mode")
     worlds = named_scenarios(names)
     if generate:
-        worlds += generated_scenarios(
-            generate, family_seed, PackRecipe(fasteners=fastener_range(pack_fasteners), drift=drift)
-        )
+        worlds += generated_scenarios(generate, family_seed, recipe)
     return tasks_for(worlds, seed_range(seeds, first_seed), grounding)
 
 

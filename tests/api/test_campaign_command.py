@@ -59,6 +59,8 @@ def test_a_tiny_campaign_stores_truth_beside_outcome_and_a_rerun_skips_it(tmp_pa
         (["--generate", "1", "--pack-fasteners", "9-2"], "not a fastener range"),
         ([], "nothing to run"),
         (["--report", "r", "--baseline", "drift-before"], "unknown campaign"),
+        (["--generate", "1", "--screw-sizes", "M5,M61"], "unknown ISO size 'M61'"),
+        (["--generate", "1", "--nut-sizes", ","], "no ISO size"),
     ],
 )
 def test_bad_input_exits_2_before_any_run(tmp_path: Path, extra: list[str], message: str) -> None:
@@ -86,13 +88,24 @@ def test_the_command_module_loads_no_simulator_store_ray_or_plotly() -> None:
 
 
 def test_drift_makes_generated_packs_new_tasks_and_a_level_outside_0_to_1_exits_2(tmp_path: Path) -> None:
-    from api.commands.campaign import _tasks
+    from api.commands.campaign import _recipe, _tasks
 
-    nominal = _tasks([], 2, 0, "4-8", 0.0, 1, 0, "geometric")
-    drifted = _tasks([], 2, 0, "4-8", 0.5, 1, 0, "geometric")
+    nominal = _tasks([], 2, 0, _recipe("4-8", 0.0, None, None), 1, 0, "geometric")
+    drifted = _tasks([], 2, 0, _recipe("4-8", 0.5, None, None), 1, 0, "geometric")
     assert sorted(t.scenario_name for t in drifted) == ["gen-0-0000-drift0.5", "gen-0-0001-drift0.5"]
     assert not {t.key for t in nominal} & {t.key for t in drifted}
     result = runner.invoke(app, ["campaign", "--store", str(tmp_path / "c.sqlite"), "--generate", "1",
                                  "--drift", "1.5"])
     assert result.exit_code == 2, result.output
     assert "--drift" in result.stderr
+
+
+def test_size_lists_become_the_generated_packs_sizes() -> None:
+    from api.campaign.tasks import generated_scenarios
+    from api.commands.campaign import _recipe
+
+    recipe = _recipe("6-6", 0.0, "M16, M20,M24", "M5,M24")
+    packs = generated_scenarios(3, 0, recipe)
+    screws = {f.size for p in packs for f in p.fasteners if f.kind == "screw"}
+    nuts = {f.size for p in packs for f in p.fasteners if f.kind == "nut"}
+    assert screws <= {"M16", "M20", "M24"} and nuts <= {"M5", "M24"} and screws and nuts
