@@ -84,9 +84,10 @@ TOOL_RACK: Mapping[str, RackTool] = MappingProxyType({
         source="the cell's 60 N·m spindle (neurosymbolic §III.A) with a 12-point socket per size",
     ),
     "high-torque-runner": RackTool(
-        "high-torque-runner", 500.0, ("M16", "M20", "M24"), ("screw",),
+        "high-torque-runner", 500.0, ("M14", "M16", "M20", "M24"), ("screw",),
         source="a 500 N·m class fixtured nutrunner, the class rated for M16–M24 joints: 1.5× the "
-               "340 N·m breakaway of a torqued M24",
+               "340 N·m breakaway of a torqued M24; with a 21 mm socket for the M14 (80 N·m), which "
+               "no other spindle of the rack turns",
     ),
     "deep-socket-runner": RackTool(
         "deep-socket-runner", 120.0, _STANDARD, ("nut",), deep=True,

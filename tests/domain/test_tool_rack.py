@@ -34,6 +34,7 @@ def test_every_tool_says_where_its_figures_come_from() -> None:
         ("screw", "M10", 30.0, ("nut-runner",)),  # a torqued M10 screw: the standard nut-runner
         ("screw", "M16", 110.0, ("high-torque-runner",)),  # sound M16 / M20: beyond 60 N·m
         ("screw", "M20", 200.0, ("high-torque-runner",)),
+        ("screw", "M14", 80.0, ("high-torque-runner",)),  # a sound M14: no other spindle turns it
         ("screw", "M16", 40.0, ("nut-runner", "high-torque-runner")),  # either: the planner chooses
         ("nut", "M10", 0.15, ("gripper",)),  # hand-tight: the fingers only
         ("nut", "M10", 30.0, ("deep-socket-runner",)),  # torqued nuts: a deep socket
