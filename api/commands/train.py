@@ -35,6 +35,9 @@ def train(
     held_out: Annotated[int, typer.Option("--held-out", min=10, help="held-out samples per condition")] = 400,
     epochs: Annotated[int | None, typer.Option(min=1, help=EPOCHS_HELP)] = None,
     promote: Annotated[bool, typer.Option(help="promote the candidate when the gate accepts it")] = True,
+    warm_start: Annotated[bool, typer.Option(
+        help="with --from-runs: fine-tune the promoted version on the merged set instead of training "
+             "fresh weights (contact-state)")] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """Train one neural grounding on simulator data (or recorded runs); write its weights and model card."""
@@ -60,7 +63,7 @@ def train(
             raise typer.Exit(2) from exc
         options = RoundOptions(
             weights_dir=out or WEIGHTS_DIR, golden_dir=golden or RoundOptions.golden_dir, labels=chosen,
-            samples=n, seed=seed, held_out=held_out, epochs=epochs, promote=promote,
+            samples=n, seed=seed, held_out=held_out, epochs=epochs, promote=promote, warm_start=warm_start,
         )
         _learn(trainer.name, from_runs, options, as_json)
         return

@@ -239,6 +239,7 @@ class ClearanceLearner:
     """The target-clear model's side of learning from runs (the synthetic and held-out sets swappable)."""
 
     name: str = NAME
+    fine_tunes: bool = False
     make_synthetic: SyntheticSet = recipe_set
     make_held_out: HeldOutSet = bench_held_out
 

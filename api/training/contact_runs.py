@@ -38,7 +38,15 @@ import numpy as np
 from api.bench.contact_state_bench import CONDITIONS
 from api.bench.skill_trials import true_contact
 from api.training.contact_data import NOMINAL, ContactSample, cached
-from api.training.contact_state import EPOCHS, card_of, fit_calibrated, metrics, split, weights_of
+from api.training.contact_state import (
+    EPOCHS,
+    FINE_TUNE_EPOCHS,
+    card_of,
+    fit_calibrated,
+    metrics,
+    split,
+    weights_of,
+)
 from api.training.physics_truth import TruthAlong, truth_along
 from api.training.run_learning import Candidate, HeldOutScore, Labels, RoundSpec, RunSamples
 from api.training.run_records import RecordedRun
@@ -275,6 +283,7 @@ class ContactLearner:
     """The contact-state model's side of learning from runs (the synthetic and held-out sets swappable)."""
 
     name: str = NAME
+    fine_tunes: bool = True
     make_synthetic: SyntheticSet = recipe_set
     make_held_out: HeldOutSet = bench_held_out
 
@@ -322,7 +331,9 @@ def train_from_runs(synthetic: Sequence[ContactSample], runs: RunSamples[Contact
     parts = split([*synthetic, *runs.samples], spec.seed)
     parts["train"] += [s for s in parts["train"] if s.group in run_groups] * (spec.run_weight - 1)
     progress(" · ".join(f"{k} {len(v)}" for k, v in parts.items()) + f" (run samples ×{spec.run_weight})")
-    fitted = fit_calibrated(parts, spec.seed, progress, spec.epochs or EPOCHS)
+    parent = None if spec.warm_start is None else load_contact_net(spec.warm_start).model
+    epochs = spec.epochs or (EPOCHS if parent is None else FINE_TUNE_EPOCHS)
+    fitted = fit_calibrated(parts, spec.seed, progress, epochs, parent)
     test = parts["test"]
     scores, recall = metrics(fitted.test_probs, [s.label for s in test])
     on_runs = [k for k, s in enumerate(test) if s.group in run_groups]

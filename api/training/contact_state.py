@@ -12,6 +12,7 @@ otherwise drive it towards 0.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import io
 import time
@@ -37,6 +38,10 @@ SPLIT = {"train": 0.6, "validation": 0.2, "test": 0.2}
 EPOCHS = 400
 BATCH = 128
 LEARNING_RATE = 3e-3
+#: fine-tuning a promoted version on a learning round's merged set (docs/learning.md): a tenth of
+#: the rate for a quarter of the epochs, from its weights and its input normalisation
+FINE_TUNE_RATE = 3e-4
+FINE_TUNE_EPOCHS = 100
 WEIGHT_DECAY = 1e-4
 MIN_TEMPERATURE = 1.0
 HIDDEN = 48
@@ -75,25 +80,39 @@ def _augmented(window: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
 
 
 def fit(train: Sequence[ContactSample], validation: Sequence[ContactSample], seed: int,
-        progress: Progress, epochs: int = EPOCHS) -> ContactNet:
-    """Fit a ContactNet on ``train`` for ``epochs``; return the epoch with the lowest validation loss."""
+        progress: Progress, epochs: int = EPOCHS, parent: ContactNet | None = None) -> ContactNet:
+    """Fit a ContactNet on ``train`` for ``epochs``; return the epoch with the lowest validation loss.
+
+    ``parent``: fine-tune a copy of this trained model (its normalisation kept) at
+    :data:`FINE_TUNE_RATE` instead of training a fresh one; its own validation loss is the one to
+    beat, so the result is never worse than it on the validation split.
+    """
     gen = torch.Generator().manual_seed(seed)
-    with torch.random.fork_rng(devices=[]):
-        torch.manual_seed(seed)  # parameter initialisation, inside a forked RNG: nothing global changes
-        model = ContactNet(HIDDEN)
     probe, window = batch([s.evidence for s in train])
     labels = labels_of(train)
-    model.mean.copy_(probe.mean(dim=0))
-    model.std.copy_(probe.std(dim=0).clamp_min(1e-3))
-    model.mean[PROBE_FEATURES - 1] = 0.0  # leave the window flag a flag
-    model.std[PROBE_FEATURES - 1] = 1.0
+    if parent is None:
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(seed)  # parameter initialisation, inside a forked RNG: nothing global changes
+            model = ContactNet(HIDDEN)
+        model.mean.copy_(probe.mean(dim=0))
+        model.std.copy_(probe.std(dim=0).clamp_min(1e-3))
+        model.mean[PROBE_FEATURES - 1] = 0.0  # leave the window flag a flag
+        model.std[PROBE_FEATURES - 1] = 1.0
+    else:
+        model = copy.deepcopy(parent)
     v_probe, v_window = batch([s.evidence for s in validation])
     v_labels = labels_of(validation)
     counts = torch.bincount(labels, minlength=len(STATES)).float().clamp_min(1.0)
     loss_fn = nn.CrossEntropyLoss(weight=counts.sum() / (len(STATES) * counts))
-    optimiser = torch.optim.AdamW(model.parameters(), lr=LEARNING_RATE, weight_decay=WEIGHT_DECAY)
+    rate = LEARNING_RATE if parent is None else FINE_TUNE_RATE
+    optimiser = torch.optim.AdamW(model.parameters(), lr=rate, weight_decay=WEIGHT_DECAY)
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, epochs)
     best, best_state = float("inf"), {k: v.clone() for k, v in model.state_dict().items()}
+    if parent is not None:
+        model.eval()
+        with torch.no_grad():
+            best = float(nn.functional.cross_entropy(model(v_probe, v_window), v_labels))
+        progress(f"fine-tuning from the parent: its validation loss {best:.4f}")
     for epoch in range(epochs):
         model.train()
         order = torch.randperm(len(labels), generator=gen)
@@ -181,13 +200,13 @@ class Fitted:
 
 
 def fit_calibrated(parts: dict[str, list[ContactSample]], seed: int, progress: Progress,
-                   epochs: int = EPOCHS) -> Fitted:
+                   epochs: int = EPOCHS, parent: ContactNet | None = None) -> Fitted:
     """Fit on the train split, temperature-scale on validation, and score the test split (one core)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # one core: the simulator and the other trainers keep the other
     try:
         start = time.perf_counter()
-        model = fit(parts["train"], parts["validation"], seed, progress, epochs)
+        model = fit(parts["train"], parts["validation"], seed, progress, epochs, parent)
         fitted_t = fit_temperature(logits_of(model, parts["validation"]), labels_of(parts["validation"]))
         # a validation split the model gets all right drives T towards 0 (ever sharper, never wrong
         # there): it cannot say how sharp to be, so calibration may soften the model but never sharpen it

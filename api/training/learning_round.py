@@ -9,6 +9,7 @@ promote it only if the gate accepts. Nothing the loaders read changes unless it 
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -20,7 +21,7 @@ from api.training.promotion import PromotionReport, compare_golden, compare_held
 from api.training.run_learning import Labels, RoundSpec, RunLearner, RunSamples
 from api.training.run_records import read_runs
 from api.training.trainer import Progress, trainer_for
-from domain.errors import RecordError
+from domain.errors import RecordError, UnfastenError
 from predicates.model_card import WEIGHTS_DIR, ModelCard
 from predicates.model_versions import ModelVersions, Version
 
@@ -41,6 +42,7 @@ class RoundOptions:
     epochs: int | None = None
     run_weight: int = 4
     promote: bool = True
+    warm_start: bool = False  # fine-tune the promoted version instead of training from scratch
 
 
 @dataclass(frozen=True)
@@ -64,6 +66,9 @@ def learn_from_runs(model: str, sources: Sequence[str], options: RoundOptions = 
     golden = golden_traces(options.golden_dir)
     if not golden:
         raise RecordError(f"{options.golden_dir}: no golden traces with records (the gate replays them)")
+    if options.warm_start and not chosen.fine_tunes:
+        raise UnfastenError(f"{trainer.name} cannot be fine-tuned (--warm-start): its trainer starts "
+                            "from fresh weights only")
     runs = read_runs(sources)
     _seed(trainer.name, options.weights_dir, progress)
     versions = ModelVersions(trainer.name, options.weights_dir)
@@ -79,6 +84,9 @@ def learn_from_runs(model: str, sources: Sequence[str], options: RoundOptions = 
     spec = _spec(trainer.name, sources, runs_sources=[r.source() for r in runs], parent=parent,
                  label=versions.next_label(), recipe_samples=recipe.samples, recipe_seed=recipe.seed,
                  options=options)
+    if options.warm_start:
+        spec = dataclasses.replace(spec, warm_start=versions.directory(parent),
+                                   command=spec.command + " --warm-start")
     synthetic = chosen.synthetic(spec.synthetic, spec.seed, progress)
     candidate = chosen.train(synthetic, extracted, spec, progress)
     version = versions.add(candidate.card, candidate.weights, parent, note=f"from {len(runs)} recorded runs")

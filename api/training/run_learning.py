@@ -54,6 +54,8 @@ class RoundSpec:
     command: str
     epochs: int | None = None  # None: the trainer's own
     run_weight: int = 4  # times each run sample is repeated in the training split
+    # the parent version's folder to fine-tune from (None: train from scratch, docs/learning.md)
+    warm_start: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,7 @@ class RunLearner(Protocol[S]):
     """One model's side of learning from runs."""
 
     name: str
+    fine_tunes: bool  # whether train() can start from the parent's weights (RoundSpec.warm_start)
 
     def extract(self, runs: Sequence[RecordedRun], labels: Labels, progress: Progress) -> RunSamples[S]:
         """Return the labelled samples of ``runs``."""

@@ -29,7 +29,7 @@ from api.training.decision_changes import ChangeKind, decision_changes
 from api.training.learning_round import RoundOptions, learn_from_runs
 from api.training.promotion import compare_golden, compare_held_out, gate
 from api.training.run_records import read_runs, record_files
-from domain.errors import RecordError
+from domain.errors import RecordError, UnfastenError
 from domain.observation import ContactState
 from planner.run_record import record_path
 from planner.trace import FactBelief, Trace, TraceStep
@@ -340,3 +340,36 @@ def test_a_round_on_simulated_runs_labels_by_the_simulators_truth(tmp_path):
     assert len(round_.report.golden) >= 16 and {h.condition for h in round_.report.held_out} == {
         "nominal", "randomised"
     }
+
+
+def test_a_warm_start_fine_tunes_the_parent_and_is_never_worse_on_validation(recorded, tmp_path):
+    root, _ = recorded
+    options = RoundOptions(weights_dir=tmp_path, golden_dir=root / "golden", warm_start=True, **SMALL)
+    said: list[str] = []
+    result = learn_from_runs("contact-state", [str(root / "runs")], options, learner=TOY,
+                             progress=said.append)
+    assert any(line.startswith("fine-tuning from the parent") for line in said)
+    assert result.card.command.endswith("--warm-start") and result.card.runs is not None
+    assert result.card.runs.parent == "v1"
+
+
+def test_fit_from_a_parent_keeps_its_normalisation_and_its_validation_loss_is_the_bar():
+    from api.training.contact_state import fit, labels_of
+    from predicates.contact.contact_net import batch
+
+    parent = load_contact_net(WEIGHTS_DIR).model
+    validation = toy(60, 7)
+    tuned = fit(toy(90, 3), validation, seed=0, progress=lambda _: None, epochs=3, parent=parent)
+    assert torch.equal(tuned.mean, parent.mean) and torch.equal(tuned.std, parent.std)
+    probe, window = batch([s.evidence for s in validation])
+    with torch.no_grad():
+        loss = [float(torch.nn.functional.cross_entropy(m(probe, window), labels_of(validation)))
+                for m in (parent, tuned)]
+    assert loss[1] <= loss[0] + 1e-6  # the parent itself is the epoch to beat
+
+
+def test_a_model_that_cannot_be_fine_tuned_says_so(recorded, tmp_path):
+    root, _ = recorded
+    options = RoundOptions(weights_dir=tmp_path, golden_dir=root / "golden", warm_start=True, **SMALL)
+    with pytest.raises(UnfastenError, match="cannot be fine-tuned"):
+        learn_from_runs("target-clear", [str(root / "runs")], options)
