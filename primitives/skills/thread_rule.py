@@ -24,6 +24,9 @@ CONTACT_LOST_N = 1.5
 RELEASE_MARGIN = 0.002  # m of retraction beyond the starting compression before a let-go counts
 STALL_TORQUE = 0.9  # share of the torque limit that counts as at the limit
 STALL_SPEED = 0.5  # rad/s below which the spindle counts as not turning
+#: rad in contact a stripped verdict needs: a turn, less the control cycles a window of samples may
+#: miss at its ends (12.6 rad/s at 10 ms a cycle: 0.13 rad each)
+WHOLE_TURN = 2 * math.pi - 0.3
 
 
 def stall_cycles(evidence: ThreadEvidence) -> int:
@@ -65,9 +68,11 @@ def travel_contradiction(state: ThreadState, evidence: ThreadEvidence) -> str | 
 
     Two facts of the thread that the travel alone tells (the second sense of the thread state,
     docs/cross-validation.md): a head that did not rise half a pitch while pressed has not come
-    off its thread (not **free**); and **stripped**, turning without travel, needs a quarter turn
-    in contact that rose less than half a pitch a turn — a rise of more is a thread carrying its
-    head, and less turn in contact cannot tell one from the other. Every other state the travel
+    off its thread (not **free**); and **stripped**, turning without travel, needs a whole turn
+    in contact that rose less than half a pitch — a rise of more is a thread carrying its head, and
+    less than a turn cannot tell one from the other: the first part of a turn-off takes up the
+    socket's play and the sleeve's compression before the head rises at the thread's rate (an M24
+    rose 0.8 mm in its first 0.6 turn, 0.44 of its 3 mm pitch a turn). Every other state the travel
     cannot tell.
     """
     half = 0.5 * evidence.pitch
@@ -75,8 +80,9 @@ def travel_contradiction(state: ThreadState, evidence: ThreadEvidence) -> str | 
         return f"the head rose {contact_travel(evidence) * 1000:.1f} mm, under half a pitch"
     if state is ThreadState.STRIPPED:
         turned, rise = pressed_turn(evidence)
-        if turned < math.pi / 2:
-            return f"turned {math.degrees(turned):.0f}° in contact, too little to tell travel from none"
+        if turned < WHOLE_TURN:
+            turned_deg = math.degrees(turned)
+            return f"turned {turned_deg:.0f}° in contact, under a turn: too little to tell travel from none"
         per_turn = rise / turned * 2 * math.pi
         if per_turn >= half:
             pitch = evidence.pitch * 1000

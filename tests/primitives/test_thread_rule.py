@@ -156,10 +156,11 @@ def test_the_travel_denies_free_to_a_head_that_did_not_rise_and_stripped_to_one_
     risen = with_last(series(300), force=0.0, torque=0.05, retraction=X0 + 0.003)
     assert "under half a pitch" in str(travel_contradiction(ThreadState.FREE, still))
     assert travel_contradiction(ThreadState.FREE, risen) is None
-    rising = series(100)  # 1.26 rev, pressed, a pitch a turn
+    rising = series(100)  # 2.0 rev, pressed, a pitch a turn
     assert "1.50 mm a turn" in str(travel_contradiction(ThreadState.STRIPPED, rising))
     assert travel_contradiction(ThreadState.STRIPPED, series(100, travels=False)) is None
-    assert "too little to tell" in str(travel_contradiction(ThreadState.STRIPPED, series(10)))  # 0.2 rev
+    assert "too little to tell" in str(travel_contradiction(ThreadState.STRIPPED, series(40)))  # 0.8 rev
+    assert travel_contradiction(ThreadState.STRIPPED, series(60, travels=False)) is None  # 1.2 rev, no rise
     for state in (ThreadState.SEIZED, ThreadState.CROSS_THREADED, ThreadState.TURNING):
         assert travel_contradiction(state, rising) is None
 
