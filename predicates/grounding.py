@@ -31,7 +31,7 @@ from predicates.clearance.clearance_classifier import CachedClearance, Clearance
 from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.contact.contact_classifier import CachedContact, ContactClassifier
 from predicates.contact.contact_rule import ContactRule, decide
-from predicates.cross_validation import Opinion, TouchRule, TurnRule, cross_checked, turn_checked
+from predicates.cross_validation import HELD, Opinion, TouchRule, TurnRule, cross_checked, turn_checked
 
 GroundingFn = Callable[[Observation, tuple[str, ...]], Belief]
 
@@ -138,6 +138,12 @@ def _clear(classifier: ClearanceClassifier, touch: TouchRule | None = None) -> G
     A reading without a crop keeps its ``clear_prob``. The touch (:class:`TouchRule`) is where the
     socket's guarded descent came to rest over the located head; the two combine as
     :func:`~predicates.cross_validation.cross_checked` says, the touch being the newer.
+
+    With the touch, a crop called obstructed while locate names no obstacle over the head is a
+    disagreement (held at 0.5): there is nothing the cell could push off it, so a confident
+    "obstructed" would hand a sound fastener over untried, and a model can be sure of a crop it
+    misreads (a sound M14 beside a cabled neighbour at 0.9995 obstructed, the height map clear).
+    The planner looks again and then lets the descent's touch decide.
     """
     source = f"{classifier.name} v{classifier.version}"
 
@@ -146,6 +152,9 @@ def _clear(classifier: ClearanceClassifier, touch: TouchRule | None = None) -> G
             return _probability(reading.clear_prob)
         p = classifier.clear_probability(reading.clearance_evidence)
         said = (("clear", round(p, 4)), ("obstructed", round(1.0 - p, 4)))
+        if touch is not None and 1.0 - p >= DEFAULT_THRESHOLD and not reading.obstacle_probs:
+            why = f"image says obstructed at {1.0 - p:.2f} ({source}), locate sees no obstacle over it"
+            return Belief(False, HELD, source, said, disagreement=why)
         return Belief(p >= 0.5, max(p, 1.0 - p), source, said)
 
     def ground(obs: Observation, args: tuple[str, ...]) -> Belief:

@@ -200,3 +200,29 @@ def test_fingers_stopped_beside_a_nut_the_image_calls_clear_withdraw_look_then_p
     assert plan_of(nut_committed(state), ground)[0] == "(withdraw s1)"  # no grasp on a doubted nut
     assert plan_of(state, ground)[0] == "(locate s1)"
     assert plan_of(state, ground, {LOCATED})[0] == "(push obstacle-s1 s1)"
+
+
+class FakeSureCovered(FakeSureClear):
+    """A fake image model sure every head is obstructed (0.9995), as it was of a sound M14's crop."""
+
+    name = "fake-sure-covered"
+
+    def clear_probability(self, evidence):
+        return 0.0005
+
+
+def test_an_obstruction_locate_names_no_obstacle_for_is_doubted_and_felt_for_after_two_looks():
+    ground = ground_with(FakeSureCovered)
+    state = ground(observe(None))
+    belief = state.beliefs[CLEAR]
+    assert belief.confidence == HELD and "locate sees no obstacle over it" in belief.disagreement
+    assert plan_of(state, ground)[0] == "(locate s1)"
+    assert plan_of(state, ground, {LOCATED})[:2] == ["(mate nut-runner s1)", "(insert s1)"]
+    felt = ground(observe(ON_THE_HEAD)).beliefs[CLEAR]  # the descent reached the head: clear
+    assert felt.value and not felt.disagreement
+
+
+def test_a_sure_obstruction_with_a_named_obstacle_or_without_the_touch_stands():
+    for state in (ground_with(FakeSureCovered)(observe(None, named=True)),
+                  ground_with(FakeSureCovered, None)(observe(None))):
+        assert state.is_known(CLEAR) and CLEAR not in state.true_facts()  # known obstructed
