@@ -66,6 +66,10 @@ PROBES = 8  # directions probed, 45° apart where free (see below: not 7)
 MIN_CONTACTS = 6  # the fit has four parameters; two more to check it
 CONTACT_N = 4.0  # N, the force guard of every probe move
 PROBE_DEPTH = 0.0025  # m below the located top face (at most half the nut's height)
+# m further down for one more first touch after one passed over the nut untouched: a stud proud of a
+# small nut can take locate's depth up with it (the ring round an M5's stud is 1.5 mm wide; located
+# 2.7 mm above the nut with a stud 4 mm proud), and the fingers then sweep over the nut's top
+STUD_ALLOWANCE = 0.003
 TOUCH_SPEED = 0.005  # m/s over the last millimetres before the nut: the explore limit's touch speed
 RETREAT_SPEED = 0.02  # m/s back off a contact (away from it: the near-work speed, not the touch's)
 # m backed off a contact before going round: the next touch starts from where the fingers come down
@@ -145,9 +149,16 @@ class Explore(Primitive):
             note_finger_block(ctx, reading.fastener_id, probe.blocked)
             around.append(Keepout(in_plane(probe.blocked, top, base), FINGER_RADIUS + BLOCKED_MARGIN))
             probe.blocked, probe.down_at = None, None
+        lowered = 0.0
+        if not points and probe.blocked is None:  # passed over the nut untouched: try lower once
+            probe.depth += STUD_ALLOWANCE
+            lowered = STUD_ALLOWANCE
+            probe.down_at = None
+            points = [p for p in (probe.touch(first, around),) if p is not None]
         if not points:
             probe.lift()
-            return Outcome(OutcomeStatus.FAILED, reason="the first touch found no nut")
+            lower = f" (nor {STUD_ALLOWANCE * 1000:.0f} mm lower)" if lowered else ""
+            return Outcome(OutcomeStatus.FAILED, reason=f"the first touch found no nut{lower}")
         angles = probe_directions(probe.corner, probe.outer(), around, first)
         spare = [a for a in free_directions(probe.corner, probe.outer(), around, first) if a not in angles]
         probed = [first]
@@ -176,7 +187,9 @@ class Explore(Primitive):
             why = f"only {len(points)} contacts with the nut from {len(probed)} free directions{beside}"
             return Outcome(OutcomeStatus.FAILED, reason=why)
         fit = fit_hex_contour(np.asarray(points), FINGER_RADIUS)
-        return _report(ctx, reading, fit, top, normal, base, beside)
+        if lowered:  # the nut's top face lies lower than located: the grasp goes down from there
+            beside += f"; touched {lowered * 1000:.0f} mm lower than located (top moved down as much)"
+        return _report(ctx, reading, fit, top - lowered * normal, normal, base, beside)
 
 
 def _leave_out(

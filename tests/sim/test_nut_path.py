@@ -102,3 +102,24 @@ def test_a_small_nut_squeezed_by_the_fingers_stays_on_its_thread() -> None:
         assert backend.truth().in_bin == ("n1",)
     finally:
         backend.close()
+
+
+def test_fingers_that_pass_over_a_small_nut_touch_again_lower_and_the_grasp_follows() -> None:
+    """An M5 located 2.7 mm high (its stud's tip in the ring's depth): explore goes 3 mm lower."""
+    text = TOP + f"fasteners: [{{id: n1, kind: nut, size: M5, cover: top, {HAND_TIGHT}}}]\n"
+    backend = build_backend(parse_scenario(f"name: small\n{text}"))
+    try:
+        executor = RobotExecutor(backend)
+        obs = executor.initial_observation()
+        obs = obs.with_readings(*executor.execute("locate", ("n1",), obs).readings)
+        located = obs.fasteners["n1"]
+        assert located.pose is not None
+        x, y, z = located.pose.position
+        high = located.updated(pose=type(located.pose)((x, y, z + 0.0027), located.pose.orientation))
+        out = executor.execute("explore", ("n1",), obs.with_readings(high))
+        assert out.ok and "touched 3 mm lower than located" in out.reason, out.reason
+        obs = obs.with_readings(*out.readings)
+        grasp = executor.execute("grasp", ("n1",), obs)
+        assert grasp.ok, grasp.reason
+    finally:
+        backend.close()
