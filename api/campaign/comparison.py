@@ -57,7 +57,7 @@ class Comparison:
             ("sound-and-reachable removed", b.sound_reachable_pct_text(), a.sound_reachable_pct_text(),
              _points(b.sound_reachable_removed_pct, a.sound_reachable_removed_pct)),
             ("packs done (task success)", b.packs_done_text(), a.packs_done_text(),
-             _points(_share(b.packs_done, b.packs), _share(a.packs_done, a.packs))),
+             _points(b.packs_done_pct, a.packs_done_pct)),
             ("FALSE REMOVALS", f"{b.false_removals}", f"{a.false_removals}",
              _difference(b.false_removals, a.false_removals)),
             ("perception misjudgments per pack (next step's evidence)",
@@ -175,10 +175,6 @@ def _by_model(pairs: Sequence[str]) -> dict[str, tuple[str, ...]]:
         name, _, digest = pair.partition("=")
         out.setdefault(name, []).append(digest[:8])
     return {name: tuple(sorted(digests)) for name, digests in out.items()}
-
-
-def _share(count: int, total: int) -> float:
-    return 100.0 * count / total if total else 0.0
 
 
 def _points(before: float, after: float) -> str:

@@ -89,10 +89,14 @@ class Headline:
         """Return locate, probe and explore dispatches per fastener."""
         return self.sensing_actions / self.fasteners if self.fasteners else 0.0
 
+    @property
+    def packs_done_pct(self) -> float:
+        """Return the share of done tasks that removed every sound fastener and none falsely (%)."""
+        return 100.0 * self.packs_done / self.packs if self.packs else 0.0
+
     def packs_done_text(self) -> str:
         """Return ``95.0 % (19/20)``."""
-        share = 100.0 * self.packs_done / self.packs if self.packs else 0.0
-        return f"{share:.1f} % ({self.packs_done}/{self.packs})"
+        return f"{self.packs_done_pct:.1f} % ({self.packs_done}/{self.packs})"
 
     def sound_reachable_pct_text(self) -> str:
         """Return ``97.5 % (39/40)``."""

@@ -76,8 +76,8 @@ def travel_contradiction(state: ThreadState, evidence: ThreadEvidence) -> str | 
     cannot tell.
     """
     half = 0.5 * evidence.pitch
-    if state is ThreadState.FREE and contact_travel(evidence) < half:
-        return f"the head rose {contact_travel(evidence) * 1000:.1f} mm, under half a pitch"
+    if state is ThreadState.FREE and (risen := contact_travel(evidence)) < half:
+        return f"the head rose {risen * 1000:.1f} mm, under half a pitch"
     if state is ThreadState.STRIPPED:
         turned, rise = pressed_turn(evidence)
         if turned < WHOLE_TURN:
