@@ -61,6 +61,22 @@ class ApproachEvidence:
     fingers: bool = False
 
 
+
+@dataclass(frozen=True)
+class BumpEvidence:
+    """Where search's lateral bumps put the head against the located pose: located by force.
+
+    Search (neurosymbolic paper, eq. 11 and eq. 12) slides the socket on the cover until its sleeve
+    meets the head's flank and takes the head centre from the force's direction. ``offset`` is the
+    distance in the cover plane from the located head top to that estimate (m), ``pose_std`` the
+    located pose's 1σ when the bumps were felt (m), ``bumps`` how many contacts the estimate
+    combines. A new look (locate) replaces the pose it was measured against, so it drops this.
+    """
+
+    offset: float
+    pose_std: float
+    bumps: int
+
 #: Side (cells) of the square crop of :class:`ClearanceEvidence`, and its metric half-width (m).
 CLEARANCE_CROP = 32
 CLEARANCE_HALF_WIDTH = 0.024

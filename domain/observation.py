@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from types import MappingProxyType
 
-from domain.evidence import ApproachEvidence, ClearanceEvidence, ContactEvidence
+from domain.evidence import ApproachEvidence, BumpEvidence, ClearanceEvidence, ContactEvidence
 from domain.geometry import Pose
 from domain.robot_backend import ToolName
 
@@ -64,6 +64,8 @@ class FastenerReading:
     # where the socket's last guarded descent onto the located head met something (until a push)
     approach_evidence: ApproachEvidence | None = None
     force_estimate: Pose | None = None
+    # where search's bumps put the head against the located pose (until a new look), eq. 12
+    bump_evidence: BumpEvidence | None = None
     explored_std_mm: float | None = None
     grasp_prob: float | None = None
     # the fingers slipped round this nut both ways (or after turning it): only a socket turns it

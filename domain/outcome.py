@@ -18,6 +18,11 @@ class OutcomeStatus(StrEnum):
     FAULT = "fault"  # observed a fastener fault (seized, stripped): needs a person
 
 
+#: the words an unfasten outcome's reason names a thread-state verdict with that the arm's axial
+#: travel contradicted (docs/cross-validation.md): a disagreement of two senses inside the skill
+TRAVEL_OVERRULED = "travel overruled"
+
+
 @dataclass(frozen=True)
 class Telemetry:
     """Sensor traces recorded during a primitive: named series and PNG images."""

@@ -16,7 +16,7 @@ from enum import Enum
 from typing import Any
 
 from domain.errors import RecordError
-from domain.evidence import ApproachEvidence, ClearanceEvidence, ContactEvidence
+from domain.evidence import ApproachEvidence, BumpEvidence, ClearanceEvidence, ContactEvidence
 from domain.geometry import Pose
 from domain.observation import ContactState, FastenerKind, FastenerReading, Fault, Observation, ToolReading
 from domain.outcome import Outcome, OutcomeStatus, Telemetry
@@ -32,6 +32,7 @@ RECORD_TYPES: dict[str, type[Any]] = {
     "ContactEvidence": ContactEvidence,
     "ClearanceEvidence": ClearanceEvidence,
     "ApproachEvidence": ApproachEvidence,
+    "BumpEvidence": BumpEvidence,
 }
 #: Every enumeration a record may hold, by name.
 RECORD_ENUMS: dict[str, type[Enum]] = {

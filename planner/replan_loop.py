@@ -18,7 +18,7 @@ from domain.errors import BackendError, StalledRunError, check_registry
 from domain.executor import Executor
 from domain.ground_action import GroundAction
 from domain.observation import Fault, Observation
-from domain.outcome import Outcome, Telemetry
+from domain.outcome import TRAVEL_OVERRULED, Outcome, Telemetry
 from domain.state import Fact, State, unary
 from planner.engines import DEFAULT_ENGINE
 from planner.pack_planner import PackPlan, PackPlanner, Signature, Template
@@ -400,11 +400,17 @@ def disagreements(steps: Sequence[TraceStep]) -> list[tuple[int, str, str]]:
     """Return (step, fact, who said what) for each disagreement of two modalities, when it began.
 
     Facts grounded from the same two answers (target-clear and the obstructs of its named obstacle)
-    share one disagreement: it is counted once, under the first of them.
+    share one disagreement: it is counted once, under the first of them. An unfasten whose thread
+    verdict the arm's travel overruled (:data:`~domain.outcome.TRAVEL_OVERRULED`) is one too, under
+    ``(unfastened f)``: the skill's own two senses disagreed, and its outcome says how it ended.
     """
     found = []
     held: set[tuple[str, str]] = set()
     for step in steps:
+        unfastened = step.action is not None and GroundAction.parse(step.action).name == "unfasten"
+        if unfastened and step.fastener and TRAVEL_OVERRULED in step.outcome_reason:
+            said = step.outcome_reason[step.outcome_reason.index(TRAVEL_OVERRULED):]
+            found.append((step.index, f"(unfastened {step.fastener})", said.split(";")[0]))
         now: dict[tuple[str, str], str] = {}
         for b in sorted(step.state, key=lambda b: b.fact):
             if b.disagreement:

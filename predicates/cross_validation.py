@@ -21,6 +21,9 @@ The pairs grounded so far (docs/cross-validation.md):
 * **target-clear**: the camera crop (:mod:`predicates.clearance`) and the touch of the
   socket's guarded descent, or of the open fingers' (:class:`~domain.evidence.ApproachEvidence`,
   :class:`TouchRule`).
+* **located**: the camera's pose (locate's Kalman loop) and where search's lateral bumps put the
+  head (eq. 12 of the neurosymbolic paper, :class:`BumpRule`): a pose the force contact
+  contradicts is looked at again before anything aims at it.
 * **clamped**: the contact-state model (:mod:`predicates.contact`), which reads every probe
   reading at once, and the probe's low-torque turn alone (:class:`TurnRule`): a socket that
   turned freely both ways is on nothing that holds it. Where the turn rules clamping out,
@@ -33,7 +36,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from domain.evidence import ApproachEvidence, ContactEvidence
+from domain.evidence import ApproachEvidence, BumpEvidence, ContactEvidence
 from domain.observation import ContactState
 from domain.state import Belief
 from predicates.contact.contact_rule import ContactRule, decide
@@ -140,6 +143,42 @@ class TouchRule:
         if evidence.rim_offset <= self.reached + slack:
             return Belief(True, self.confidence, source)
         if evidence.rim_offset >= self.over + slack:
+            return Belief(False, self.confidence, source)
+        return None
+
+
+@dataclass(frozen=True)
+class BumpRule:
+    """located by force: where search's bumps put the head, against the camera's located pose.
+
+    Search slides the socket on the cover until the sleeve meets the head's flank, and eq. 12 of
+    the neurosymbolic paper takes the centre from the force's direction, t_S − (r_S + r_B)·t_F.
+    Its error is about half the difference of a head's corner radius and apothem (r_B is their
+    mean: 0.6 mm on an M10) plus the sleeve's play, so an estimate within ``agree`` (plus
+    ``sigmas`` of the located 1σ) of the located head top says the camera's pose is right: the
+    head is where it was seen. One at least ``elsewhere`` away (plus the same slack) says it is
+    not, whatever the Kalman loop's σ claims: the camera pose is contradicted by the force
+    contact, and looked at again (He et al.'s re-estimation) before anything aims at it. Between
+    the two the bumps say nothing.
+    """
+
+    agree: float = 0.001  # m
+    elsewhere: float = 0.003  # m: three times what eq. 12 is off by on the largest head
+    sigmas: float = 2.0
+    confidence: float = 0.99
+
+    name: str = "eq. 12"
+    version: str = "1"
+
+    def located(self, evidence: BumpEvidence | None) -> Belief | None:
+        """Return the bumps' belief that the head is at the located pose, or None (no say)."""
+        if evidence is None:
+            return None
+        slack = self.sigmas * evidence.pose_std
+        source = f"{self.name} v{self.version}, {evidence.bumps} bump(s) {evidence.offset * 1000:.1f} mm off"
+        if evidence.offset <= self.agree + slack:
+            return Belief(True, self.confidence, source)
+        if evidence.offset >= self.elsewhere + slack:
             return Belief(False, self.confidence, source)
         return None
 

@@ -31,7 +31,15 @@ from predicates.clearance.clearance_classifier import CachedClearance, Clearance
 from predicates.clearance.clearance_rule import ClearanceRule
 from predicates.contact.contact_classifier import CachedContact, ContactClassifier
 from predicates.contact.contact_rule import ContactRule, decide
-from predicates.cross_validation import HELD, Opinion, TouchRule, TurnRule, cross_checked, turn_checked
+from predicates.cross_validation import (
+    HELD,
+    BumpRule,
+    Opinion,
+    TouchRule,
+    TurnRule,
+    cross_checked,
+    turn_checked,
+)
 
 GroundingFn = Callable[[Observation, tuple[str, ...]], Belief]
 
@@ -191,6 +199,29 @@ def _obstructs(classifier: ClearanceClassifier, touch: TouchRule | None = None) 
     return ground
 
 
+def _located(bumps: BumpRule | None = None) -> GroundingFn:
+    """Ground located from the Kalman loop's σ, cross-checked with search's bumps when given.
+
+    With ``bumps`` (docs/cross-validation.md) a located pose that eq. 12's estimate puts the head
+    far from is a disagreement, held unknown: the planner looks again (locate) before a tool is
+    aimed at that pose. A committed tool goes on from the estimate (re-insert needs no pose).
+    """
+
+    def ground(obs: Observation, args: tuple[str, ...]) -> Belief:
+        reading = _reading(obs, args)
+        std = reading.pose_std_mm
+        seen = Belief(std is not None and std <= POSE_STD_MM, 1.0, "locate")
+        felt = bumps.located(reading.bump_evidence) if bumps is not None else None
+        if felt is None:
+            return seen
+        return cross_checked(
+            Opinion("camera", seen), Opinion("force", felt), DEFAULT_THRESHOLD, DEFAULT_THRESHOLD,
+            words=("the head at the located pose", "it elsewhere"),
+        )
+
+    return ground
+
+
 def _tool_idle(obs: Observation, args: tuple[str, ...]) -> Belief:
     return _flag(obs.tool.committed_to is None and obs.tool.holding is None)
 
@@ -222,6 +253,7 @@ def groundings(
     clearance: ClearanceClassifier | None = None,
     touch: TouchRule | None = None,
     turn: TurnRule | None = None,
+    bumps: BumpRule | None = None,
 ) -> dict[str, Grounding]:
     """Return the registry with the contact state grounded by ``contact``, target-clear by ``clearance``.
 
@@ -238,7 +270,8 @@ def groundings(
     nothing tests it: it stays unknown, and the fastener is handed over.
 
     With a ``turn`` the contact state is cross-checked with the probe's turn test
-    (:class:`~predicates.cross_validation.TurnRule`, :func:`_contact`).
+    (:class:`~predicates.cross_validation.TurnRule`, :func:`_contact`), and with ``bumps`` the
+    located pose with where search's bumps put the head (:func:`_located`).
     """
     clearance = clearance or CachedClearance(ClearanceRule())
     return {
@@ -250,9 +283,7 @@ def groundings(
         "tool-idle": Grounding(_tool_idle, ()),
         "committed": Grounding(lambda o, a: _flag(o.tool.committed_to == a[0])),
         "holding": Grounding(lambda o, a: Belief(o.tool.holding == a[0], o.tool.holding_prob)),
-        "located": Grounding(
-            lambda o, a: _flag((s := _reading(o, a).pose_std_mm) is not None and s <= POSE_STD_MM)
-        ),
+        "located": Grounding(_located(bumps)),
         "target-clear": Grounding(
             _clear(clearance, touch), threshold=clearance.clear_threshold, sensed_by="located",
             false_threshold=DEFAULT_THRESHOLD, tested_by="insert" if touch is not None else None,
@@ -295,7 +326,7 @@ GROUNDING_MODES = ("geometric", "neural", f"geometric{SOLO}", f"neural{SOLO}")
 DEFAULT_MODE = "neural"
 
 GROUNDINGS = groundings(
-    CachedContact(ContactRule()), CachedClearance(ClearanceRule()), TouchRule(), TurnRule()
+    CachedContact(ContactRule()), CachedClearance(ClearanceRule()), TouchRule(), TurnRule(), BumpRule()
 )
 TOOLS = tuple(TOOL_RACK)
 SENSED_BY: dict[str, str] = {name: g.sensed_by for name, g in GROUNDINGS.items() if g.sensed_by}
@@ -360,8 +391,11 @@ def grounder(mode: str = DEFAULT_MODE) -> Grounder:
     Both cross-validate where two modalities speak of one fact; ``geometric-solo`` and
     ``neural-solo`` do not (each fact from its one modality, the ablation of docs/cross-validation.md).
     """
-    touch = None if mode.endswith(SOLO) else TouchRule()
-    return Grounder(groundings(contact_classifier(mode), clearance_classifier(mode), touch, turn_check(mode)))
+    solo = mode.endswith(SOLO)
+    touch, bumps = (None, None) if solo else (TouchRule(), BumpRule())
+    return Grounder(
+        groundings(contact_classifier(mode), clearance_classifier(mode), touch, turn_check(mode), bumps)
+    )
 
 
 def turn_check(mode: str) -> TurnRule | None:

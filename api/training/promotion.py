@@ -64,6 +64,8 @@ class GoldenComparison:
     changes: tuple[DecisionChange, ...] = ()
     current_matches_recording: bool = True  # the promoted version re-decides the recorded run
     skipped: str = ""  # why the record was not replayed (the model takes no part in it)
+    # how the promoted version's replay differs from the recording, by kind (empty: it does not)
+    recording_drift: tuple[DecisionChange, ...] = ()
 
     @property
     def risky(self) -> list[DecisionChange]:
@@ -74,12 +76,25 @@ class GoldenComparison:
         """Return one line: same, or how many decisions of which kind changed."""
         if self.skipped:
             return f"{self.run}: not replayed ({self.skipped})"
+        stale = self._stale()
         if not self.changes:
-            return f"{self.run}: same decisions"
-        kinds = {k: sum(c.kind is k for c in self.changes) for k in ChangeKind}
-        shown = ", ".join(f"{n} {k.value}" for k, n in kinds.items() if n)
-        stale = "" if self.current_matches_recording else "; the promoted version differs from the recording"
-        return f"{self.run}: {shown} change(s), {len(self.risky)} risky{stale}"
+            return f"{self.run}: same decisions{stale}"
+        return f"{self.run}: {_kinds(self.changes)} change(s), {len(self.risky)} risky{stale}"
+
+    def _stale(self) -> str:
+        """Return how the promoted version re-decides the recording, where it does not match it."""
+        if self.current_matches_recording:
+            return ""
+        if all(c.kind is ChangeKind.CONFIDENCE for c in self.recording_drift):
+            return "; the promoted version re-decides the recording with other confidences only"
+        drift = _kinds(self.recording_drift)
+        return f"; the promoted version re-decides the recording with {drift} change(s)"
+
+
+def _kinds(changes: Sequence[DecisionChange]) -> str:
+    """Return e.g. ``"2 confidence, 1 action"``."""
+    counts = {k: sum(c.kind is k for c in changes) for k in ChangeKind}
+    return ", ".join(f"{n} {k.value}" for k, n in counts.items() if n)
 
 
 @dataclass(frozen=True)
@@ -155,7 +170,8 @@ def compare_golden(learner: RunLearner[Any], current: Path, candidate: Path, wei
         reference = replayer.replay(trace, record, grounder=before)
         replayed = replayer.replay(trace, record, grounder=after)
         changes = decision_changes(name, reference.trace, replayed.trace)
-        out.append(GoldenComparison(name, tuple(changes), reference.same))
+        drift = () if reference.same else tuple(decision_changes(name, trace, reference.trace))
+        out.append(GoldenComparison(name, tuple(changes), reference.same, recording_drift=drift))
     progress(f"golden: {len(out)} records replayed with both versions")
     return tuple(out)
 

@@ -178,7 +178,8 @@ class Locate(Primitive):
             over = {name: 0.03 for name in over}
         # the rule's probability stays for push's retry; groundings decide from the evidence
         clear = float(np.clip(1.0 - obstruction / OBSTRUCTED, 0.02, 0.98))
-        sensed = reading.updated(clear_prob=clear, clearance_evidence=result.clearance())
+        # a new look: the pose search's bumps were measured against is replaced (BumpEvidence)
+        sensed = reading.updated(clear_prob=clear, clearance_evidence=result.clearance(), bump_evidence=None)
         kalman = result.kalman
         if not result.seen and pushable:
             # the head is hidden: keep the drawing's estimate, good enough to push the obstacle off

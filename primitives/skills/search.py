@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from domain.evidence import BumpEvidence
 from domain.frames import frame_from_normal, pose_at, rotation_matrix, yaw_in_frame
 from domain.geometry import Pose, Wrench
 from domain.outcome import Outcome, OutcomeStatus
@@ -95,10 +96,13 @@ class Search(Primitive):
         notes.last_sweep = None
         pose = pose_at(estimate, frame_from_normal(geo.normal, geo.yaw))
         ctx.recorder.sample(bumps=float(len(estimates)))
+        offset = float(np.linalg.norm(estimate - geo.head_top))
+        felt = BumpEvidence(offset, (reading.pose_std_mm or 0.0) / 1000.0, len(estimates))
         updated = reading.updated(
-            force_estimate=pose, contact_evidence=None, sleeve_force=ctx.backend.sleeve_force()
+            force_estimate=pose, bump_evidence=felt, contact_evidence=None,
+            sleeve_force=ctx.backend.sleeve_force(),
         )
-        offset = float(np.linalg.norm(estimate - geo.head_top)) * 1000
+        offset *= 1000
         reason = f"eq. 12 from {len(estimates)} bump(s): head {offset:.1f} mm from the located pose"
         return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(updated,))
 

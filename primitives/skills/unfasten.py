@@ -31,7 +31,7 @@ from domain.errors import SafetyLimitError
 from domain.evidence import ThreadEvidence
 from domain.iso_hex import thread_pitch
 from domain.observation import FastenerKind, FastenerReading, Fault
-from domain.outcome import Outcome, OutcomeStatus
+from domain.outcome import TRAVEL_OVERRULED, Outcome, OutcomeStatus
 from domain.thread import ThreadState
 from domain.tool_rack import is_spindle
 from primitives.contact.sleeve_contact import slide
@@ -260,7 +260,7 @@ class _Turning:
         if contradiction is not None:
             now = evidence.time[-1]
             since = self.overruled_from = now if self.overruled_from is None else self.overruled_from
-            self.overruled = (f"; travel overruled {judge.name} {state} p={p:.2f} "
+            self.overruled = (f"; {TRAVEL_OVERRULED} {judge.name} {state} p={p:.2f} "
                               f"{since:.2f}–{now:.2f} s, last: {contradiction}")
         if state is ThreadState.TURNING or p < DECLARE_CONFIDENCE or contradiction is not None:
             if stall_cycles(evidence) * TICK >= HARD_STALL_SECONDS and self.log.angle < SEIZE_ANGLE:

@@ -27,7 +27,7 @@ from api.training.contact_data import ContactSample
 from api.training.contact_runs import ContactLearner, contacts, label_by_next_events, run_samples
 from api.training.decision_changes import ChangeKind, decision_changes
 from api.training.learning_round import RoundOptions, learn_from_runs
-from api.training.promotion import compare_golden, compare_held_out, gate
+from api.training.promotion import GoldenComparison, compare_golden, compare_held_out, gate
 from api.training.run_records import read_runs, record_files
 from domain.errors import RecordError, UnfastenError
 from domain.observation import ContactState
@@ -275,6 +275,21 @@ def test_decision_changes_tell_confidence_from_belief_and_mark_the_risky_ones():
     [sure] = [c for c in decision_changes("r", current, clear) if c.subject == "(target-clear s1)"]
     assert sure.risky and "tool goes in" in sure.why
 
+
+
+def test_the_gate_says_how_the_promoted_version_re_decides_a_recording_it_does_not_match():
+    current = Trace(steps=[step(0, [belief("(part-clamped s1)", True, 0.97)], "(fumble s1)")])
+    closer = Trace(steps=[step(0, [belief("(part-clamped s1)", True, 0.91)], "(fumble s1)")])
+    unsure = Trace(steps=[step(0, [belief("(part-clamped s1)", True, 0.6, known=False)], "(probe s1)")])
+    assert GoldenComparison("r").summary() == "r: same decisions"
+    drifted = GoldenComparison("r", (), False, recording_drift=tuple(decision_changes("r", current, closer)))
+    assert drifted.summary() == (
+        "r: same decisions; the promoted version re-decides the recording with other confidences only"
+    )
+    moved = GoldenComparison("r", (), False, recording_drift=tuple(decision_changes("r", current, unsure)))
+    assert moved.summary() == (
+        "r: same decisions; the promoted version re-decides the recording with 1 belief, 1 action change(s)"
+    )
 
 def test_sim_truth_says_why_a_run_of_a_cell_without_a_simulator_keeps_its_next_event_labels(recorded):
     from api.training.run_learning import Labels

@@ -85,3 +85,20 @@ def test_a_fact_held_in_disagreement_or_changed_by_a_look_is_a_misjudgment_too()
     assert misjudgments([looked, _step(1, [])]) == [(0, "(target-clear s1)")]
     done = _step(1, [("(done s1)", True, True, ""), ("(removed s1)", True, True, "")])
     assert misjudgments([_step(0, [("(clamped s1)", True, True, "contact-net v1")]), done]) == []
+
+
+def test_a_thread_verdict_the_travel_overruled_counts_as_a_disagreement():
+    from planner.replan_loop import disagreements
+
+    reason = (
+        "free after 8.0 rev (thread-state p=1.00 at 4.04 s; travel overruled thread-state stripped p=1.00 "
+        "0.01–0.77 s, last: the rim rose 1.49 mm a turn while pressed (pitch 1.50 mm))"
+    )
+    turned = _step(2, []).model_copy(
+        update={"action": "(unfasten s1)", "fastener": "s1", "outcome_reason": reason}
+    )
+    plain = turned.model_copy(update={"index": 3, "outcome_reason": "free after 8.0 rev (rule)"})
+    # a hand-over repeats the fault's reason: the same disagreement, not another
+    handed = turned.model_copy(update={"index": 4, "action": "(hand-over s1)"})
+    said = reason[reason.index("travel") :]
+    assert disagreements([_step(0, []), turned, plain, handed]) == [(2, "(unfastened s1)", said)]

@@ -6,6 +6,7 @@ import pytest
 from api.bench.skill_trials import insert_trials, worlds
 from domain.frames import rotation_matrix
 from domain.geometry import Pose
+from predicates.cross_validation import BumpRule
 from primitives.robot_executor import RobotExecutor
 
 pytestmark = pytest.mark.slow
@@ -43,6 +44,15 @@ def test_search_puts_the_head_within_half_a_millimetre_from_the_sleeve_on_the_co
         true_rot = rotation_matrix(truth.orientation)
         error = true_rot.T @ (np.asarray(estimate.position) - np.asarray(truth.position))
         assert float(np.hypot(error[0], error[1])) < 0.0005, (out.reason, error * 1000)
+        # the bumps contradict the (shifted) camera pose: located is held until a new look
+        felt = out.readings[0].bump_evidence
+        assert felt is not None and felt.offset == pytest.approx(0.012, abs=0.0005) and felt.bumps >= 1
+        told = BumpRule().located(felt)
+        assert told is not None and not told.value
+        obs = obs.with_readings(*out.readings)
+        executor.execute("retract", (fid,), obs)
+        looked = executor.execute("locate", (fid,), obs)
+        assert looked.ok and looked.readings[0].bump_evidence is None
     finally:
         world.close()
 
