@@ -6,7 +6,7 @@ action instead of acting on a guess. Once that sensing action has looked again
 without deciding a fact (its knowledge fact is *exhausted*), a further look would
 tell no more: the knowledge fact stays, and a fact with an action that tests it by
 acting (``tested_by``: push for obstructs; where the groundings cross-validate, the
-socket's guarded descent for target-clear) is assumed instead, as a sensing action's
+guarded descent of the socket or the fingers for target-clear) is assumed instead, as a sensing action's
 effects are, so that the test gets planned and its outcome re-grounded. Nothing is
 assumed of a fact without such a test: without the touch, target-clear stays false, never
 clear.
@@ -24,6 +24,13 @@ import domain
 from domain.errors import lookup
 from domain.state import Fact, State, unary
 from planner.strips_model import StripsModel
+
+
+#: fastener kinds whose test by acting goes where the grounding leans: a socket's descent onto a
+#: screw's head feels all of it, so a head the image thinks clear is felt for before anything is
+#: pushed. A nut's fingers feel only where they come down, beside two flats: a named obstacle is
+#: pushed off a nut first, whatever the image leans to.
+LEANING_TESTS = frozenset({"screw"})
 
 
 class DomainModel:
@@ -93,8 +100,9 @@ def initial_facts(
     in ``tested_by`` (and, where ``tested_on`` names the fastener kinds its test applies to, the
     fastener is one), the fact itself is assumed true (the module docstring says why). One test is
     planned at a time: of one fastener's facts that could be assumed, those whose grounding leans
-    to true go first (a head the image thinks clear is felt for by the socket, one it thinks covered
-    is pushed), and among them the first predicate in ``tested_by``'s order.
+    to true go first on a screw (a head the image thinks clear is felt for by the socket, one it
+    thinks covered is pushed, :data:`LEANING_TESTS`), and among them the first predicate in
+    ``tested_by``'s order.
     """
     true, unknown = state.known_and_unknown()
     sensing: list[Fact] = []
@@ -112,8 +120,9 @@ def initial_facts(
         return facts
     rank = {p: k for k, p in enumerate(tested_by)}
     assumed: list[Fact] = []
-    for candidates in testable.values():
-        leaning = [f for f in candidates if state.beliefs[f].value] or candidates
+    for fid, candidates in testable.items():
+        lean = state.fasteners.get(fid) in LEANING_TESTS
+        leaning = [f for f in candidates if lean and state.beliefs[f].value] or candidates
         first = min(rank[f.predicate] for f in leaning)
         assumed.extend(f for f in leaning if rank[f.predicate] == first)
     return facts.union(assumed)

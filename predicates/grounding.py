@@ -287,7 +287,8 @@ def groundings(
         "target-clear": Grounding(
             _clear(clearance, touch), threshold=clearance.clear_threshold, sensed_by="located",
             false_threshold=DEFAULT_THRESHOLD, tested_by="insert" if touch is not None else None,
-            test_rank=1, tested_on=("screw",),  # a nut may take the fingers: no socket's touch
+            # a nut's test is the fingers' (explore's and grasp's guarded descents) or the socket's
+            test_rank=1,
         ),
         "obstructs": Grounding(
             _obstructs(clearance, touch), ("obstacle", "fastener"), sensed_by="located",

@@ -70,6 +70,11 @@ PROBE_DEPTH = 0.0025  # m below the located top face (at most half the nut's hei
 # small nut can take locate's depth up with it (the ring round an M5's stud is 1.5 mm wide; located
 # 2.7 mm above the nut with a stud 4 mm proud), and the fingers then sweep over the nut's top
 STUD_ALLOWANCE = 0.003
+# m further down, with the top moved down as much, for one more contour after the first read another
+# nut's flats than the drawing's, or none: touches just under the top face graze its edge, rounded by
+# the contact hull's 1 mm margin (sim/backend.py), and read small. Half the grasp's depth on an M5 (its
+# nut 4.7 mm high, ISO 4032) stays on the flank whether the top was located high or not
+GRAZE_ALLOWANCE = 0.0015
 TOUCH_SPEED = 0.005  # m/s over the last millimetres before the nut: the explore limit's touch speed
 RETREAT_SPEED = 0.02  # m/s back off a contact (away from it: the near-work speed, not the touch's)
 # m backed off a contact before going round: the next touch starts from where the fingers come down
@@ -133,6 +138,38 @@ class Explore(Primitive):
         slack = max(CENTRE_SLACK, 3.0 * (reading.pose_std_mm or 0.0) * 1e-3)
         probe = _Probe(ctx, top, normal, base, LARGEST_CORNER, _gap(reading), slack, 0.0, PROBE_DEPTH)
         around = keepouts(ctx, reading, top, normal, base) + finger_blocks(ctx, reading, top, normal, base)
+        contour = self._contour(ctx, reading, probe, around)
+        if isinstance(contour, Outcome):
+            return contour
+        fit, lowered, beside = contour
+        found = identify_nut(2 * fit.apothem, MAX_SIZE_ERROR)
+        if found is None or found.name != reading.size:
+            # touches on the top face's rounded edge read a smaller hexagon, or none: a stud proud of a
+            # small nut takes locate's depth up with it (an M5 on a wall located 2.3 mm high had its
+            # flanks grazed 0.2 mm below the top, and read an M6's, an M10's and an M14's flats)
+            read = "no ISO nut" if found is None else f"an {found.name}"
+            probe.depth += GRAZE_ALLOWANCE
+            probe.corner, probe.down_at, probe.blocked = LARGEST_CORNER, None, None
+            again = self._contour(ctx, reading, probe, around)
+            if isinstance(again, Outcome):
+                return again
+            fit, deeper, beside = again
+            lowered += GRAZE_ALLOWANCE + deeper
+            beside += f"; the contour at the located depth read {read}'s flats"
+        if lowered:  # the nut's top face lies lower than located: the grasp goes down from there
+            beside += f"; touched {round(lowered * 1000, 1):g} mm lower than located (top moved down as much)"
+        return _report(ctx, reading, fit, top - lowered * normal, normal, base, beside)
+
+    def _contour(
+        self, ctx: Context, reading: FastenerReading, probe: _Probe, around: list[Keepout]
+    ) -> Outcome | tuple[ContourFit, float, str]:
+        """Touch the nut from every free direction at the probe's depth and fit its contour.
+
+        Return the fit, how much lower than the probe's depth the touches had to go (a first touch
+        that passed over the nut untouched goes once more, ``STUD_ALLOWANCE`` lower) and what was
+        left out; or the failed outcome.
+        """
+        top = probe.top
         points: list[FloatArray] = []
         first = 0.0
         for _ in range(FIRST_TOUCHES):
@@ -147,7 +184,7 @@ class Explore(Primitive):
                 break
             # the fingers met something that is not the nut (a cable beside it): keep out of it
             note_finger_block(ctx, reading.fastener_id, probe.blocked)
-            around.append(Keepout(in_plane(probe.blocked, top, base), FINGER_RADIUS + BLOCKED_MARGIN))
+            around.append(Keepout(in_plane(probe.blocked, top, probe.base), FINGER_RADIUS + BLOCKED_MARGIN))
             probe.blocked, probe.down_at = None, None
         lowered = 0.0
         if not points and probe.blocked is None:  # passed over the nut untouched: try lower once
@@ -174,7 +211,7 @@ class Explore(Primitive):
                 probed.append(angle)
                 if (point := probe.touch(angle, around)) is not None:
                     points.append(point)
-            stray = off_nut(np.asarray(points), slack)
+            stray = off_nut(np.asarray(points), probe.slack)
             if not stray.any():
                 break
             points = _leave_out(ctx, reading.fastener_id, probe, points, stray, around)
@@ -186,10 +223,7 @@ class Explore(Primitive):
         if len(points) < MIN_CONTACTS:
             why = f"only {len(points)} contacts with the nut from {len(probed)} free directions{beside}"
             return Outcome(OutcomeStatus.FAILED, reason=why)
-        fit = fit_hex_contour(np.asarray(points), FINGER_RADIUS)
-        if lowered:  # the nut's top face lies lower than located: the grasp goes down from there
-            beside += f"; touched {lowered * 1000:.0f} mm lower than located (top moved down as much)"
-        return _report(ctx, reading, fit, top - lowered * normal, normal, base, beside)
+        return fit_hex_contour(np.asarray(points), FINGER_RADIUS), lowered, beside
 
 
 def _leave_out(

@@ -53,16 +53,30 @@ class Mate(Primitive):
         cfg = ctx.config.nut_runner
         transit(ctx.guard, aligned_pose(ctx, geo, centre, cfg.approach))
         error = self._aim_error(ctx, reading.size, reading.kind.value, centre)
+        note = ""
         if error is not None and float(np.linalg.norm(error)) * 1000 > REAIM_MM:
+            first = error
             centre = centre + error
             ctx.guard.move(aligned_pose(ctx, geo, centre, cfg.approach), speed=0.02)
             error = self._aim_error(ctx, reading.size, reading.kind.value, centre)
+            if error is not None and float(np.linalg.norm(error)) * 1000 > REAIM_MM:
+                # the second view puts the head as far from where the first put it: one view cannot
+                # place this head (a cable over part of a big head biased both, 1.4 and 4.4 mm, on a
+                # generated pack's M20, while locate's fused views were 0.9 mm off); aim at the
+                # located pose, whose σ stands, and let the socket's contact decide
+                apart = float(np.linalg.norm(error)) * 1000
+                centre = centre - first
+                ctx.guard.move(aligned_pose(ctx, geo, centre, cfg.approach), speed=0.02)
+                error = None
+                note = (f"; the re-aim's view put the head {apart:.1f} mm from the first's:"
+                        " aimed at the located pose")
         aim_mm = float(np.linalg.norm(error)) * 1000 if error is not None else (reading.pose_std_mm or 1.0)
         ctx.recorder.sample(aim_error_mm=aim_mm)
         updated = reading.updated(aim_error_mm=aim_mm)
+        reason = f"aim error {aim_mm:.2f} mm{note}"
         if aim_mm > AIM_LIMIT_MM:
-            return Outcome(OutcomeStatus.FAILED, reason=f"aim error {aim_mm:.2f} mm", readings=(updated,))
-        return Outcome(OutcomeStatus.SUCCEEDED, reason=f"aim error {aim_mm:.2f} mm", readings=(updated,))
+            return Outcome(OutcomeStatus.FAILED, reason=reason, readings=(updated,))
+        return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(updated,))
 
     def _aim_error(self, ctx: Context, size: str, kind: str, centre: np.ndarray) -> np.ndarray | None:
         """Return the head centre seen by the camera minus the tool axis point (world, m)."""

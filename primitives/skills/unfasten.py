@@ -29,6 +29,8 @@ from numpy.typing import NDArray
 
 from domain.errors import SafetyLimitError
 from domain.evidence import ThreadEvidence
+from domain.frames import rotation_matrix
+from domain.geometry import Pose
 from domain.iso_hex import thread_pitch
 from domain.observation import FastenerKind, FastenerReading, Fault
 from domain.outcome import TRAVEL_OVERRULED, Outcome, OutcomeStatus
@@ -80,6 +82,31 @@ class Unfasten(Primitive):
             return turn_nut(ctx, reading)
         return Outcome(OutcomeStatus.FAILED, reason="screws need a nut-runner")
 
+    def _after_stop(self, ctx: Context) -> tuple[FastenerReading, ...]:
+        """After a limit stop the head stands as far out of its cover as it travelled: it is there now.
+
+        A sound M24 of a generated pack stopped at 83 N of contact force after rising 11.5 mm; the next
+        insert, aimed at the old top, stopped on the risen head and took it for a cable over it.
+        """
+        readings = super()._after_stop(ctx)
+        if not readings or not is_spindle(ctx.backend.mounted_tool()):
+            return readings
+        notes = ctx.memory.of(readings[0].fastener_id)
+        travel, notes.travel = notes.travel, 0.0
+        return (risen(ctx, readings[0], travel),)
+
+
+def risen(ctx: Context, reading: FastenerReading, travel: float) -> FastenerReading:
+    """Return the reading with its head top ``travel`` (m) further out along its normal."""
+    if reading.pose is None or travel <= 0.0:
+        return reading
+    normal = rotation_matrix(reading.pose.orientation)[:, 2]
+    top = np.asarray(reading.pose.position, dtype=np.float64) + travel * normal
+    notes = ctx.memory.of(reading.fastener_id)
+    if notes.protrusion is not None:
+        notes.protrusion += travel
+    return reading.updated(pose=Pose((float(top[0]), float(top[1]), float(top[2])), reading.pose.orientation))
+
 
 def theta_total(engaged_length: float, pitch: float, theta_safety_deg: float) -> float:
     """Return θ_t = L_s/P·360 + θ_s in degrees (vision paper)."""
@@ -125,7 +152,8 @@ def turn_off(ctx: Context, reading: FastenerReading, hand: float) -> Outcome:
             return ended
     ctx.guard.spindle(0.0, turning.limit)
     travel = turning.log.travel
-    partial = reading.updated(travel_mm=travel * 1000)
+    ctx.memory.of(reading.fastener_id).travel = 0.0
+    partial = risen(ctx, reading, travel).updated(travel_mm=travel * 1000)
     if travel < UNCOUPLED_TRAVEL * turning.pitch:
         # θ_t turned and the head did not rise: the socket turned without it (a rib over a corner
         # that the probe took for seated). What the probe measured no longer holds: the socket is
@@ -181,6 +209,7 @@ class _Turning:
         ctx.recorder.sample(
             theta_t_deg=math.degrees(theta_t), v_r=retract_speed(math.degrees(cfg.spin_speed), pitch)
         )
+        ctx.memory.of(reading.fastener_id).travel = 0.0
         start_pose = ctx.backend.tool_pose()
         origin = np.asarray(start_pose.position, dtype=np.float64)
         angle0 = ctx.backend.spindle().angle
@@ -211,6 +240,7 @@ class _Turning:
         log.peak_torque = max(log.peak_torque, torque)
         if force >= CONTACT_LOST_N:
             log.travel = max(log.travel, rim)
+            ctx.memory.of(self.reading.fastener_id).travel = log.travel  # kept should a limit stop it
             if torque < STALL_TORQUE * self.limit:
                 log.running_torque = 0.9 * log.running_torque + 0.1 * torque
         now = ctx.backend.time()

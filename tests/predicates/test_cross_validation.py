@@ -165,12 +165,15 @@ def test_a_named_obstacle_the_image_leans_to_is_pushed_a_head_it_thinks_clear_is
     assert plan_of(state, ground, {LOCATED})[:2] == ["(mate nut-runner s1)", "(insert s1)"]
 
 
-def test_a_nut_is_not_tested_by_a_touch_it_may_never_get():
+def test_an_undecided_nut_is_tested_by_the_fingers_guarded_descents():
+    # the fingers come down beside the flats force-guarded (explore, then grasp), as the socket does
     ground = ground_with(FakeUndecided)
     obs = observe(None)
-    nut = obs.fasteners["s1"].updated(kind=FastenerKind.NUT)
+    nut = obs.fasteners["s1"].updated(kind=FastenerKind.NUT, expected_torque=0.2)
     state = ground(obs.with_readings(nut))
-    assert CLEAR in state.unknown_facts() and plan_of(state, ground, {LOCATED}) == []
+    assert CLEAR in state.unknown_facts() and plan_of(state, ground)[0] == "(locate s1)"
+    plan = plan_of(state, ground, {LOCATED})
+    assert plan[:3] == ["(change-tool nut-runner gripper)", "(explore s1)", "(grasp s1)"], plan
 
 
 BESIDE_THE_NUT = ApproachEvidence(rim_offset=0.0011, pose_std=0.0001, protrusion=0.0068, fingers=True)

@@ -123,3 +123,29 @@ def test_fingers_that_pass_over_a_small_nut_touch_again_lower_and_the_grasp_foll
         assert grasp.ok, grasp.reason
     finally:
         backend.close()
+
+
+def test_touches_that_graze_a_small_nuts_top_edge_go_again_lower_and_the_nut_comes_off() -> None:
+    """An M5 located 1.9 mm high: the touches 2.5 mm below graze its top edge and read a smaller nut."""
+    text = TOP + f"fasteners: [{{id: n1, kind: nut, size: M5, cover: top, {HAND_TIGHT}}}]\n"
+    backend = build_backend(parse_scenario(f"name: small\n{text}"))
+    try:
+        executor = RobotExecutor(backend)
+        obs = executor.initial_observation()
+        obs = obs.with_readings(*executor.execute("locate", ("n1",), obs).readings)
+        located = obs.fasteners["n1"]
+        assert located.pose is not None
+        x, y, z = located.pose.position
+        # locate puts this one 0.4 mm above its top already
+        high = located.updated(pose=type(located.pose)((x, y, z + 0.0015), located.pose.orientation))
+        out = executor.execute("explore", ("n1",), obs.with_readings(high))
+        assert out.ok and "the contour at the located depth read an M4's flats" in out.reason, out.reason
+        assert "touched 1.5 mm lower than located" in out.reason and "an M5 nut" in out.reason
+        obs = obs.with_readings(*out.readings)
+        for action in ("grasp", "unfasten", "deposit"):
+            step = executor.execute(action, ("n1",), obs)
+            assert step.ok, f"{action}: {step.reason}"
+            obs = obs.with_readings(*step.readings)
+        assert backend.truth().in_bin == ("n1",)
+    finally:
+        backend.close()
