@@ -25,7 +25,6 @@ from domain.errors import lookup
 from domain.state import Fact, State, unary
 from planner.strips_model import StripsModel
 
-
 #: fastener kinds whose test by acting goes where the grounding leans: a socket's descent onto a
 #: screw's head feels all of it, so a head the image thinks clear is felt for before anything is
 #: pushed. A nut's fingers feel only where they come down, beside two flats: a named obstacle is
