@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from domain.evidence import ThreadEvidence
@@ -81,3 +82,24 @@ def test_a_stripped_verdict_on_a_screw_that_rises_with_its_thread_is_overruled_b
     assert out.reason.startswith("free after 8.0 rev")
     assert "travel overruled fake-early-stripped stripped p=1.00 0.01–" in out.reason
     assert "last: the rim rose 1.4" in out.reason and "a turn while pressed (pitch 1.50 mm)" in out.reason
+
+
+def test_a_head_that_travelled_before_a_stop_is_believed_where_it_rose_to() -> None:
+    from types import SimpleNamespace
+
+    from domain.frames import frame_from_normal, pose_at
+    from domain.observation import FastenerKind, FastenerReading
+    from primitives.skill_memory import SkillMemory
+    from primitives.skills.unfasten import risen
+
+    normal = np.array([0.0, math.sin(0.3), math.cos(0.3)])  # a tilted cover
+    pose = pose_at(np.array([0.1, 0.2, 0.3]), frame_from_normal(normal))
+    reading = FastenerReading("s4", FastenerKind.SCREW, "M24", pose=pose, pose_std_mm=0.3)
+    ctx = SimpleNamespace(memory=SkillMemory())
+    ctx.memory.of("s4").protrusion = 0.015
+    up = risen(ctx, reading, 0.0115)  # type: ignore[arg-type]
+    assert up.pose is not None
+    moved = np.asarray(up.pose.position) - np.asarray(pose.position)
+    assert np.allclose(moved, 0.0115 * normal) and up.pose.orientation == pose.orientation
+    assert ctx.memory.of("s4").protrusion == pytest.approx(0.0265)
+    assert risen(ctx, reading, 0.0) is reading  # type: ignore[arg-type]

@@ -1,10 +1,15 @@
 """The tool rack on the simulator: sound M16/M20 screws and a torqued nut come off by the right tool."""
 
+import dataclasses
+
 import pytest
 
-from api.run_program import run_scenario
+from api.run_program import run_scenario, skill_models
 from planner.trace import FastenerOutcome, Trace
+from primitives.robot_executor import RobotExecutor
+from sim.pack_generator import PackRecipe, generate_pack
 from sim.scenario import load_scenario
+from sim.world import build_backend
 
 pytestmark = pytest.mark.slow
 
@@ -38,3 +43,26 @@ def test_a_torqued_m12_nut_comes_off_by_the_deep_socket_path() -> None:
     assert nut.outcome is FastenerOutcome.REMOVED and truth.in_bin == ("n1",)
     assert tools_used(trace, "n1") == ["deep-socket-runner"]
     assert not [s for s in trace.steps if s.action and s.action.startswith(("(explore", "(grasp"))]
+
+
+def test_a_re_aim_whose_view_puts_a_big_head_elsewhere_again_aims_at_the_located_pose() -> None:
+    # pack 2 of generated family 7 (M16-M24): a cable over part of s1, an M20, biased the mate's
+    # single views by 1.4 and 4.4 mm while locate's fused views were 0.9 mm off; three mates that
+    # each failed at 3.1 mm handed it over
+    big = ("M16", "M20", "M24")
+    recipe = dataclasses.replace(PackRecipe(fasteners=(4, 6)), screw_sizes=big, nut_sizes=big)
+    backend = build_backend(generate_pack(7, 2, recipe), 0)
+    try:
+        executor = RobotExecutor(backend, models=skill_models("neural"))
+        obs = executor.initial_observation()
+        steps = [
+            ("locate", ("s1",)), ("locate", ("s1",)),
+            ("change-tool", ("nut-runner", "high-torque-runner")), ("mate", ("high-torque-runner", "s1")),
+        ]
+        for action, args in steps:
+            out = executor.execute(action, args, obs)
+            assert out.ok, f"{action}: {out.reason}"
+            obs = obs.with_readings(*out.readings)
+        assert "re-aim's view put the head" in out.reason and "aimed at the located pose" in out.reason, out.reason
+    finally:
+        backend.close()
