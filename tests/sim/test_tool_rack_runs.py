@@ -63,6 +63,7 @@ def test_a_re_aim_whose_view_puts_a_big_head_elsewhere_again_aims_at_the_located
             out = executor.execute(action, args, obs)
             assert out.ok, f"{action}: {out.reason}"
             obs = obs.with_readings(*out.readings)
-        assert "re-aim's view put the head" in out.reason and "aimed at the located pose" in out.reason, out.reason
+        said = out.reason
+        assert "re-aim's view put the head" in said and "aimed at the located pose" in said, said
     finally:
         backend.close()
