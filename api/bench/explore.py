@@ -182,7 +182,15 @@ def _mean(values: Sequence[float]) -> float:
 
 def _size_rows(size: str, trials: list[ExploreTrial]) -> list[BenchRow]:
     n = len(trials)
-    fail_e, fail_u, paper_mm, paper_e, paper_u = PAPER.get(size, (0, 0, math.nan, math.nan, math.nan))
+    measured = PAPER.get(size)
+
+    def paper(text: str) -> str:
+        """Return the paper's figure for this size, or that it has none (it measured M10–M20)."""
+        return f"paper {text}" if measured is not None else "not in the paper"
+
+    fail_e, fail_u, paper_mm, paper_e, paper_u = measured or (0, 0, math.nan, math.nan, math.nan)
+    said_e, said_u = paper(f"{10 - fail_e}/10"), paper(f"{10 - fail_u}/10")
+    said_mm, said_te, said_tu = paper(f"{paper_mm:g} mm"), paper(f"{paper_e:g} s"), paper(f"{paper_u:g} s")
     explored = [t.explored for t in trials]
     unfastened = [t.unfastened for t in trials]
     identified = [t.identified == size for t in trials]
@@ -192,17 +200,17 @@ def _size_rows(size: str, trials: list[ExploreTrial]) -> list[BenchRow]:
     why = f"; {misses[0]}" if misses else ""
     return [
         BenchRow("explore success", size, _share(explored), "%", SUCCESS, at_least=True,
-                 detail=f"{sum(explored)}/{n} (paper {10 - fail_e}/10){why}"),
+                 detail=f"{sum(explored)}/{n} ({said_e}){why}"),
         BenchRow("unfasten success", size, _share(unfastened), "%", SUCCESS, at_least=True,
-                 detail=f"{sum(unfastened)}/{n} off the stud, in the bin (paper {10 - fail_u}/10)"),
+                 detail=f"{sum(unfastened)}/{n} off the stud, in the bin ({said_u})"),
         BenchRow("size identified", size, _share(identified), "%", 100.0, at_least=True,
                  detail=f"{sum(identified)}/{n} from the fitted width, no size prior"),
         BenchRow("diameter error", size, _mean([t.width_error_mm for t in trials]), "mm", MAX_DIAMETER_ERROR,
-                 detail=f"mean |fitted − true| across flats (paper {paper_mm:g} mm)"),
+                 detail=f"mean |fitted − true| across flats ({said_mm})"),
         BenchRow("centre error", size, _mean([t.centre_error_mm for t in trials]), "mm",
                  detail="mean in-plane, explored against true"),
         BenchRow("explore time", size, explore_s, "s", MAX_PHASE_SECONDS,
-                 detail=f"mean simulated, successful trials (paper {paper_e:g} s)"),
+                 detail=f"mean simulated, successful trials ({said_te})"),
         BenchRow("unfasten time", size, unfasten_s, "s", MAX_PHASE_SECONDS,
-                 detail=f"grasp + rotate–release, mean simulated, successful trials (paper {paper_u:g} s)"),
+                 detail=f"grasp + rotate–release, mean simulated, successful trials ({said_tu})"),
     ]

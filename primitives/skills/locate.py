@@ -41,6 +41,7 @@ SUSPECTED = 0.005
 # loose cables and foam rest only on covers facing up (the scenario schema puts obstacles on horizontal
 # covers only): over a fastener on a wall nothing can be pushed off, so no push is planned there
 RESTING = 0.7  # cos of the largest cover tilt from level an obstacle can lie on (45°)
+SEEN_STD_MM = 1.0  # mm: a pose an earlier look put this surely is kept by a look that sees no head
 
 
 @dataclass
@@ -186,6 +187,13 @@ class Locate(Primitive):
             pose = pose_at(kalman.position, frame_from_normal(kalman.normal))
             hidden = sensed.updated(pose=pose, pose_std_mm=1.0, obstacle_probs=over)
             return self._located(ctx, hidden, f"head hidden under {obstacle}")
+        if not result.seen and reading.pose is not None and (reading.pose_std_mm or 0.0) <= SEEN_STD_MM:
+            # an earlier look saw the head and none of these views did: hidden from them (by what lies
+            # over it, from where they stood), not gone. A sound M14 of a generated pack, seen by two
+            # views and then by none of the next look's, was handed over as unreachable
+            kept = sensed.updated(obstacle_probs=over, bump_evidence=reading.bump_evidence)
+            why = f"no {reading.size} head seen by these views: the earlier pose kept"
+            return self._located(ctx, kept, why)
         if not result.seen:
             missing = sensed.updated(
                 fault=Fault.UNREACHABLE,

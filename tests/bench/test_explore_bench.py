@@ -29,6 +29,9 @@ def test_bench_explore_one_trial_per_size() -> None:
     for size in SIZES:
         assert rows[("size identified", size)]["value"] == 100.0
         assert rows[("diameter error", size)]["value"] <= 1.0
+    # the paper measured M10–M20: no figure of it is claimed for the small sizes
+    assert "not in the paper" in rows[("explore success", "M5")]["detail"]
+    assert "paper 7/10" in rows[("explore success", "M10")]["detail"]
 
 
 def test_nut_worlds_are_seeded_hand_tight_nuts() -> None:
