@@ -76,3 +76,23 @@ def test_bench_locate_runs_both_detectors_side_by_side() -> None:
     assert cases == {f"{c} · {m}" for c in LOCATE_CONFIGS for m in ("geometric", "neural")}
     found = [r["value"] for r in report["rows"] if r["metric"] == "found"]
     assert found == [1.0] * 8
+
+
+def test_a_look_that_sees_no_head_keeps_the_pose_an_earlier_look_put_surely() -> None:
+    from domain.observation import Fault
+
+    backend = build_backend(load_scenario("m10_missing"))  # the drawing's screw is not there
+    try:
+        executor = RobotExecutor(backend)
+        obs = executor.initial_observation()
+        fid = next(iter(obs.fasteners))
+        missing = executor.execute("locate", (fid,), obs)
+        assert not missing.ok and missing.readings[0].fault is Fault.UNREACHABLE
+        prior = next(p for p in backend.priors() if p.fastener_id == fid)
+        seen = obs.fasteners[fid].updated(pose=prior.nominal_pose, pose_std_mm=0.3)  # as an earlier look
+        kept = executor.execute("locate", (fid,), obs.with_readings(seen))
+        assert kept.ok and "the earlier pose kept" in kept.reason, kept.reason
+        reading = kept.readings[0]
+        assert reading.fault is None and reading.pose == prior.nominal_pose and reading.pose_std_mm == 0.3
+    finally:
+        backend.close()
