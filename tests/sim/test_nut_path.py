@@ -3,8 +3,11 @@
 import pytest
 
 from api.run_program import run_library_scenario, run_scenario
+from domain.observation import Observation
+from domain.outcome import Outcome
 from planner.trace import FastenerOutcome
 from primitives.robot_executor import RobotExecutor
+from sim.backend import PyBulletBackend
 from sim.scenario import parse_scenario
 from sim.world import build_backend
 
@@ -94,31 +97,45 @@ def test_a_small_nut_squeezed_by_the_fingers_stays_on_its_thread() -> None:
     backend = build_backend(parse_scenario(f"name: small_nut\n{text}"), 9)
     try:
         executor = RobotExecutor(backend)
-        obs = executor.initial_observation()
-        for action in ("locate", "explore", "grasp", "unfasten", "deposit"):
-            out = executor.execute(action, ("n1",), obs)
-            assert out.ok, f"{action}: {out.reason}"
-            obs = obs.with_readings(*out.readings)
-        assert backend.truth().in_bin == ("n1",)
+        into_the_bin(backend, executor, executor.initial_observation(),
+                     ("locate", "explore", "grasp", "unfasten", "deposit"))
     finally:
         backend.close()
 
 
+def into_the_bin(
+    backend: PyBulletBackend, executor: RobotExecutor, obs: Observation, actions: tuple[str, ...]
+) -> None:
+    """Dispatch ``actions`` on n1 in turn, each succeeding; n1 ends in the bin."""
+    for action in actions:
+        out = executor.execute(action, ("n1",), obs)
+        assert out.ok, f"{action}: {out.reason}"
+        obs = obs.with_readings(*out.readings)
+    assert backend.truth().in_bin == ("n1",)
+
+
+LONE_M5 = TOP + f"fasteners: [{{id: n1, kind: nut, size: M5, cover: top, {HAND_TIGHT}}}]\n"
+
+
+def explored_high(backend: PyBulletBackend, rise: float) -> tuple[RobotExecutor, Observation, Outcome]:
+    """Locate the lone M5, believe it ``rise`` (m) higher than located, and explore it from there."""
+    executor = RobotExecutor(backend)
+    obs = executor.initial_observation()
+    obs = obs.with_readings(*executor.execute("locate", ("n1",), obs).readings)
+    located = obs.fasteners["n1"]
+    assert located.pose is not None
+    x, y, z = located.pose.position
+    high = located.updated(pose=type(located.pose)((x, y, z + rise), located.pose.orientation))
+    out = executor.execute("explore", ("n1",), obs.with_readings(high))
+    return executor, obs.with_readings(*out.readings), out
+
+
 def test_fingers_that_pass_over_a_small_nut_touch_again_lower_and_the_grasp_follows() -> None:
     """An M5 located 2.7 mm high (its stud's tip in the ring's depth): explore goes 3 mm lower."""
-    text = TOP + f"fasteners: [{{id: n1, kind: nut, size: M5, cover: top, {HAND_TIGHT}}}]\n"
-    backend = build_backend(parse_scenario(f"name: small\n{text}"))
+    backend = build_backend(parse_scenario(f"name: small\n{LONE_M5}"))
     try:
-        executor = RobotExecutor(backend)
-        obs = executor.initial_observation()
-        obs = obs.with_readings(*executor.execute("locate", ("n1",), obs).readings)
-        located = obs.fasteners["n1"]
-        assert located.pose is not None
-        x, y, z = located.pose.position
-        high = located.updated(pose=type(located.pose)((x, y, z + 0.0027), located.pose.orientation))
-        out = executor.execute("explore", ("n1",), obs.with_readings(high))
+        executor, obs, out = explored_high(backend, 0.0027)
         assert out.ok and "touched 3 mm lower than located" in out.reason, out.reason
-        obs = obs.with_readings(*out.readings)
         grasp = executor.execute("grasp", ("n1",), obs)
         assert grasp.ok, grasp.reason
     finally:
@@ -127,25 +144,11 @@ def test_fingers_that_pass_over_a_small_nut_touch_again_lower_and_the_grasp_foll
 
 def test_touches_that_graze_a_small_nuts_top_edge_go_again_lower_and_the_nut_comes_off() -> None:
     """An M5 located 1.9 mm high: the touches 2.5 mm below graze its top edge and read a smaller nut."""
-    text = TOP + f"fasteners: [{{id: n1, kind: nut, size: M5, cover: top, {HAND_TIGHT}}}]\n"
-    backend = build_backend(parse_scenario(f"name: small\n{text}"))
+    backend = build_backend(parse_scenario(f"name: small\n{LONE_M5}"))
     try:
-        executor = RobotExecutor(backend)
-        obs = executor.initial_observation()
-        obs = obs.with_readings(*executor.execute("locate", ("n1",), obs).readings)
-        located = obs.fasteners["n1"]
-        assert located.pose is not None
-        x, y, z = located.pose.position
-        # locate puts this one 0.4 mm above its top already
-        high = located.updated(pose=type(located.pose)((x, y, z + 0.0015), located.pose.orientation))
-        out = executor.execute("explore", ("n1",), obs.with_readings(high))
+        executor, obs, out = explored_high(backend, 0.0015)  # locate puts it 0.4 mm above its top already
         assert out.ok and "the contour at the located depth read an M4's flats" in out.reason, out.reason
         assert "touched 1.5 mm lower than located" in out.reason and "an M5 nut" in out.reason
-        obs = obs.with_readings(*out.readings)
-        for action in ("grasp", "unfasten", "deposit"):
-            step = executor.execute(action, ("n1",), obs)
-            assert step.ok, f"{action}: {step.reason}"
-            obs = obs.with_readings(*step.readings)
-        assert backend.truth().in_bin == ("n1",)
+        into_the_bin(backend, executor, obs, ("grasp", "unfasten", "deposit"))
     finally:
         backend.close()
