@@ -102,8 +102,7 @@ class Search(Primitive):
             force_estimate=pose, bump_evidence=felt, contact_evidence=None,
             sleeve_force=ctx.backend.sleeve_force(),
         )
-        offset *= 1000
-        reason = f"eq. 12 from {len(estimates)} bump(s): head {offset:.1f} mm from the located pose"
+        reason = f"eq. 12 from {len(estimates)} bump(s): head {offset * 1000:.1f} mm from the located pose"
         return Outcome(OutcomeStatus.SUCCEEDED, reason=reason, readings=(updated,))
 
     @staticmethod
